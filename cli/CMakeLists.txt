@@ -1,0 +1,8 @@
+add_executable(bumpkit_cli
+  main.cpp
+  common.cpp
+  cmd_from_height.cpp
+  cmd_synth.cpp
+)
+set_target_properties(bumpkit_cli PROPERTIES OUTPUT_NAME bumpkit)
+target_link_libraries(bumpkit_cli PRIVATE bumpkit::bumpkit CLI11::CLI11 bumpkit_warnings)

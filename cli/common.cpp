@@ -1,0 +1,64 @@
+#include "common.hpp"
+
+#include <algorithm>
+#include <iostream>
+
+namespace bumpkit::cli {
+
+int report(const Status& status) {
+    std::cerr << "bumpkit: error: " << status.message() << '\n';
+    return static_cast<int>(status.code());
+}
+
+void inform(bool quiet, const std::string& line) {
+    if (!quiet) std::cout << line << '\n';
+}
+
+void add_common_options(CLI::App* app, CommonOptions& o) {
+    app->add_option("--threads", o.exec.threads, "Worker threads (0 = all cores; output is identical for any count)")
+        ->check(CLI::Range(0, 1024))
+        ->capture_default_str();
+    add_enum(app, "--simd", o.exec.simd, "Instruction set: auto uses AVX2 where the CPU has it");
+    app->add_option("--max-pixels", o.read.max_pixels,
+                    "Refuse inputs larger than this many pixels (checked from the header)")
+        ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 40))
+        ->capture_default_str();
+    app->add_flag("-q,--quiet", o.quiet, "Print nothing on success");
+}
+
+Result<PixelType> resolve_output_type(std::optional<PixelType> requested, PixelType input,
+                                      const std::string& path) {
+    const auto types = storable_types(path);
+    if (types.empty())
+        return Status::error(ErrorCode::usage, "write", path,
+                             "unsupported output format (use .png, .exr, .tif, .tga, .jpg, .bmp)");
+    if (!requested) return *default_output_type(input, path);
+    if (std::find(types.begin(), types.end(), *requested) == types.end()) {
+        std::string can;
+        for (PixelType t : types) can += (can.empty() ? "" : ", ") + std::string(to_string(t));
+        return Status::error(ErrorCode::usage, "--depth " + std::string(to_string(*requested)), path,
+                             "this format stores only " + can);
+    }
+    return *requested;
+}
+
+std::vector<std::pair<std::string, std::string>> provenance(const std::string& subcommand,
+                                                            const std::string& parameters) {
+    const std::string software = std::string("bumpkit ") + BUMPKIT_VERSION_STRING;
+    return {{"Software", software},
+            {"ImageDescription", "bumpkit " + subcommand + " " + parameters},
+            {"bumpkit:version", BUMPKIT_VERSION_STRING},
+            {"bumpkit:command", subcommand},
+            {"bumpkit:parameters", parameters}};
+}
+
+std::string depth_label(PixelType t) {
+    switch (t) {
+    case PixelType::u8: return "8-bit";
+    case PixelType::u16: return "16-bit";
+    case PixelType::f16: return "half";
+    default: return "float";
+    }
+}
+
+}  // namespace bumpkit::cli

@@ -1,0 +1,75 @@
+// Shared by the subcommand handlers: option helpers, error reporting, output
+// provenance. No algorithm code lives in cli/.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "bumpkit/bumpkit.hpp"
+
+namespace bumpkit::cli {
+
+/// What a subcommand handler runs once the command line parsed: returns the
+/// process exit code.
+using Action = std::function<int()>;
+
+/// Registers every subcommand; each sets `action` when selected.
+struct Registry {
+    CLI::App& app;
+    Action& action;
+};
+
+void add_from_height(Registry& r);
+void add_synth(Registry& r);
+
+/// Prints "bumpkit: error: <message>" to stderr; returns the exit code.
+int report(const Status& status);
+
+/// Prints a progress or result line unless --quiet.
+void inform(bool quiet, const std::string& line);
+
+/// An option taking one of EnumNames<E>'s spellings. The help text lists the
+/// choices and the default from the same table.
+template <class E>
+CLI::Option* add_enum(CLI::App* app, const std::string& name, E& value, const std::string& help) {
+    const std::string choices = enum_choices<E>();
+    auto* opt = app->add_option_function<std::string>(
+        name, [&value](const std::string& s) { value = *parse_enum<E>(s); },
+        help + " (" + choices + "; default " + std::string(to_string(value)) + ")");
+    opt->type_name("NAME");
+    opt->check(CLI::Validator(
+        [choices](std::string& s) -> std::string {
+            return parse_enum<E>(s) ? std::string() : "'" + s + "' is not one of " + choices;
+        },
+        ""));
+    return opt;
+}
+
+/// --threads, --simd, --max-pixels, --quiet: the options every file-processing
+/// subcommand takes.
+struct CommonOptions {
+    Execution exec;
+    ReadOptions read;
+    bool quiet = false;
+};
+void add_common_options(CLI::App* app, CommonOptions& o);
+
+/// --depth for outputs: resolves the requested type (if any) against the
+/// input's type and what the output format can store.
+Result<PixelType> resolve_output_type(std::optional<PixelType> requested, PixelType input,
+                                      const std::string& output_path);
+
+/// Provenance metadata for an output: Software, ImageDescription (the
+/// subcommand and its parameters) and bumpkit:* attributes.
+std::vector<std::pair<std::string, std::string>> provenance(const std::string& subcommand,
+                                                            const std::string& parameters);
+
+/// "8-bit", "16-bit", "half", "float".
+std::string depth_label(PixelType t);
+
+}  // namespace bumpkit::cli

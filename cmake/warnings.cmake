@@ -1,0 +1,20 @@
+# Warning flags live in one INTERFACE target that every bumpkit target links.
+add_library(bumpkit_warnings INTERFACE)
+target_compile_options(bumpkit_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion
+  -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
+  -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+if(BUMPKIT_WERROR)
+  target_compile_options(bumpkit_warnings INTERFACE -Werror)
+endif()
+
+# Numerics: no FMA contraction and no fast-math anywhere, so the AVX2 and the
+# baseline x86-64 code paths give bit-identical results (goldens depend on it).
+add_library(bumpkit_numerics INTERFACE)
+target_compile_options(bumpkit_numerics INTERFACE -ffp-contract=off -fno-math-errno)
+
+if(BUMPKIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()

@@ -1,0 +1,12 @@
+// bumpkit: umbrella header of the public library API.
+#pragma once
+
+#include "bumpkit/conventions.hpp"
+#include "bumpkit/enum_names.hpp"
+#include "bumpkit/execution.hpp"
+#include "bumpkit/height_to_normal.hpp"
+#include "bumpkit/image.hpp"
+#include "bumpkit/io.hpp"
+#include "bumpkit/status.hpp"
+#include "bumpkit/synth.hpp"
+#include "bumpkit/version.hpp"

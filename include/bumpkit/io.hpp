@@ -1,0 +1,94 @@
+// bumpkit: reading and writing image files (the OpenImageIO adapter).
+//
+// This is the only part of bumpkit that touches files. Conventions:
+// - Pixel values are read raw: no colour conversion, no gamma, and alpha is
+//   never premultiplied or un-premultiplied (OIIO's default for PNG and TGA is
+//   turned off on read and on write), because normal, height and gloss maps
+//   are data.
+// - Integer samples read as code / max, so 8- and 16-bit inputs keep every
+//   bit; the original sample type is reported in ImageInfo::type.
+// - The first subimage and MIP level is read.
+// - Writes are atomic: a temporary file in the target folder, renamed over the
+//   target only after the image was completely written. A failed write leaves
+//   no partial file and leaves an existing target untouched.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "bumpkit/image.hpp"
+#include "bumpkit/status.hpp"
+
+namespace bumpkit {
+
+/// Largest image (width x height) read unless the caller raises it: 2^30.
+inline constexpr std::uint64_t kDefaultMaxPixels = std::uint64_t{1} << 30;
+/// Most channels an input may have.
+inline constexpr int kMaxChannels = 64;
+
+struct ImageInfo {
+    int width = 0;
+    int height = 0;
+    int channels = 0;
+    int alpha_channel = -1;       ///< index of the alpha channel, -1 if none
+    PixelType type = PixelType::u8;  ///< closest PixelType of the stored samples
+    std::string format;           ///< OIIO format name: "png", "openexr", ...
+    std::vector<std::string> channel_names;
+    /// String-valued metadata of the file (name, value), e.g. provenance.
+    std::vector<std::pair<std::string, std::string>> attributes;
+
+    /// The value of attribute `name`, or "" when absent.
+    std::string attribute(const std::string& name) const;
+};
+
+struct ReadOptions {
+    std::uint64_t max_pixels = kDefaultMaxPixels;  ///< checked from the header, before any pixel is read
+};
+
+struct LoadedImage {
+    Image pixels;
+    ImageInfo info;
+};
+
+/// Reads the header only (size, channels, type, metadata), checking limits.
+Result<ImageInfo> read_image_info(const std::string& path, const ReadOptions& options = {});
+
+/// Reads the whole image as float samples (see conventions above).
+Result<LoadedImage> read_image(const std::string& path, const ReadOptions& options = {});
+
+struct WriteOptions {
+    /// Stored sample type. Must match the buffer: u8 and u16 buffers are
+    /// written as is; f32 buffers as f32 or rounded to f16.
+    PixelType type = PixelType::u8;
+    /// Compression effort where the format has one (PNG zlib level 0-9,
+    /// EXR/TIFF zip level); -1 uses the format's default (PNG: 6).
+    int compression = -1;
+    /// Metadata written where the format allows (PNG text chunks, TIFF and
+    /// EXR attributes): provenance such as ("Software", "bumpkit 0.1.0").
+    std::vector<std::pair<std::string, std::string>> metadata;
+    /// Files this write must never replace (the inputs of the run).
+    std::vector<std::string> protected_paths;
+    /// Channel names (default R, G, B, A by count).
+    std::vector<std::string> channel_names;
+};
+
+/// Sample types the format chosen by `path`'s extension can store, best
+/// first. Unknown extensions give an empty list.
+std::vector<PixelType> storable_types(const std::string& path);
+
+/// The stored type an output gets when none is requested: the input's own
+/// type when the format stores it (a 16-bit input stays 16-bit); else, for a
+/// float input, 16-bit, then 8-bit; for an integer input, half, then 8-bit.
+/// Empty when the format is unknown.
+std::optional<PixelType> default_output_type(PixelType input, const std::string& path);
+
+/// Writes atomically (see above). Refuses to write over a protected path.
+Status write_image(const std::string& path, const PixelBuffer& pixels, const WriteOptions& options);
+
+/// True when both paths name the same existing file, or the same path.
+bool same_file(const std::string& a, const std::string& b);
+
+}  // namespace bumpkit

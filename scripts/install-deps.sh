@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package bumpkit needs to build, test and benchmark.
+# Run as root on a fresh machine; safe to re-run (apt skips what is present).
+#   scripts/install-deps.sh          build + test dependencies
+#   scripts/install-deps.sh --bench  also the tools the comparison benchmarks use
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libopenimageio-dev   # all image I/O (pulls in OpenEXR and OpenColorIO)
+  libopencolorio-dev   # all colour conversion
+  libopenexr-dev       # float images, read/written through OIIO
+  libcli11-dev         # command line
+  libglm-dev           # vector math
+  libgtest-dev libgmock-dev  # tests
+  libbenchmark-dev     # benchmarks
+  clang-format         # formatting check run by the test suite
+)
+if [[ "${1:-}" == "--bench" ]]; then
+  # Baselines for docs/performance.md: oiiotool (decode+encode cost),
+  # OpenCV/numpy (the script a technical artist would write), hyperfine.
+  packages+=(openimageio-tools python3-opencv python3-numpy hyperfine time)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  export DEBIAN_FRONTEND=noninteractive
+  SUDO=""
+  [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

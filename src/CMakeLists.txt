@@ -1,0 +1,24 @@
+add_library(bumpkit STATIC
+  conventions.cpp
+  execution.cpp
+  height_prep.cpp
+  height_to_normal.cpp
+  height_to_normal_reference.cpp
+  image.cpp
+  io_oiio.cpp
+  status.cpp
+  synth.cpp
+)
+add_library(bumpkit::bumpkit ALIAS bumpkit)
+target_include_directories(bumpkit
+  PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(bumpkit PUBLIC cxx_std_20)
+target_link_libraries(bumpkit
+  PRIVATE
+    PkgConfig::OIIO PkgConfig::OCIO PkgConfig::OPENEXR glm::glm
+    $<BUILD_INTERFACE:bumpkit_warnings> $<BUILD_INTERFACE:bumpkit_numerics>
+  PUBLIC Threads::Threads)

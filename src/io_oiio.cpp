@@ -1,0 +1,272 @@
+// The OpenImageIO adapter: the only code in bumpkit that touches image files.
+// OIIO errors and exceptions stop here and become a one-line Status.
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <filesystem>
+#include <span>
+#include <system_error>
+#include <unistd.h>
+
+#include "bumpkit/io.hpp"
+
+namespace bumpkit {
+namespace {
+
+namespace fs = std::filesystem;
+using OIIO::ImageInput;
+using OIIO::ImageOutput;
+using OIIO::ImageSpec;
+using OIIO::TypeDesc;
+
+// OIIO messages may span lines; our errors are one line.
+std::string one_line(std::string s) {
+    std::replace(s.begin(), s.end(), '\n', ' ');
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+    return s.empty() ? std::string("unknown image library error") : s;
+}
+
+Status input_error(const std::string& path, std::string cause) {
+    return Status::error(ErrorCode::input, "read", path, std::move(cause));
+}
+
+Status output_error(const std::string& path, std::string cause) {
+    return Status::error(ErrorCode::output, "write", path, std::move(cause));
+}
+
+PixelType pixel_type_of(TypeDesc t) {
+    if (t.basetype == TypeDesc::UINT8 || t.basetype == TypeDesc::INT8) return PixelType::u8;
+    if (t.basetype == TypeDesc::UINT16 || t.basetype == TypeDesc::INT16) return PixelType::u16;
+    if (t.basetype == TypeDesc::HALF) return PixelType::f16;
+    return PixelType::f32;
+}
+
+TypeDesc type_desc(PixelType t) {
+    switch (t) {
+    case PixelType::u8: return TypeDesc::UINT8;
+    case PixelType::u16: return TypeDesc::UINT16;
+    case PixelType::f16: return TypeDesc::HALF;
+    default: return TypeDesc::FLOAT;
+    }
+}
+
+// Checks that the path is a non-empty regular file before OIIO sees it, so
+// the common mistakes get a precise cause.
+Status check_input_file(const std::string& path) {
+    std::error_code ec;
+    const auto st = fs::status(path, ec);
+    if (!fs::exists(st)) return input_error(path, "no such file");
+    if (fs::is_directory(st)) return input_error(path, "is a directory, not an image file");
+    if (!fs::is_regular_file(st)) return input_error(path, "not a regular file");
+    if (fs::file_size(path, ec) == 0) return input_error(path, "empty file (0 bytes)");
+    return {};
+}
+
+ImageInput::unique_ptr open_input(const std::string& path, Status& status) {
+    ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);  // never premultiply on read
+    auto in = ImageInput::open(path, &config);
+    if (!in) status = input_error(path, "not a readable image: " + one_line(OIIO::geterror()));
+    return in;
+}
+
+Result<ImageInfo> info_from_spec(const std::string& path, const ImageInput& in,
+                                 const ReadOptions& o) {
+    const ImageSpec& spec = in.spec();
+    if (spec.width <= 0 || spec.height <= 0)
+        return input_error(path, "image has no pixels (" + std::to_string(spec.width) + "x" +
+                                     std::to_string(spec.height) + ")");
+    if (spec.depth > 1) return input_error(path, "volume images are not supported");
+    if (spec.deep) return input_error(path, "deep images are not supported");
+    if (spec.nchannels < 1 || spec.nchannels > kMaxChannels)
+        return input_error(path, std::to_string(spec.nchannels) + " channels (at most " +
+                                     std::to_string(kMaxChannels) + " are read)");
+    const auto pixels = static_cast<std::uint64_t>(spec.width) * static_cast<std::uint64_t>(spec.height);
+    if (pixels > o.max_pixels)
+        return input_error(path, std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                                     " exceeds --max-pixels " + std::to_string(o.max_pixels));
+    ImageInfo info;
+    info.width = spec.width;
+    info.height = spec.height;
+    info.channels = spec.nchannels;
+    info.alpha_channel = spec.alpha_channel;
+    info.type = pixel_type_of(spec.format);
+    info.format = in.format_name();
+    for (int c = 0; c < spec.nchannels; ++c)
+        info.channel_names.push_back(c < static_cast<int>(spec.channelnames.size())
+                                         ? spec.channelnames[static_cast<std::size_t>(c)]
+                                         : std::string());
+    for (const auto& p : spec.extra_attribs)
+        if (p.type() == TypeDesc::STRING) info.attributes.emplace_back(p.name().string(), p.get_string());
+    return info;
+}
+
+std::string lower_extension(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return ext;
+}
+
+std::string temp_name_for(const fs::path& target) {
+    static std::atomic<unsigned> counter{0};
+    // Hidden, marked and unique per process and call; never a valid output name.
+    std::string name(1, '.');  // (built with append: GCC 12 warns falsely on "." + string)
+    name.append(target.filename().string());
+    name.append(".bumpkit-tmp-");
+    name.append(std::to_string(::getpid()));
+    name.append("-");
+    name.append(std::to_string(counter.fetch_add(1)));
+    return name;
+}
+
+void set_compression(ImageSpec& spec, const std::string& ext, int level) {
+    if (level < 0) return;
+    if (ext == ".png") spec.attribute("png:compressionLevel", std::min(level, 9));
+    if (ext == ".tif" || ext == ".tiff") spec.attribute("compression", "zip:" + std::to_string(std::clamp(level, 1, 9)));
+}
+
+Status check_output_target(const std::string& path, const WriteOptions& o) {
+    for (const std::string& p : o.protected_paths)
+        if (same_file(p, path)) return output_error(path, "refusing to overwrite an input file");
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) return output_error(path, "is a directory");
+    fs::path dir = fs::path(path).parent_path();
+    if (dir.empty()) dir = ".";
+    if (!fs::is_directory(dir, ec)) return output_error(path, "folder does not exist");
+    const auto types = storable_types(path);
+    if (types.empty())
+        return Status::error(ErrorCode::usage, "write", path,
+                             "unsupported output format (use .png, .exr, .tif, .tga, .jpg, .bmp)");
+    if (std::find(types.begin(), types.end(), o.type) == types.end())
+        return Status::error(ErrorCode::usage, "write", path,
+                             "this format cannot store --depth " + std::string(to_string(o.type)));
+    return {};
+}
+
+ImageSpec make_spec(const PixelBuffer& px, const WriteOptions& o, const std::string& ext) {
+    ImageSpec spec(px.width(), px.height(), px.channels(), type_desc(o.type));
+    if (!o.channel_names.empty()) spec.channelnames = o.channel_names;
+    spec.alpha_channel = px.channels() == 4 ? 3 : (px.channels() == 2 ? 1 : -1);
+    spec.attribute("oiio:UnassociatedAlpha", 1);  // never un-premultiply on write
+    set_compression(spec, ext, o.compression);
+    for (const auto& [name, value] : o.metadata) spec.attribute(name, value);
+    return spec;
+}
+
+TypeDesc buffer_type(const PixelBuffer& px) {
+    switch (px.type()) {
+    case PixelType::u8: return TypeDesc::UINT8;
+    case PixelType::u16: return TypeDesc::UINT16;
+    default: return TypeDesc::FLOAT;
+    }
+}
+
+// Writes `px` to `temp` in the format `target` names.
+Status write_to(const std::string& target, const std::string& temp, const PixelBuffer& px,
+                const WriteOptions& o) {
+    auto out = ImageOutput::create(target);
+    if (!out) return output_error(target, "no writer for this format: " + one_line(OIIO::geterror()));
+    const ImageSpec spec = make_spec(px, o, lower_extension(target));
+    if (!out->open(temp, spec)) return output_error(target, one_line(out->geterror()));
+    const bool wrote = out->write_image(buffer_type(px), px.bytes());
+    const bool closed = out->close();
+    if (!wrote || !closed) return output_error(target, one_line(out->geterror()));
+    return {};
+}
+
+}  // namespace
+
+std::string ImageInfo::attribute(const std::string& name) const {
+    for (const auto& [n, v] : attributes)
+        if (n == name) return v;
+    return {};
+}
+
+Result<ImageInfo> read_image_info(const std::string& path, const ReadOptions& o) {
+    if (Status s = check_input_file(path); !s) return s;
+    try {
+        Status status;
+        auto in = open_input(path, status);
+        if (!in) return status;
+        return info_from_spec(path, *in, o);
+    } catch (const std::exception& e) {
+        return input_error(path, one_line(e.what()));
+    }
+}
+
+Result<LoadedImage> read_image(const std::string& path, const ReadOptions& o) {
+    if (Status s = check_input_file(path); !s) return s;
+    try {
+        Status status;
+        auto in = open_input(path, status);
+        if (!in) return status;
+        auto info = info_from_spec(path, *in, o);
+        if (!info) return info.status();
+        LoadedImage img;
+        img.info = std::move(info).value();
+        img.pixels = Image(img.info.width, img.info.height, img.info.channels);
+        if (!in->read_image(0, 0, 0, img.info.channels, TypeDesc::FLOAT, img.pixels.data()))
+            return input_error(path, "corrupt or truncated image: " + one_line(in->geterror()));
+        return img;
+    } catch (const std::bad_alloc&) {
+        return input_error(path, "out of memory while reading");
+    } catch (const std::exception& e) {
+        return input_error(path, one_line(e.what()));
+    }
+}
+
+std::vector<PixelType> storable_types(const std::string& path) {
+    const std::string ext = lower_extension(path);
+    if (ext == ".png" || ext == ".ppm" || ext == ".pgm") return {PixelType::u8, PixelType::u16};
+    if (ext == ".tif" || ext == ".tiff")
+        return {PixelType::u8, PixelType::u16, PixelType::f16, PixelType::f32};
+    if (ext == ".exr") return {PixelType::f16, PixelType::f32};
+    if (ext == ".tga" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp") return {PixelType::u8};
+    return {};
+}
+
+std::optional<PixelType> default_output_type(PixelType input, const std::string& path) {
+    const auto types = storable_types(path);
+    auto has = [&](PixelType t) { return std::find(types.begin(), types.end(), t) != types.end(); };
+    if (types.empty()) return std::nullopt;
+    if (has(input)) return input;
+    if (input == PixelType::f32 && has(PixelType::f16)) return PixelType::f16;
+    const PixelType order_float[] = {PixelType::u16, PixelType::u8};
+    const PixelType order_int[] = {PixelType::f16, PixelType::u16, PixelType::u8};
+    for (PixelType t : is_float(input) ? std::span<const PixelType>(order_float)
+                                       : std::span<const PixelType>(order_int))
+        if (has(t)) return t;
+    return types.front();
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+    std::error_code ec;
+    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+    return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+}
+
+Status write_image(const std::string& path, const PixelBuffer& px, const WriteOptions& o) {
+    if (Status s = check_output_target(path, o); !s) return s;
+    const bool float_buffer = px.type() == PixelType::f32;
+    if (float_buffer != is_float(o.type) || (!float_buffer && px.type() != o.type))
+        return Status::error(ErrorCode::internal, "write", path, "buffer type does not match --depth");
+    const fs::path target(path);
+    const fs::path temp = target.parent_path() / temp_name_for(target);
+    Status s;
+    try {
+        s = write_to(path, temp.string(), px, o);
+    } catch (const std::exception& e) {
+        s = output_error(path, one_line(e.what()));
+    }
+    std::error_code ec;
+    if (s) {
+        fs::rename(temp, target, ec);
+        if (ec) s = output_error(path, "cannot move the finished file into place: " + ec.message());
+    }
+    if (!s) fs::remove(temp, ec);
+    return s;
+}
+
+}  // namespace bumpkit
