@@ -10,8 +10,11 @@ endif()
 
 # Numerics: no FMA contraction and no fast-math anywhere, so the AVX2 and the
 # baseline x86-64 code paths give bit-identical results (goldens depend on it).
+# -fno-math-errno and -fno-trapping-math change no result (bumpkit reads
+# neither errno nor FP exception flags); they let branch-free selects around
+# sqrt and division vectorize.
 add_library(bumpkit_numerics INTERFACE)
-target_compile_options(bumpkit_numerics INTERFACE -ffp-contract=off -fno-math-errno)
+target_compile_options(bumpkit_numerics INTERFACE -ffp-contract=off -fno-math-errno -fno-trapping-math)
 
 if(BUMPKIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer

@@ -1,4 +1,6 @@
 // Validation and input preparation shared by every height_to_normal path.
+#include <atomic>
+#include <cfloat>
 #include <charconv>
 #include <cmath>
 #include <string>
@@ -11,78 +13,31 @@ namespace detail {
 
 namespace {
 
-std::array<double, 2 * kMaxKernelRadius + 1> binomial_taps(int length) {
-    // Row `length - 1` of Pascal's triangle, centred in the tap array.
-    std::array<double, 2 * kMaxKernelRadius + 1> taps{};
-    std::vector<double> row{1.0};
-    for (int i = 1; i < length; ++i) {
-        std::vector<double> next(row.size() + 1, 0.0);
-        for (std::size_t j = 0; j < row.size(); ++j) {
-            next[j] += row[j];
-            next[j + 1] += row[j];
-        }
-        row = next;
-    }
-    const int r = (length - 1) / 2;
-    for (int j = 0; j < length; ++j) taps[static_cast<std::size_t>(kMaxKernelRadius - r + j)] = row[static_cast<std::size_t>(j)];
-    return taps;
-}
-
-// Sobel of odd size n: smoothing binomial(n), derivative binomial(n-2) * [-1 0 1].
-SeparableTerm sobel_term(int n, double weight) {
+SeparableTerm normalized(const KernelTaps& k, double weight) {
     SeparableTerm t;
-    t.radius = (n - 1) / 2;
+    t.radius = k.radius;
     t.weight = weight;
-    const auto s = binomial_taps(n);
-    const auto b = binomial_taps(n - 2);
-    for (std::size_t i = 0; i < s.size(); ++i) {
-        t.smooth[i] = s[i];
-        const double left = i + 1 < b.size() ? b[i + 1] : 0.0;  // b shifted right
-        const double right = i >= 1 ? b[i - 1] : 0.0;          // b shifted left
-        t.derive[i] = right - left;
+    for (int j = 0; j <= 2 * k.radius; ++j) {
+        const auto i = static_cast<std::size_t>(j);
+        t.smooth[i] = static_cast<double>(k.smooth[i]) / k.smooth_sum();
+        t.derive[i] = static_cast<double>(k.derive[i]) / k.derive_moment();
     }
-    return t;
-}
-
-void normalize(SeparableTerm& t) {
-    double s = 0.0, d = 0.0;
-    for (int k = -kMaxKernelRadius; k <= kMaxKernelRadius; ++k) {
-        s += t.smooth[static_cast<std::size_t>(k + kMaxKernelRadius)];
-        d += k * t.derive[static_cast<std::size_t>(k + kMaxKernelRadius)];
-    }
-    for (auto& v : t.smooth) v /= s;
-    for (auto& v : t.derive) v /= d;
-}
-
-// A 3-tap term with the given smoothing weights and the [-1 0 1] derivative.
-SeparableTerm three_tap(double side, double centre) {
-    SeparableTerm t;
-    t.radius = 1;
-    t.smooth[kMaxKernelRadius - 1] = side;
-    t.smooth[kMaxKernelRadius] = centre;
-    t.smooth[kMaxKernelRadius + 1] = side;
-    t.derive[kMaxKernelRadius - 1] = -1.0;
-    t.derive[kMaxKernelRadius + 1] = 1.0;
     return t;
 }
 
 }  // namespace
 
 std::vector<SeparableTerm> kernel_terms(GradientKernel kernel) {
-    std::vector<SeparableTerm> terms;
     switch (kernel) {
-    case GradientKernel::central: terms = {three_tap(0.0, 1.0)}; break;
-    case GradientKernel::sobel: terms = {sobel_term(3, 1.0)}; break;
-    case GradientKernel::scharr: terms = {three_tap(3.0, 10.0)}; break;
-    case GradientKernel::prewitt: terms = {three_tap(1.0, 1.0)}; break;
-    case GradientKernel::sobel5: terms = {sobel_term(5, 1.0)}; break;
-    case GradientKernel::multiscale:
-        terms = {sobel_term(3, 8.0 / 15.0), sobel_term(5, 4.0 / 15.0), sobel_term(7, 2.0 / 15.0),
-                 sobel_term(9, 1.0 / 15.0)};
-        break;
+    case GradientKernel::central: return {normalized(kCentral, 1.0)};
+    case GradientKernel::sobel: return {normalized(kSobel3, 1.0)};
+    case GradientKernel::scharr: return {normalized(kScharr, 1.0)};
+    case GradientKernel::prewitt: return {normalized(kPrewitt, 1.0)};
+    case GradientKernel::sobel5: return {normalized(kSobel5, 1.0)};
+    case GradientKernel::multiscale: break;
     }
-    for (auto& t : terms) normalize(t);
-    return terms;
+    return {normalized(kSobel3, kMultiscaleWeights[0]), normalized(kSobel5, kMultiscaleWeights[1]),
+            normalized(kSobel7, kMultiscaleWeights[2]), normalized(kSobel9, kMultiscaleWeights[3])};
 }
 
 int alpha_index(int channels) noexcept {
@@ -146,6 +101,27 @@ std::string describe(const HeightToNormalOptions& o) {
     return s;
 }
 
+namespace detail {
+
+Status nonfinite_height_error(ConstImageView in, const HeightToNormalOptions& o, long bad_texels) {
+    const int index = channel_index(o.channel, in.channels);
+    const int first = index >= 0 ? index : 0;
+    const int last = index >= 0 ? index : 2;
+    for (int y = 0; y < in.height; ++y)
+        for (int x = 0; x < in.width; ++x)
+            for (int c = first; c <= last; ++c)
+                if (!std::isfinite(in.row(y)[static_cast<std::ptrdiff_t>(x) * in.channels + c]))
+                    return Status::error(ErrorCode::input, "from-height", "",
+                                         "NaN/Inf height texels (first at x=" + std::to_string(x) +
+                                             ", y=" + std::to_string(y) +
+                                             "); use --nan-as VALUE to replace them");
+    return Status::error(ErrorCode::input, "from-height", "",
+                         std::to_string(bad_texels) +
+                             " texels have slopes too large for float (heights near 1e19 or more)");
+}
+
+}  // namespace detail
+
 double texel_gain(const HeightToNormalOptions& o, int width) noexcept {
     return o.texel_strength ? *o.texel_strength : o.strength * width;
 }
@@ -166,31 +142,7 @@ Status validate_height_input(ConstImageView in, const HeightToNormalOptions& o) 
                              "strength must be in [0, " + std::to_string(kMaxStrength) + "]");
     if (o.nan_as && !std::isfinite(*o.nan_as))
         return Status::error(ErrorCode::usage, what, "", "--nan-as must be a finite number");
-    if (o.nan_as) return {};
 
-    // Count non-finite heights in the channels the result reads.
-    const int index = detail::channel_index(o.channel, in.channels);
-    const int first = index >= 0 ? index : 0;
-    const int last = index >= 0 ? index : 2;
-    long bad = 0;
-    int first_x = -1, first_y = -1;
-    for (int y = 0; y < in.height; ++y) {
-        const float* row = in.row(y);
-        for (int x = 0; x < in.width; ++x) {
-            const float* p = row + static_cast<std::ptrdiff_t>(x) * in.channels;
-            bool finite = true;
-            for (int c = first; c <= last; ++c) finite = finite && std::isfinite(p[c]);
-            if (!finite && bad++ == 0) {
-                first_x = x;
-                first_y = y;
-            }
-        }
-    }
-    if (bad > 0)
-        return Status::error(ErrorCode::input, what, "",
-                             std::to_string(bad) + " NaN/Inf height texels (first at x=" +
-                                 std::to_string(first_x) + ", y=" + std::to_string(first_y) +
-                                 "); use --nan-as VALUE to replace them");
     return {};
 }
 

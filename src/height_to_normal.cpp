@@ -1,134 +1,132 @@
 // Height map -> normal map: the fast path.
 //
-// Based on: separable gradient filters evaluated with a rolling set of input
-// rows (DirectXTex ComputeNMap keeps a row window the same way). Per output
-// row: a vertical pass over 2R+1 input rows gives the smoothed row S and the
+// Based on: separable gradient filters over a rolling set of input rows
+// (DirectXTex ComputeNMap keeps a row window the same way). Per output row:
+// a vertical pass over 2R+1 input rows gives the smoothed row S and the
 // derived row D, both padded by R texels whose values the edge mode decides,
 // so the horizontal pass and the normalize-and-encode pass have no branches.
-// Rows are independent, so the result does not depend on the thread count.
+// Kernel taps are compile-time integers (height_kernels.hpp): zero taps
+// vanish, unit taps cost an add, and the scale to slope units is folded into
+// the gain. Rows are independent, so the result does not depend on the
+// thread count.
+#include <algorithm>
 #include <array>
+#include <atomic>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "height_kernels.hpp"
+#include "interleave.hpp"
 #include "parallel.hpp"
 #include "simd.hpp"
 
 namespace bumpkit {
 namespace {
 
-using detail::kMaxKernelRadius;
-
-constexpr int kTaps = 2 * kMaxKernelRadius + 1;
-
-struct TermF {
-    int radius = 1;
-    float smooth[kTaps] = {};
-    float derive[kTaps] = {};
-    float weight = 1.0f;
-};
+using detail::KernelTaps;
 
 // Everything a row task needs, fixed before the parallel loop.
 struct Plan {
-    ConstImageView height;       // one channel
-    ConstImageView source;       // the original input (alpha lives here)
-    int alpha = -1;              // alpha channel in source, -1 = no alpha output
+    ConstImageView height;   // one channel
+    ConstImageView source;   // the original input (alpha lives here)
+    int alpha = -1;          // alpha channel in source, -1 = no alpha output
     EdgeMode edge = EdgeMode::wrap;
-    float kx = 1.0f, ky = 1.0f;  // n = normalize(-kx gx, ky gy, 1)
-    std::vector<TermF> terms;
-    int max_radius = 1;
+    GradientKernel kernel = GradientKernel::sobel;
+    double gain_x = 1.0;     // n = normalize(-gain_x g_x, gain_y g_y, 1), slope units
+    double gain_y = 1.0;
+    bool stream = false;     // output far larger than the caches: non-temporal stores
 };
 
+// Outputs above this size bypass the caches when stored (a hint; the bytes
+// written are the same either way).
+constexpr std::size_t kStreamBytes = std::size_t{32} << 20;
+
+// Per-task rows: padded S and D, blended gradients, planar codes.
+template <class T>
 struct Scratch {
     std::vector<float> s, d, gx, gy;
-    explicit Scratch(const Plan& p)
-        : s(static_cast<std::size_t>(p.height.width + 2 * p.max_radius)),
-          d(s.size()),
-          gx(static_cast<std::size_t>(p.height.width)),
-          gy(gx.size()) {}
+    std::vector<T> r, g, b;
+    explicit Scratch(int w)
+        : s(static_cast<std::size_t>(w + 2 * detail::kMaxKernelRadius)), d(s.size()),
+          gx(static_cast<std::size_t>(w)), gy(gx.size()), r(gx.size()), g(gx.size()), b(gx.size()) {}
+    float* s_row() { return s.data() + detail::kMaxKernelRadius; }  // element 0 of S
+    float* d_row() { return d.data() + detail::kMaxKernelRadius; }
 };
 
-// Vertical pass for one term: S = sum smooth[j] * row[j], D = sum derive[j] * row[j].
-template <int R>
-BUMPKIT_INLINE void vertical(const float* const* rows, const TermF& t, int w,
-                             float* __restrict s, float* __restrict d) {
-    const float* sm = t.smooth + (kMaxKernelRadius - R);
-    const float* de = t.derive + (kMaxKernelRadius - R);
-    for (int x = 0; x < w; ++x) {
-        float as = 0.0f, ad = 0.0f;
-        for (int j = 0; j < 2 * R + 1; ++j) {
-            const float v = rows[j][x];
-            as += sm[j] * v;
-            ad += de[j] * v;
-        }
-        s[x] = as;
-        d[x] = ad;
+// sum_j taps[j] * value(j) for j in [0, N), unrolled at compile time: zero
+// taps are skipped, +-1 taps add or subtract, the first term initializes.
+constexpr int first_nonzero(const std::array<int, 9>& taps, int n) {
+    for (int j = 0; j < n; ++j)
+        if (taps[static_cast<std::size_t>(j)] != 0) return j;
+    return n;
+}
+
+template <const std::array<int, 9>& Taps, int J, int N, class F>
+BUMPKIT_INLINE float dot_rest(float acc, const F& value) {
+    if constexpr (J == N) {
+        return acc;
+    } else {
+        constexpr int t = Taps[J];
+        if constexpr (t == 0) return dot_rest<Taps, J + 1, N>(acc, value);
+        else if constexpr (t == 1) return dot_rest<Taps, J + 1, N>(acc + value(J), value);
+        else if constexpr (t == -1) return dot_rest<Taps, J + 1, N>(acc - value(J), value);
+        else return dot_rest<Taps, J + 1, N>(acc + static_cast<float>(t) * value(J), value);
     }
 }
 
-// Horizontal pass: gx (+)= weight * derive (x) S, gy (+)= weight * smooth (x) D.
-// s and d point at the padded buffers' element -R.
-template <int R, bool Accumulate>
-BUMPKIT_INLINE void horizontal(const float* __restrict s, const float* __restrict d,
-                               const TermF& t, int w, float* __restrict gx,
-                               float* __restrict gy) {
-    const float* sm = t.smooth + (kMaxKernelRadius - R);
-    const float* de = t.derive + (kMaxKernelRadius - R);
-    const float wt = t.weight;
-    for (int x = 0; x < w; ++x) {
-        float ax = 0.0f, ay = 0.0f;
-        for (int k = 0; k < 2 * R + 1; ++k) {
-            ax += de[k] * s[x + k];
-            ay += sm[k] * d[x + k];
-        }
-        if constexpr (Accumulate) {
-            gx[x] += wt * ax;
-            gy[x] += wt * ay;
-        } else {
-            gx[x] = wt * ax;
-            gy[x] = wt * ay;
-        }
-    }
+template <const std::array<int, 9>& Taps, int N, class F>
+BUMPKIT_INLINE float dot(const F& value) {
+    constexpr int j0 = first_nonzero(Taps, N);
+    static_assert(j0 < N, "a filter needs a nonzero tap");
+    constexpr int t = Taps[j0];
+    const float first = t == 1 ? value(j0) : (t == -1 ? -value(j0) : static_cast<float>(t) * value(j0));
+    return dot_rest<Taps, j0 + 1, N>(first, value);
 }
 
-// Fill the R texels of padding on both sides of a padded row per the edge mode.
-BUMPKIT_INLINE void pad_row(float* padded, int w, int r, EdgeMode edge) {
-    float* row = padded + r;
-    for (int i = 1; i <= r; ++i) {
-        row[-i] = row[detail::resolve_edge(-i, w, edge)];
-        row[w - 1 + i] = row[detail::resolve_edge(w - 1 + i, w, edge)];
-    }
-}
-
-template <int R>
-BUMPKIT_INLINE void term_row(const Plan& p, const TermF& t, int y, Scratch& sc, bool first) {
+// Vertical pass: S[x] = smooth . column, D[x] = derive . column, then padding.
+template <const KernelTaps& K>
+BUMPKIT_INLINE void vertical(const Plan& p, int y, float* __restrict s, float* __restrict d) {
+    constexpr int R = K.radius, N = 2 * R + 1;
+    std::array<const float*, static_cast<std::size_t>(N)> rows;
+    for (int j = 0; j < N; ++j)
+        rows[static_cast<std::size_t>(j)] = p.height.row(detail::resolve_edge(y + j - R, p.height.height, p.edge));
     const int w = p.height.width;
-    std::array<const float*, static_cast<std::size_t>(2 * R + 1)> rows;
-    for (int j = 0; j < 2 * R + 1; ++j)
-        rows[static_cast<std::size_t>(j)] =
-            p.height.row(detail::resolve_edge(y + j - R, p.height.height, p.edge));
-    float* s = sc.s.data() + (p.max_radius - R);
-    float* d = sc.d.data() + (p.max_radius - R);
-    vertical<R>(rows.data(), t, w, s + R, d + R);
-    pad_row(s, w, R, p.edge);
-    pad_row(d, w, R, p.edge);
-    if (first)
-        horizontal<R, false>(s, d, t, w, sc.gx.data(), sc.gy.data());
-    else
-        horizontal<R, true>(s, d, t, w, sc.gx.data(), sc.gy.data());
+    for (int x = 0; x < w; ++x) {
+        auto column = [&](int j) { return rows[static_cast<std::size_t>(j)][x]; };
+        s[x] = dot<K.smooth, N>(column);
+        d[x] = dot<K.derive, N>(column);
+    }
+    for (int i = 1; i <= R; ++i) {
+        s[-i] = s[detail::resolve_edge(-i, w, p.edge)];
+        d[-i] = d[detail::resolve_edge(-i, w, p.edge)];
+        s[w - 1 + i] = s[detail::resolve_edge(w - 1 + i, w, p.edge)];
+        d[w - 1 + i] = d[detail::resolve_edge(w - 1 + i, w, p.edge)];
+    }
+}
+
+// Horizontal taps at x of the padded rows: (derive . S, smooth . D).
+template <const KernelTaps& K>
+BUMPKIT_INLINE std::pair<float, float> horizontal(const float* s, const float* d, int x) {
+    constexpr int R = K.radius, N = 2 * R + 1;
+    auto sv = [&](int k) { return s[x + k - R]; };
+    auto dv = [&](int k) { return d[x + k - R]; };
+    return {dot<K.derive, N>(sv), dot<K.smooth, N>(dv)};
 }
 
 // Stored sample of a signed component (T integer: unorm code; float: as is).
+// round((n * 0.5 + 0.5) * max), halves up. Needs no clamp: n comes from a
+// normalization, so |n| <= 1 + 2 ulp and v stays in [0.5 - 1e-4, max + 0.5 + 1e-4],
+// whose truncation is always a valid code.
 template <class T>
 BUMPKIT_INLINE T encode(float n) {
     if constexpr (std::is_same_v<T, float>) {
         return n;
     } else {
         constexpr float max = sizeof(T) == 1 ? 255.0f : 65535.0f;
-        // round((n * 0.5 + 0.5) * max), halves up; clamp guards |n| > 1 by an ulp.
-        float v = n * (0.5f * max) + (0.5f * max + 0.5f);
-        v = v < 0.0f ? 0.0f : (v > max ? max : v);
+        const float v = n * (0.5f * max) + (0.5f * max + 0.5f);
         return static_cast<T>(static_cast<int>(v));
     }
 }
@@ -140,79 +138,162 @@ BUMPKIT_INLINE T encode_alpha(float a) {
     } else {
         constexpr float max = sizeof(T) == 1 ? 255.0f : 65535.0f;
         float v = a * max + 0.5f;
-        v = v < 0.0f ? 0.0f : (v > max ? max : v);
+        v = v > 0.0f ? v : 0.0f;  // NaN -> 0
+        v = v < max ? v : max;
         return static_cast<T>(static_cast<int>(v));
     }
 }
 
-template <class T, int C>
-BUMPKIT_INLINE void finalize_row(const Plan& p, const Scratch& sc, int y, T* __restrict out) {
+// Normalizes (nx, ny, 1) and stores the planar codes of texel x. A texel
+// whose slope is not finite (non-finite heights nearby) stores the flat
+// normal and is counted, so no NaN can reach a code.
+template <class T>
+BUMPKIT_INLINE int store_normal(float nx, float ny, int x, T* __restrict r, T* __restrict g,
+                                T* __restrict b) {
+    const float len2 = nx * nx + ny * ny + 1.0f;
+    const bool finite = len2 <= FLT_MAX;  // false for NaN and Inf
+    // Computed for every lane, then selected (branch-free, so it vectorizes;
+    // cmake/warnings.cmake sets -fno-trapping-math for the same reason).
+    const float root = 1.0f / std::sqrt(len2);
+    const float inv = finite ? root : 1.0f;
+    r[x] = encode<T>(finite ? nx * inv : 0.0f);
+    g[x] = encode<T>(finite ? ny * inv : 0.0f);
+    b[x] = encode<T>(inv);
+    return finite ? 0 : 1;
+}
+
+// Planar codes (+ alpha) -> the interleaved output row.
+template <class T, int C, bool Avx2>
+BUMPKIT_INLINE void store_row(const Plan& p, Scratch<T>& sc, int y, T* __restrict out) {
     const int w = p.height.width;
-    const float* gx = sc.gx.data();
-    const float* gy = sc.gy.data();
-    const float kx = -p.kx, ky = p.ky;
-    for (int x = 0; x < w; ++x) {
-        const float nx = kx * gx[x];
-        const float ny = ky * gy[x];
-        const float inv = 1.0f / std::sqrt(nx * nx + ny * ny + 1.0f);
-        out[C * x + 0] = encode<T>(nx * inv);
-        out[C * x + 1] = encode<T>(ny * inv);
-        out[C * x + 2] = encode<T>(inv);
-    }
-    if constexpr (C == 4) {
+    if constexpr (C == 3) {
+        detail::interleave3<Avx2>(sc.r.data(), sc.g.data(), sc.b.data(), out, w, p.stream);
+    } else {
         const float* src = p.source.row(y) + p.alpha;
         const auto stride = static_cast<std::ptrdiff_t>(p.source.channels);
-        for (int x = 0; x < w; ++x) out[4 * x + 3] = encode_alpha<T>(src[x * stride]);
-    }
-}
-
-template <class T, int C>
-BUMPKIT_INLINE void rows_impl(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t out_stride) {
-    Scratch sc(p);
-    for (int y = y0; y < y1; ++y) {
-        bool first = true;
-        for (const TermF& t : p.terms) {
-            switch (t.radius) {
-            case 1: term_row<1>(p, t, y, sc, first); break;
-            case 2: term_row<2>(p, t, y, sc, first); break;
-            case 3: term_row<3>(p, t, y, sc, first); break;
-            default: term_row<4>(p, t, y, sc, first); break;
-            }
-            first = false;
+        for (int x = 0; x < w; ++x) {
+            out[4 * x + 0] = sc.r[static_cast<std::size_t>(x)];
+            out[4 * x + 1] = sc.g[static_cast<std::size_t>(x)];
+            out[4 * x + 2] = sc.b[static_cast<std::size_t>(x)];
+            out[4 * x + 3] = encode_alpha<T>(src[x * stride]);
         }
-        finalize_row<T, C>(p, sc, y, out + static_cast<std::ptrdiff_t>(y) * out_stride);
     }
 }
 
-template <class T, int C>
-BUMPKIT_TARGET_AVX2 void rows_avx2(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride) {
-    rows_impl<T, C>(p, y0, y1, out, stride);
+// One-term kernels: vertical pass, then horizontal taps fused with
+// normalize-and-encode. Returns the count of non-finite texels.
+template <const KernelTaps& K, class T, int C, bool Avx2>
+BUMPKIT_INLINE long rows_single(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride) {
+    Scratch<T> sc(p.height.width);
+    const int w = p.height.width;
+    const float kx = static_cast<float>(-p.gain_x * K.scale());
+    const float ky = static_cast<float>(p.gain_y * K.scale());
+    long bad = 0;
+    for (int y = y0; y < y1; ++y) {
+        float* s = sc.s_row();
+        float* d = sc.d_row();
+        vertical<K>(p, y, s, d);
+        T* __restrict r = sc.r.data();
+        T* __restrict g = sc.g.data();
+        T* __restrict b = sc.b.data();
+        int row_bad = 0;
+        for (int x = 0; x < w; ++x) {
+            const auto [gx, gy] = horizontal<K>(s, d, x);
+            row_bad += store_normal<T>(kx * gx, ky * gy, x, r, g, b);
+        }
+        bad += row_bad;
+        store_row<T, C, Avx2>(p, sc, y, out + static_cast<std::ptrdiff_t>(y) * stride);
+    }
+    return bad;
+}
+
+// gx/gy (+)= weight * scale * the term's gradients.
+template <const KernelTaps& K, bool First, class T>
+BUMPKIT_INLINE void accumulate_term(const Plan& p, Scratch<T>& sc, int y, double weight) {
+    float* s = sc.s_row();
+    float* d = sc.d_row();
+    vertical<K>(p, y, s, d);
+    const float c = static_cast<float>(weight * K.scale());
+    float* __restrict gx = sc.gx.data();
+    float* __restrict gy = sc.gy.data();
+    for (int x = 0; x < p.height.width; ++x) {
+        const auto [hx, hy] = horizontal<K>(s, d, x);
+        if constexpr (First) {
+            gx[x] = c * hx;
+            gy[x] = c * hy;
+        } else {
+            gx[x] += c * hx;
+            gy[x] += c * hy;
+        }
+    }
+}
+
+// Multiscale: four Sobel terms blended into gx/gy, then normalize-and-encode.
+template <class T, int C, bool Avx2>
+BUMPKIT_INLINE long rows_multiscale(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride) {
+    Scratch<T> sc(p.height.width);
+    const auto& wt = detail::kMultiscaleWeights;
+    const float kx = static_cast<float>(-p.gain_x), ky = static_cast<float>(p.gain_y);
+    long bad = 0;
+    for (int y = y0; y < y1; ++y) {
+        accumulate_term<detail::kSobel3, true>(p, sc, y, wt[0]);
+        accumulate_term<detail::kSobel5, false>(p, sc, y, wt[1]);
+        accumulate_term<detail::kSobel7, false>(p, sc, y, wt[2]);
+        accumulate_term<detail::kSobel9, false>(p, sc, y, wt[3]);
+        const float* __restrict gx = sc.gx.data();
+        const float* __restrict gy = sc.gy.data();
+        T* __restrict r = sc.r.data();
+        T* __restrict g = sc.g.data();
+        T* __restrict b = sc.b.data();
+        int row_bad = 0;
+        for (int x = 0; x < p.height.width; ++x)
+            row_bad += store_normal<T>(kx * gx[x], ky * gy[x], x, r, g, b);
+        bad += row_bad;
+        store_row<T, C, Avx2>(p, sc, y, out + static_cast<std::ptrdiff_t>(y) * stride);
+    }
+    return bad;
+}
+
+template <class T, int C, bool Avx2>
+BUMPKIT_INLINE long rows_impl(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride) {
+    switch (p.kernel) {
+    case GradientKernel::central: return rows_single<detail::kCentral, T, C, Avx2>(p, y0, y1, out, stride);
+    case GradientKernel::sobel: return rows_single<detail::kSobel3, T, C, Avx2>(p, y0, y1, out, stride);
+    case GradientKernel::scharr: return rows_single<detail::kScharr, T, C, Avx2>(p, y0, y1, out, stride);
+    case GradientKernel::prewitt: return rows_single<detail::kPrewitt, T, C, Avx2>(p, y0, y1, out, stride);
+    case GradientKernel::sobel5: return rows_single<detail::kSobel5, T, C, Avx2>(p, y0, y1, out, stride);
+    case GradientKernel::multiscale: break;
+    }
+    return rows_multiscale<T, C, Avx2>(p, y0, y1, out, stride);
 }
 
 template <class T, int C>
-void rows_baseline(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride) {
-    rows_impl<T, C>(p, y0, y1, out, stride);
+BUMPKIT_TARGET_AVX2 long rows_avx2(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride) {
+    return rows_impl<T, C, true>(p, y0, y1, out, stride);
 }
 
 template <class T, int C>
-void run(const Plan& p, const Execution& exec, T* out, std::ptrdiff_t stride) {
+long rows_baseline(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride) {
+    return rows_impl<T, C, false>(p, y0, y1, out, stride);
+}
+
+// Runs every row; returns the number of texels with a non-finite slope.
+template <class T, int C>
+long run(const Plan& p, const Execution& exec, T* out) {
     const bool avx2 = detail::use_avx2(exec.simd);
+    const std::ptrdiff_t stride = static_cast<std::ptrdiff_t>(p.height.width) * C;
+    std::atomic<long> bad{0};
     detail::parallel_rows(p.height.height, p.height.width, resolve_threads(exec.threads),
                           [&](int y0, int y1) {
-                              if (avx2)
-                                  rows_avx2<T, C>(p, y0, y1, out, stride);
-                              else
-                                  rows_baseline<T, C>(p, y0, y1, out, stride);
+                              bad += avx2 ? rows_avx2<T, C>(p, y0, y1, out, stride)
+                                          : rows_baseline<T, C>(p, y0, y1, out, stride);
                           });
+    return bad.load();
 }
 
 template <class T>
-void run_channels(const Plan& p, const Execution& exec, T* out, int channels) {
-    const std::ptrdiff_t stride = static_cast<std::ptrdiff_t>(p.height.width) * channels;
-    if (channels == 4)
-        run<T, 4>(p, exec, out, stride);
-    else
-        run<T, 3>(p, exec, out, stride);
+long run_channels(const Plan& p, const Execution& exec, T* out, int channels) {
+    return channels == 4 ? run<T, 4>(p, exec, out) : run<T, 3>(p, exec, out);
 }
 
 Plan make_plan(ConstImageView source, ConstImageView plane, const HeightToNormalOptions& o) {
@@ -221,31 +302,27 @@ Plan make_plan(ConstImageView source, ConstImageView plane, const HeightToNormal
     p.source = source;
     p.alpha = o.keep_alpha ? detail::alpha_index(source.channels) : -1;
     p.edge = o.edge;
+    p.kernel = o.kernel;
     const double k = texel_gain(o, plane.width) * (o.invert ? -1.0 : 1.0);
-    p.kx = static_cast<float>(k);
-    p.ky = static_cast<float>(o.y == YConvention::up ? k : -k);
-    for (const auto& term : detail::kernel_terms(o.kernel)) {
-        TermF t;
-        t.radius = term.radius;
-        t.weight = static_cast<float>(term.weight);
-        for (int i = 0; i < kTaps; ++i) {
-            t.smooth[i] = static_cast<float>(term.smooth[static_cast<std::size_t>(i)]);
-            t.derive[i] = static_cast<float>(term.derive[static_cast<std::size_t>(i)]);
-        }
-        p.max_radius = std::max(p.max_radius, t.radius);
-        p.terms.push_back(t);
-    }
+    p.gain_x = k;
+    p.gain_y = o.y == YConvention::up ? k : -k;
     return p;
 }
 
 int output_channels(const HeightToNormalOptions& o) { return o.keep_alpha ? 4 : 3; }
 
 // Validation, height-plane extraction and plan: shared by both entry points.
-Status prepare(ConstImageView height, const HeightToNormalOptions& o, Image& storage,
-               Plan& plan) {
+Status prepare(ConstImageView height, const HeightToNormalOptions& o, Image& storage, Plan& plan) {
     if (Status s = validate_height_input(height, o); !s) return s;
     plan = make_plan(height, detail::height_plane(height, o, storage), o);
     return {};
+}
+
+// Non-finite slopes are found by the kernel itself (NaN and Inf propagate
+// through the taps), so valid inputs pay nothing for the check.
+Status check_finite(long bad, ConstImageView height, const HeightToNormalOptions& o) {
+    if (bad == 0) return {};
+    return detail::nonfinite_height_error(height, o, bad);
 }
 
 }  // namespace
@@ -256,13 +333,15 @@ Status height_to_normal_encoded(ConstImageView height, const HeightToNormalOptio
     Plan plan;
     if (Status s = prepare(height, o, storage, plan); !s) return s;
     const int c = output_channels(o);
-    out = PixelBuffer(type, height.width, height.height, c);
+    out.reset(type, height.width, height.height, c);
+    plan.stream = out.size_bytes() >= kStreamBytes;
+    long bad = 0;
     switch (type) {
-    case PixelType::u8: run_channels(plan, o.exec, out.row<std::uint8_t>(0), c); break;
-    case PixelType::u16: run_channels(plan, o.exec, out.row<std::uint16_t>(0), c); break;
-    default: run_channels(plan, o.exec, out.row<float>(0), c); break;
+    case PixelType::u8: bad = run_channels(plan, o.exec, out.row<std::uint8_t>(0), c); break;
+    case PixelType::u16: bad = run_channels(plan, o.exec, out.row<std::uint16_t>(0), c); break;
+    default: bad = run_channels(plan, o.exec, out.row<float>(0), c); break;
     }
-    return {};
+    return check_finite(bad, height, o);
 }
 
 Status height_to_normal(ConstImageView height, const HeightToNormalOptions& o, Image& out) {
@@ -271,8 +350,7 @@ Status height_to_normal(ConstImageView height, const HeightToNormalOptions& o, I
     if (Status s = prepare(height, o, storage, plan); !s) return s;
     const int c = output_channels(o);
     out = Image(height.width, height.height, c);
-    run_channels(plan, o.exec, out.data(), c);
-    return {};
+    return check_finite(run_channels(plan, o.exec, out.data(), c), height, o);
 }
 
 }  // namespace bumpkit

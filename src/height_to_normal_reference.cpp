@@ -15,6 +15,9 @@ Status height_to_normal_reference(ConstImageView height, const HeightToNormalOpt
     if (Status s = validate_height_input(height, o); !s) return s;
     Image storage;
     const ConstImageView h = detail::height_plane(height, o, storage);
+    for (int y = 0; y < h.height; ++y)
+        for (int x = 0; x < h.width; ++x)
+            if (!std::isfinite(h.row(y)[x])) return detail::nonfinite_height_error(height, o, 1);
     const auto terms = detail::kernel_terms(o.kernel);
     const double k = texel_gain(o, h.width) * (o.invert ? -1.0 : 1.0);
     const double ky = o.y == YConvention::up ? k : -k;

@@ -54,6 +54,14 @@ PixelBuffer::PixelBuffer(PixelType type, int width, int height, int channels)
     bytes_.resize(count(width, height, channels) * sample_bytes());
 }
 
+void PixelBuffer::reset(PixelType type, int width, int height, int channels) {
+    type_ = type;
+    width_ = width;
+    height_ = height;
+    channels_ = channels;
+    bytes_.resize(count(width, height, channels) * sample_bytes());
+}
+
 std::size_t PixelBuffer::sample_bytes() const noexcept {
     switch (type_) {
     case PixelType::u8: return 1;

@@ -12,14 +12,17 @@ namespace bumpkit::detail {
 /// large enough that scheduling costs nothing (about 16k pixels).
 inline constexpr long kGrainPixels = 16384;
 
-/// Calls fn(begin, end) over [0, rows) in chunks of at least
-/// kGrainPixels / width rows, on up to `threads` threads (the caller's thread
-/// is one of them). fn must be safe to call concurrently on disjoint ranges;
-/// results then do not depend on the thread count.
+/// Calls fn(begin, end) over [0, rows) on up to `threads` threads (the
+/// caller's thread is one of them), in chunks of at least kGrainPixels and
+/// about 8 chunks per thread, so per-chunk setup (scratch rows) is amortized
+/// and uneven rows still balance. fn must be safe to call concurrently on
+/// disjoint ranges; results then do not depend on the thread count.
 template <class Fn>
 void parallel_rows(int rows, int width, int threads, Fn&& fn) {
     if (rows <= 0) return;
-    const int grain = static_cast<int>(std::max<long>(1, kGrainPixels / std::max(width, 1)));
+    const int min_rows = static_cast<int>(std::max<long>(1, kGrainPixels / std::max(width, 1)));
+    const int max_workers = std::clamp(threads, 1, (rows + min_rows - 1) / min_rows);
+    const int grain = std::max(min_rows, (rows + 8 * max_workers - 1) / (8 * max_workers));
     const int chunks = (rows + grain - 1) / grain;
     const int workers = std::clamp(threads, 1, chunks);
     if (workers == 1) {

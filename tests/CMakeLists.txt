@@ -1,1 +1,5 @@
-
+if(BUMPKIT_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(bumpkit_bench bench/bench_from_height.cpp)
+  target_link_libraries(bumpkit_bench PRIVATE bumpkit::bumpkit benchmark::benchmark bumpkit_warnings)
+endif()

@@ -123,9 +123,10 @@ std::string describe(const HeightToNormalOptions& options);
 /// The gain k of the formula above for an image `width` texels wide.
 double texel_gain(const HeightToNormalOptions& options, int width) noexcept;
 
-/// Checks options and input: non-empty image, the height channel exists,
-/// alpha exists when keep_alpha, strength finite and in [0, kMaxStrength],
-/// all heights finite unless nan_as is set. `what` names the input in errors.
+/// Checks options against the input: non-empty image, the height channel
+/// exists, alpha exists when keep_alpha, strength in [0, kMaxStrength],
+/// nan_as finite. (Non-finite heights are found by the conversion itself: it
+/// fails with ErrorCode::input naming the first one, unless nan_as is set.)
 Status validate_height_input(ConstImageView height, const HeightToNormalOptions& options);
 
 /// Float normals: `out` becomes width x height x (3 or 4 with keep_alpha),

@@ -95,6 +95,10 @@ public:
     PixelBuffer() = default;
     PixelBuffer(PixelType type, int width, int height, int channels);
 
+    /// Re-shapes in place, keeping the storage when the size allows (so a
+    /// buffer reused across calls is not reallocated). Contents are unspecified.
+    void reset(PixelType type, int width, int height, int channels);
+
     PixelType type() const noexcept { return type_; }
     int width() const noexcept { return width_; }
     int height() const noexcept { return height_; }

@@ -1,0 +1,104 @@
+// Private: planar -> interleaved RGB stores, the one step the compiler does
+// not vectorize well (it falls back to one pextrw per sample).
+//
+// interleave3 writes out[3x + c] = plane_c[x]. The AVX2 build uses SSSE3
+// byte shuffles (9 pshufb + 6 por per 8 u16 or 16 u8 pixels); the baseline
+// build a plain loop. Integer copies, so both give identical bytes.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <type_traits>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
+#include "simd.hpp"
+
+namespace bumpkit::detail {
+
+template <class T>
+BUMPKIT_INLINE void interleave3_scalar(const T* __restrict r, const T* __restrict g,
+                                       const T* __restrict b, T* __restrict out, int begin,
+                                       int end) {
+    for (int x = begin; x < end; ++x) {
+        out[3 * x + 0] = r[x];
+        out[3 * x + 1] = g[x];
+        out[3 * x + 2] = b[x];
+    }
+}
+
+#if defined(__x86_64__) || defined(__i386__)
+// pshufb masks: for output vector v (0..2) and source plane c (0..2), byte i
+// of v takes byte mask[v][c][i] of the plane's 16-byte block (0x80 = zero).
+template <int SampleBytes>
+constexpr std::array<std::array<std::array<std::uint8_t, 16>, 3>, 3> interleave_masks() {
+    std::array<std::array<std::array<std::uint8_t, 16>, 3>, 3> m{};
+    for (auto& v : m)
+        for (auto& c : v)
+            for (auto& byte : c) byte = 0x80;
+    constexpr int per_vector = 16 / SampleBytes;  // samples in one 16-byte vector
+    for (int k = 0; k < 3 * per_vector; ++k) {    // k-th interleaved sample
+        const int pixel = k / 3, channel = k % 3, v = k / per_vector, pos = k % per_vector;
+        for (int byte = 0; byte < SampleBytes; ++byte)
+            m[static_cast<std::size_t>(v)][static_cast<std::size_t>(channel)]
+             [static_cast<std::size_t>(pos * SampleBytes + byte)] =
+                static_cast<std::uint8_t>(pixel * SampleBytes + byte);
+    }
+    return m;
+}
+
+// Not inlined: GCC refuses to inline an AVX2 function into a default-target
+// one, and one call per row costs nothing. With `stream`, the 16-byte blocks
+// are written with non-temporal stores (no read-for-ownership, no cache
+// pollution): worth it for outputs far larger than the caches.
+template <class T>
+BUMPKIT_TARGET_AVX2 void interleave3_avx2(const T* __restrict r, const T* __restrict g,
+                                          const T* __restrict b, T* __restrict out, int w,
+                                          bool stream) {
+    static constexpr auto masks = interleave_masks<sizeof(T)>();
+    constexpr int step = 16 / static_cast<int>(sizeof(T));
+    __m128i m[3][3];
+    for (std::size_t v = 0; v < 3; ++v)
+        for (std::size_t c = 0; c < 3; ++c)
+            m[v][c] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(masks[v][c].data()));
+    int x = 0;
+    if (stream) {  // scalar head up to a 16-byte aligned destination
+        while (x < w && (reinterpret_cast<std::uintptr_t>(out + 3 * x) & 15) != 0) ++x;
+        interleave3_scalar(r, g, b, out, 0, x);
+    }
+    for (; x + step <= w; x += step) {
+        const __m128i pr = _mm_loadu_si128(reinterpret_cast<const __m128i*>(r + x));
+        const __m128i pg = _mm_loadu_si128(reinterpret_cast<const __m128i*>(g + x));
+        const __m128i pb = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + x));
+        auto* dst = reinterpret_cast<__m128i*>(out + 3 * x);
+        for (std::size_t v = 0; v < 3; ++v) {
+            const __m128i o = _mm_or_si128(
+                _mm_or_si128(_mm_shuffle_epi8(pr, m[v][0]), _mm_shuffle_epi8(pg, m[v][1])),
+                _mm_shuffle_epi8(pb, m[v][2]));
+            if (stream)
+                _mm_stream_si128(dst + v, o);
+            else
+                _mm_storeu_si128(dst + v, o);
+        }
+    }
+    if (stream) _mm_sfence();  // order the streamed stores before any later ones
+    interleave3_scalar(r, g, b, out, x, w);
+}
+#endif
+
+/// out[3x + c] = plane_c[x] for x in [0, w). `stream` is a hint (AVX2 build).
+template <bool Avx2, class T>
+BUMPKIT_INLINE void interleave3(const T* r, const T* g, const T* b, T* out, int w, bool stream) {
+#if defined(__x86_64__) || defined(__i386__)
+    if constexpr (Avx2 && !std::is_same_v<T, float>) {
+        interleave3_avx2(r, g, b, out, w, stream);
+        return;
+    }
+#endif
+    (void)stream;
+    interleave3_scalar(r, g, b, out, 0, w);
+}
+
+}  // namespace bumpkit::detail
