@@ -1,4 +1,5 @@
 add_library(bumpkit STATIC
+  allocator.cpp
   conventions.cpp
   execution.cpp
   height_prep.cpp

@@ -216,7 +216,8 @@ BUMPKIT_INLINE void accumulate_term(const Plan& p, Scratch<T>& sc, int y, double
     const float c = static_cast<float>(weight * K.scale());
     float* __restrict gx = sc.gx.data();
     float* __restrict gy = sc.gy.data();
-    for (int x = 0; x < p.height.width; ++x) {
+    const int w = p.height.width;
+    for (int x = 0; x < w; ++x) {
         const auto [hx, hy] = horizontal<K>(s, d, x);
         if constexpr (First) {
             gx[x] = c * hx;
@@ -232,6 +233,7 @@ BUMPKIT_INLINE void accumulate_term(const Plan& p, Scratch<T>& sc, int y, double
 template <class T, int C, bool Avx2>
 BUMPKIT_INLINE long rows_multiscale(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride) {
     Scratch<T> sc(p.height.width);
+    const int w = p.height.width;  // a local: stores through T* could alias p
     const auto& wt = detail::kMultiscaleWeights;
     const float kx = static_cast<float>(-p.gain_x), ky = static_cast<float>(p.gain_y);
     long bad = 0;
@@ -246,7 +248,7 @@ BUMPKIT_INLINE long rows_multiscale(const Plan& p, int y0, int y1, T* out, std::
         T* __restrict g = sc.g.data();
         T* __restrict b = sc.b.data();
         int row_bad = 0;
-        for (int x = 0; x < p.height.width; ++x)
+        for (int x = 0; x < w; ++x)
             row_bad += store_normal<T>(kx * gx[x], ky * gy[x], x, r, g, b);
         bad += row_bad;
         store_row<T, C, Avx2>(p, sc, y, out + static_cast<std::ptrdiff_t>(y) * stride);
@@ -349,7 +351,7 @@ Status height_to_normal(ConstImageView height, const HeightToNormalOptions& o, I
     Plan plan;
     if (Status s = prepare(height, o, storage, plan); !s) return s;
     const int c = output_channels(o);
-    out = Image(height.width, height.height, c);
+    out = Image::uninitialized(height.width, height.height, c);
     return check_finite(run_channels(plan, o.exec, out.data(), c), height, o);
 }
 

@@ -18,6 +18,15 @@ Image::Image(int width, int height, int channels, float fill)
     : width_(width), height_(height), channels_(channels),
       pixels_(count(width, height, channels), fill) {}
 
+Image Image::uninitialized(int width, int height, int channels) {
+    Image img;
+    img.width_ = width;
+    img.height_ = height;
+    img.channels_ = channels;
+    img.pixels_.resize(count(width, height, channels));  // default-init: see allocator.hpp
+    return img;
+}
+
 ImageView Image::view() noexcept {
     return {pixels_.data(), width_, height_, channels_,
             static_cast<std::ptrdiff_t>(width_) * channels_};

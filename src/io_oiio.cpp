@@ -206,7 +206,7 @@ Result<LoadedImage> read_image(const std::string& path, const ReadOptions& o) {
         if (!info) return info.status();
         LoadedImage img;
         img.info = std::move(info).value();
-        img.pixels = Image(img.info.width, img.info.height, img.info.channels);
+        img.pixels = Image::uninitialized(img.info.width, img.info.height, img.info.channels);
         if (!in->read_image(0, 0, 0, img.info.channels, TypeDesc::FLOAT, img.pixels.data()))
             return input_error(path, "corrupt or truncated image: " + one_line(in->geterror()));
         return img;

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "bumpkit/allocator.hpp"
 #include "bumpkit/enum_names.hpp"
 
 namespace bumpkit {
@@ -52,6 +53,10 @@ public:
     Image() = default;
     Image(int width, int height, int channels, float fill = 0.0f);
 
+    /// An image whose samples are left unset, for a caller that writes every
+    /// sample (its pages are then first touched by that writer, in parallel).
+    static Image uninitialized(int width, int height, int channels);
+
     int width() const noexcept { return width_; }
     int height() const noexcept { return height_; }
     int channels() const noexcept { return channels_; }
@@ -66,7 +71,7 @@ public:
 
 private:
     int width_ = 0, height_ = 0, channels_ = 0;
-    std::vector<float> pixels_;
+    std::vector<float, ImageAllocator<float>> pixels_;
 };
 
 /// Sample types of stored images. Integer types are unsigned normalized
@@ -124,7 +129,7 @@ public:
 private:
     PixelType type_ = PixelType::u8;
     int width_ = 0, height_ = 0, channels_ = 0;
-    std::vector<std::byte> bytes_;
+    std::vector<std::byte, ImageAllocator<std::byte>> bytes_;
 };
 
 /// Stores float samples as `type`: unorm codes round(clamp(v, 0, 1) * max)

@@ -44,11 +44,12 @@ void BM_FromHeight(benchmark::State& state) {
 }
 
 // memcpy of the kernel's input + output bytes (4 + 6 bytes per pixel for
-// 16-bit RGB output): the memory-speed yardstick.
+// 16-bit RGB output), in the same kind of memory (huge pages): the
+// memory-speed yardstick.
 void BM_Memcpy(benchmark::State& state) {
     const int size = static_cast<int>(state.range(0));
     const std::size_t bytes = static_cast<std::size_t>(size) * static_cast<std::size_t>(size) * 10;
-    std::vector<char> a(bytes, 1), b(bytes, 2);
+    std::vector<char, ImageAllocator<char>> a(bytes, 1), b(bytes, 2);  // same memory as images
     for (auto _ : state) {
         std::memcpy(b.data(), a.data(), bytes);
         benchmark::DoNotOptimize(b.data());
@@ -63,22 +64,22 @@ constexpr int kSobel = static_cast<int>(GradientKernel::sobel);
 
 }  // namespace
 
-BENCHMARK(BM_Memcpy)->Arg(4096)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Memcpy)->Arg(4096)->UseRealTime()->MinWarmUpTime(0.2)->Unit(benchmark::kMillisecond);
 // Default path at 4K: 1 and 2 threads, SIMD on and off.
 BENCHMARK(BM_FromHeight)
     ->ArgsProduct({{4096}, {1, 2}, {1, 0}, {kU16}, {kSobel}})
-    ->UseRealTime()
+    ->UseRealTime()->MinWarmUpTime(0.2)
     ->Unit(benchmark::kMillisecond);
 // Every kernel, 2 threads, 16-bit out.
 BENCHMARK(BM_FromHeight)
     ->ArgsProduct({{4096}, {2}, {1}, {kU16}, {0, 2, 3, 4, 5}})
-    ->UseRealTime()
+    ->UseRealTime()->MinWarmUpTime(0.2)
     ->Unit(benchmark::kMillisecond);
 // 8-bit out; size sweep for flat time per pixel.
-BENCHMARK(BM_FromHeight)->Args({4096, 2, 1, kU8, kSobel})->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FromHeight)->Args({4096, 2, 1, kU8, kSobel})->UseRealTime()->MinWarmUpTime(0.2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FromHeight)
     ->ArgsProduct({{1024, 2048, 8192}, {2}, {1}, {kU16}, {kSobel}})
-    ->UseRealTime()
+    ->UseRealTime()->MinWarmUpTime(0.2)
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
