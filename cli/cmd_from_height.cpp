@@ -32,7 +32,8 @@ int run_from_height(FromHeightArgs& a) {
     if (!type) return report(type.status());
 
     PixelBuffer normals;
-    if (Status s = height_to_normal_encoded(loaded.value().pixels.view(), o, type.value(), normals); !s)
+    if (Status s = height_to_normal_encoded(loaded.value().pixels.view(), o, type.value(), normals);
+        !s)
         return report(Status::error(s.code(), "from-height", a.input, s.cause()));
 
     WriteOptions w;
@@ -41,11 +42,10 @@ int run_from_height(FromHeightArgs& a) {
     w.metadata = provenance("from-height", describe(o));
     w.protected_paths = {a.input};
     if (Status s = write_image(a.output, normals, w); !s) return report(s);
-    inform(a.common.quiet, "bumpkit: from-height: wrote " + a.output + " (" +
-                               std::to_string(normals.width()) + "x" +
-                               std::to_string(normals.height()) + ", " + depth_label(w.type) +
-                               (normals.channels() == 4 ? " RGBA" : " RGB") + ", " +
-                               describe(o) + ")");
+    inform(a.common.quiet,
+           "bumpkit: from-height: wrote " + a.output + " (" + std::to_string(normals.width()) +
+               "x" + std::to_string(normals.height()) + ", " + depth_label(w.type) +
+               (normals.channels() == 4 ? " RGBA" : " RGB") + ", " + describe(o) + ")");
     return 0;
 }
 
@@ -54,13 +54,18 @@ int run_from_height(FromHeightArgs& a) {
 void add_from_height(Registry& r) {
     auto args = std::make_shared<FromHeightArgs>();
     auto& o = args->options;
-    CLI::App* sub = r.app.add_subcommand("from-height", "Convert a height map into a tangent-space normal map");
-    sub->add_option("input", args->input, "Height map (PNG, TIFF, EXR, TGA, JPEG, DDS, ...)")->required();
-    sub->add_option("-o,--output", args->output, "Normal map to write (.png, .tif, .exr, .tga, ...)")->required();
+    CLI::App* sub =
+        r.app.add_subcommand("from-height", "Convert a height map into a tangent-space normal map");
+    sub->add_option("input", args->input, "Height map (PNG, TIFF, EXR, TGA, JPEG, DDS, ...)")
+        ->required();
+    sub->add_option("-o,--output", args->output,
+                    "Normal map to write (.png, .tif, .exr, .tga, ...)")
+        ->required();
     add_enum(sub, "--kernel", o.kernel, "Gradient kernel, all in the same slope units");
     auto* strength = sub->add_option("--strength", args->strength,
                                      "Height range (0..1) divided by the width the texture covers; "
-                                     "resolution independent (default " + std::to_string(kDefaultStrength) + ")")
+                                     "resolution independent (default " +
+                                         std::to_string(kDefaultStrength) + ")")
                          ->check(CLI::Range(0.0, kMaxStrength));
     sub->add_option("--texel-strength", args->texel_strength,
                     "Gain per texel, as other tools define strength (overrides --strength)")
@@ -72,13 +77,13 @@ void add_from_height(Registry& r) {
     sub->add_flag("--invert", o.invert, "Treat values as depths (1 - h)");
     sub->add_flag("--keep-alpha", o.keep_alpha, "Copy the input alpha to the output alpha");
     sub->add_option_function<std::string>(
-           "--depth",
-           [args](const std::string& s) { args->depth = parse_enum<PixelType>(s); },
+           "--depth", [args](const std::string& s) { args->depth = parse_enum<PixelType>(s); },
            "Output samples: " + enum_choices<PixelType>() +
                " (default: the input's depth where the format stores it)")
         ->type_name("DEPTH")
         ->check(CLI::IsMember({"8", "16", "half", "float"}));
-    sub->add_option("--nan-as", args->nan_as, "Replace NaN/Inf heights by this value (default: error)");
+    sub->add_option("--nan-as", args->nan_as,
+                    "Replace NaN/Inf heights by this value (default: error)");
     sub->add_option("--compression", args->compression, "PNG zlib level / TIFF zip level (0-9)")
         ->check(CLI::Range(0, 9));
     add_common_options(sub, args->common);

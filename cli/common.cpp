@@ -15,7 +15,8 @@ void inform(bool quiet, const std::string& line) {
 }
 
 void add_common_options(CLI::App* app, CommonOptions& o) {
-    app->add_option("--threads", o.exec.threads, "Worker threads (0 = all cores; output is identical for any count)")
+    app->add_option("--threads", o.exec.threads,
+                    "Worker threads (0 = all cores; output is identical for any count)")
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
     add_enum(app, "--simd", o.exec.simd, "Instruction set: auto uses AVX2 where the CPU has it");
@@ -35,9 +36,10 @@ Result<PixelType> resolve_output_type(std::optional<PixelType> requested, PixelT
     if (!requested) return *default_output_type(input, path);
     if (std::find(types.begin(), types.end(), *requested) == types.end()) {
         std::string can;
-        for (PixelType t : types) can += (can.empty() ? "" : ", ") + std::string(to_string(t));
-        return Status::error(ErrorCode::usage, "--depth " + std::string(to_string(*requested)), path,
-                             "this format stores only " + can);
+        for (PixelType t : types)
+            can += (can.empty() ? "" : ", ") + std::string(to_string(t));
+        return Status::error(ErrorCode::usage, "--depth " + std::string(to_string(*requested)),
+                             path, "this format stores only " + can);
     }
     return *requested;
 }

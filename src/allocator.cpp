@@ -28,6 +28,8 @@ void* allocate_large(std::size_t bytes) {
     return p;
 }
 
-void deallocate_large(void* p, std::size_t) noexcept { std::free(p); }
+void deallocate_large(void* p, std::size_t) noexcept {
+    std::free(p);
+}
 
 }  // namespace bumpkit::detail

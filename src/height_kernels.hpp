@@ -29,12 +29,14 @@ struct KernelTaps {
 
     constexpr int smooth_sum() const {
         int s = 0;
-        for (int j = 0; j <= 2 * radius; ++j) s += smooth[static_cast<std::size_t>(j)];
+        for (int j = 0; j <= 2 * radius; ++j)
+            s += smooth[static_cast<std::size_t>(j)];
         return s;
     }
     constexpr int derive_moment() const {  // response to a unit ramp
         int m = 0;
-        for (int j = 0; j <= 2 * radius; ++j) m += (j - radius) * derive[static_cast<std::size_t>(j)];
+        for (int j = 0; j <= 2 * radius; ++j)
+            m += (j - radius) * derive[static_cast<std::size_t>(j)];
         return m;
     }
     /// Factor from integer-tap sums to slope units.
@@ -49,8 +51,8 @@ inline constexpr KernelTaps kScharr{1, {3, 10, 3}, {-1, 0, 1}};
 inline constexpr KernelTaps kPrewitt{1, {1, 1, 1}, {-1, 0, 1}};
 inline constexpr KernelTaps kSobel5{2, {1, 4, 6, 4, 1}, {-1, -2, 0, 2, 1}};
 inline constexpr KernelTaps kSobel7{3, {1, 6, 15, 20, 15, 6, 1}, {-1, -4, -5, 0, 5, 4, 1}};
-inline constexpr KernelTaps kSobel9{4, {1, 8, 28, 56, 70, 56, 28, 8, 1},
-                                    {-1, -6, -14, -14, 0, 14, 14, 6, 1}};
+inline constexpr KernelTaps kSobel9{
+    4, {1, 8, 28, 56, 70, 56, 28, 8, 1}, {-1, -6, -14, -14, 0, 14, 14, 6, 1}};
 
 /// Multiscale blend weights of Sobel 3, 5, 7, 9 (8:4:2:1, NVTT's idea).
 inline constexpr std::array<double, 4> kMultiscaleWeights{8.0 / 15, 4.0 / 15, 2.0 / 15, 1.0 / 15};

@@ -134,7 +134,8 @@ Status validate_height_input(ConstImageView in, const HeightToNormalOptions& o) 
         return Status::error(ErrorCode::usage, what, "",
                              "--channel a: the image has no alpha channel");
     if (o.keep_alpha && detail::alpha_index(in.channels) < 0)
-        return Status::error(ErrorCode::usage, what, "", "--keep-alpha: the image has no alpha channel");
+        return Status::error(ErrorCode::usage, what, "",
+                             "--keep-alpha: the image has no alpha channel");
     const double gain = texel_gain(o, in.width);
     const double s = o.texel_strength ? *o.texel_strength : o.strength;
     if (!std::isfinite(gain) || s < 0.0 || s > kMaxStrength)

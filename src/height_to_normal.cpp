@@ -30,14 +30,14 @@ using detail::KernelTaps;
 
 // Everything a row task needs, fixed before the parallel loop.
 struct Plan {
-    ConstImageView height;   // one channel
-    ConstImageView source;   // the original input (alpha lives here)
-    int alpha = -1;          // alpha channel in source, -1 = no alpha output
+    ConstImageView height;  // one channel
+    ConstImageView source;  // the original input (alpha lives here)
+    int alpha = -1;         // alpha channel in source, -1 = no alpha output
     EdgeMode edge = EdgeMode::wrap;
     GradientKernel kernel = GradientKernel::sobel;
-    double gain_x = 1.0;     // n = normalize(-gain_x g_x, gain_y g_y, 1), slope units
+    double gain_x = 1.0;  // n = normalize(-gain_x g_x, gain_y g_y, 1), slope units
     double gain_y = 1.0;
-    bool stream = false;     // output far larger than the caches: non-temporal stores
+    bool stream = false;  // output far larger than the caches: non-temporal stores
 };
 
 // Outputs above this size bypass the caches when stored (a hint; the bytes
@@ -50,8 +50,13 @@ struct Scratch {
     std::vector<float> s, d, gx, gy;
     std::vector<T> r, g, b;
     explicit Scratch(int w)
-        : s(static_cast<std::size_t>(w + 2 * detail::kMaxKernelRadius)), d(s.size()),
-          gx(static_cast<std::size_t>(w)), gy(gx.size()), r(gx.size()), g(gx.size()), b(gx.size()) {}
+        : s(static_cast<std::size_t>(w + 2 * detail::kMaxKernelRadius)),
+          d(s.size()),
+          gx(static_cast<std::size_t>(w)),
+          gy(gx.size()),
+          r(gx.size()),
+          g(gx.size()),
+          b(gx.size()) {}
     float* s_row() { return s.data() + detail::kMaxKernelRadius; }  // element 0 of S
     float* d_row() { return d.data() + detail::kMaxKernelRadius; }
 };
@@ -70,10 +75,14 @@ BUMPKIT_INLINE float dot_rest(float acc, const F& value) {
         return acc;
     } else {
         constexpr int t = Taps[J];
-        if constexpr (t == 0) return dot_rest<Taps, J + 1, N>(acc, value);
-        else if constexpr (t == 1) return dot_rest<Taps, J + 1, N>(acc + value(J), value);
-        else if constexpr (t == -1) return dot_rest<Taps, J + 1, N>(acc - value(J), value);
-        else return dot_rest<Taps, J + 1, N>(acc + static_cast<float>(t) * value(J), value);
+        if constexpr (t == 0)
+            return dot_rest<Taps, J + 1, N>(acc, value);
+        else if constexpr (t == 1)
+            return dot_rest<Taps, J + 1, N>(acc + value(J), value);
+        else if constexpr (t == -1)
+            return dot_rest<Taps, J + 1, N>(acc - value(J), value);
+        else
+            return dot_rest<Taps, J + 1, N>(acc + static_cast<float>(t) * value(J), value);
     }
 }
 
@@ -82,7 +91,8 @@ BUMPKIT_INLINE float dot(const F& value) {
     constexpr int j0 = first_nonzero(Taps, N);
     static_assert(j0 < N, "a filter needs a nonzero tap");
     constexpr int t = Taps[j0];
-    const float first = t == 1 ? value(j0) : (t == -1 ? -value(j0) : static_cast<float>(t) * value(j0));
+    const float first =
+        t == 1 ? value(j0) : (t == -1 ? -value(j0) : static_cast<float>(t) * value(j0));
     return dot_rest<Taps, j0 + 1, N>(first, value);
 }
 
@@ -92,7 +102,8 @@ BUMPKIT_INLINE void vertical(const Plan& p, int y, float* __restrict s, float* _
     constexpr int R = K.radius, N = 2 * R + 1;
     std::array<const float*, static_cast<std::size_t>(N)> rows;
     for (int j = 0; j < N; ++j)
-        rows[static_cast<std::size_t>(j)] = p.height.row(detail::resolve_edge(y + j - R, p.height.height, p.edge));
+        rows[static_cast<std::size_t>(j)] =
+            p.height.row(detail::resolve_edge(y + j - R, p.height.height, p.edge));
     const int w = p.height.width;
     for (int x = 0; x < w; ++x) {
         auto column = [&](int j) { return rows[static_cast<std::size_t>(j)][x]; };
@@ -259,11 +270,16 @@ BUMPKIT_INLINE long rows_multiscale(const Plan& p, int y0, int y1, T* out, std::
 template <class T, int C, bool Avx2>
 BUMPKIT_INLINE long rows_impl(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride) {
     switch (p.kernel) {
-    case GradientKernel::central: return rows_single<detail::kCentral, T, C, Avx2>(p, y0, y1, out, stride);
-    case GradientKernel::sobel: return rows_single<detail::kSobel3, T, C, Avx2>(p, y0, y1, out, stride);
-    case GradientKernel::scharr: return rows_single<detail::kScharr, T, C, Avx2>(p, y0, y1, out, stride);
-    case GradientKernel::prewitt: return rows_single<detail::kPrewitt, T, C, Avx2>(p, y0, y1, out, stride);
-    case GradientKernel::sobel5: return rows_single<detail::kSobel5, T, C, Avx2>(p, y0, y1, out, stride);
+    case GradientKernel::central:
+        return rows_single<detail::kCentral, T, C, Avx2>(p, y0, y1, out, stride);
+    case GradientKernel::sobel:
+        return rows_single<detail::kSobel3, T, C, Avx2>(p, y0, y1, out, stride);
+    case GradientKernel::scharr:
+        return rows_single<detail::kScharr, T, C, Avx2>(p, y0, y1, out, stride);
+    case GradientKernel::prewitt:
+        return rows_single<detail::kPrewitt, T, C, Avx2>(p, y0, y1, out, stride);
+    case GradientKernel::sobel5:
+        return rows_single<detail::kSobel5, T, C, Avx2>(p, y0, y1, out, stride);
     case GradientKernel::multiscale: break;
     }
     return rows_multiscale<T, C, Avx2>(p, y0, y1, out, stride);
@@ -311,7 +327,9 @@ Plan make_plan(ConstImageView source, ConstImageView plane, const HeightToNormal
     return p;
 }
 
-int output_channels(const HeightToNormalOptions& o) { return o.keep_alpha ? 4 : 3; }
+int output_channels(const HeightToNormalOptions& o) {
+    return o.keep_alpha ? 4 : 3;
+}
 
 // Validation, height-plane extraction and plan: shared by both entry points.
 Status prepare(ConstImageView height, const HeightToNormalOptions& o, Image& storage, Plan& plan) {

@@ -45,7 +45,8 @@ Status height_to_normal_reference(ConstImageView height, const HeightToNormalOpt
             const double nx = -k * gx, ny = ky * gy;
             const double inv = 1.0 / std::sqrt(nx * nx + ny * ny + 1.0);
             double* n = &normals[(static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                                  static_cast<std::size_t>(x)) * 3];
+                                  static_cast<std::size_t>(x)) *
+                                 3];
             n[0] = nx * inv;
             n[1] = ny * inv;
             n[2] = inv;

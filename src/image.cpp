@@ -15,7 +15,9 @@ std::size_t count(int w, int h, int c) {
 }  // namespace
 
 Image::Image(int width, int height, int channels, float fill)
-    : width_(width), height_(height), channels_(channels),
+    : width_(width),
+      height_(height),
+      channels_(channels),
       pixels_(count(width, height, channels), fill) {}
 
 Image Image::uninitialized(int width, int height, int channels) {
@@ -40,11 +42,14 @@ ConstImageView Image::view() const noexcept {
 float& Image::at(int x, int y, int c) {
     assert(x >= 0 && x < width_ && y >= 0 && y < height_ && c >= 0 && c < channels_);
     return pixels_[(static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) +
-                    static_cast<std::size_t>(x)) * static_cast<std::size_t>(channels_) +
+                    static_cast<std::size_t>(x)) *
+                       static_cast<std::size_t>(channels_) +
                    static_cast<std::size_t>(c)];
 }
 
-float Image::at(int x, int y, int c) const { return const_cast<Image*>(this)->at(x, y, c); }
+float Image::at(int x, int y, int c) const {
+    return const_cast<Image*>(this)->at(x, y, c);
+}
 
 int unorm_max(PixelType type) noexcept {
     switch (type) {

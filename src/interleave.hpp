@@ -37,14 +37,15 @@ constexpr std::array<std::array<std::array<std::uint8_t, 16>, 3>, 3> interleave_
     std::array<std::array<std::array<std::uint8_t, 16>, 3>, 3> m{};
     for (auto& v : m)
         for (auto& c : v)
-            for (auto& byte : c) byte = 0x80;
+            for (auto& byte : c)
+                byte = 0x80;
     constexpr int per_vector = 16 / SampleBytes;  // samples in one 16-byte vector
     for (int k = 0; k < 3 * per_vector; ++k) {    // k-th interleaved sample
         const int pixel = k / 3, channel = k % 3, v = k / per_vector, pos = k % per_vector;
         for (int byte = 0; byte < SampleBytes; ++byte)
             m[static_cast<std::size_t>(v)][static_cast<std::size_t>(channel)]
              [static_cast<std::size_t>(pos * SampleBytes + byte)] =
-                static_cast<std::uint8_t>(pixel * SampleBytes + byte);
+                 static_cast<std::uint8_t>(pixel * SampleBytes + byte);
     }
     return m;
 }
@@ -65,7 +66,8 @@ BUMPKIT_TARGET_AVX2 void interleave3_avx2(const T* __restrict r, const T* __rest
             m[v][c] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(masks[v][c].data()));
     int x = 0;
     if (stream) {  // scalar head up to a 16-byte aligned destination
-        while (x < w && (reinterpret_cast<std::uintptr_t>(out + 3 * x) & 15) != 0) ++x;
+        while (x < w && (reinterpret_cast<std::uintptr_t>(out + 3 * x) & 15) != 0)
+            ++x;
         interleave3_scalar(r, g, b, out, 0, x);
     }
     for (; x + step <= w; x += step) {

@@ -2,13 +2,13 @@
 // OIIO errors and exceptions stop here and become a one-line Status.
 #include <OpenImageIO/imageio.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <filesystem>
 #include <span>
 #include <system_error>
-#include <unistd.h>
 
 #include "bumpkit/io.hpp"
 
@@ -24,7 +24,8 @@ using OIIO::TypeDesc;
 // OIIO messages may span lines; our errors are one line.
 std::string one_line(std::string s) {
     std::replace(s.begin(), s.end(), '\n', ' ');
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back())))
+        s.pop_back();
     return s.empty() ? std::string("unknown image library error") : s;
 }
 
@@ -83,7 +84,8 @@ Result<ImageInfo> info_from_spec(const std::string& path, const ImageInput& in,
     if (spec.nchannels < 1 || spec.nchannels > kMaxChannels)
         return input_error(path, std::to_string(spec.nchannels) + " channels (at most " +
                                      std::to_string(kMaxChannels) + " are read)");
-    const auto pixels = static_cast<std::uint64_t>(spec.width) * static_cast<std::uint64_t>(spec.height);
+    const auto pixels =
+        static_cast<std::uint64_t>(spec.width) * static_cast<std::uint64_t>(spec.height);
     if (pixels > o.max_pixels)
         return input_error(path, std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                                      " exceeds --max-pixels " + std::to_string(o.max_pixels));
@@ -99,13 +101,15 @@ Result<ImageInfo> info_from_spec(const std::string& path, const ImageInput& in,
                                          ? spec.channelnames[static_cast<std::size_t>(c)]
                                          : std::string());
     for (const auto& p : spec.extra_attribs)
-        if (p.type() == TypeDesc::STRING) info.attributes.emplace_back(p.name().string(), p.get_string());
+        if (p.type() == TypeDesc::STRING)
+            info.attributes.emplace_back(p.name().string(), p.get_string());
     return info;
 }
 
 std::string lower_extension(const std::string& path) {
     std::string ext = fs::path(path).extension().string();
-    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    for (char& ch : ext)
+        ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
     return ext;
 }
 
@@ -124,7 +128,8 @@ std::string temp_name_for(const fs::path& target) {
 void set_compression(ImageSpec& spec, const std::string& ext, int level) {
     if (level < 0) return;
     if (ext == ".png") spec.attribute("png:compressionLevel", std::min(level, 9));
-    if (ext == ".tif" || ext == ".tiff") spec.attribute("compression", "zip:" + std::to_string(std::clamp(level, 1, 9)));
+    if (ext == ".tif" || ext == ".tiff")
+        spec.attribute("compression", "zip:" + std::to_string(std::clamp(level, 1, 9)));
 }
 
 Status check_output_target(const std::string& path, const WriteOptions& o) {
@@ -151,7 +156,8 @@ ImageSpec make_spec(const PixelBuffer& px, const WriteOptions& o, const std::str
     spec.alpha_channel = px.channels() == 4 ? 3 : (px.channels() == 2 ? 1 : -1);
     spec.attribute("oiio:UnassociatedAlpha", 1);  // never un-premultiply on write
     set_compression(spec, ext, o.compression);
-    for (const auto& [name, value] : o.metadata) spec.attribute(name, value);
+    for (const auto& [name, value] : o.metadata)
+        spec.attribute(name, value);
     return spec;
 }
 
@@ -167,7 +173,8 @@ TypeDesc buffer_type(const PixelBuffer& px) {
 Status write_to(const std::string& target, const std::string& temp, const PixelBuffer& px,
                 const WriteOptions& o) {
     auto out = ImageOutput::create(target);
-    if (!out) return output_error(target, "no writer for this format: " + one_line(OIIO::geterror()));
+    if (!out)
+        return output_error(target, "no writer for this format: " + one_line(OIIO::geterror()));
     const ImageSpec spec = make_spec(px, o, lower_extension(target));
     if (!out->open(temp, spec)) return output_error(target, one_line(out->geterror()));
     const bool wrote = out->write_image(buffer_type(px), px.bytes());
@@ -251,7 +258,8 @@ Status write_image(const std::string& path, const PixelBuffer& px, const WriteOp
     if (Status s = check_output_target(path, o); !s) return s;
     const bool float_buffer = px.type() == PixelType::f32;
     if (float_buffer != is_float(o.type) || (!float_buffer && px.type() != o.type))
-        return Status::error(ErrorCode::internal, "write", path, "buffer type does not match --depth");
+        return Status::error(ErrorCode::internal, "write", path,
+                             "buffer type does not match --depth");
     const fs::path target(path);
     const fs::path temp = target.parent_path() / temp_name_for(target);
     Status s;

@@ -38,7 +38,8 @@ void parallel_rows(int rows, int width, int threads, Fn&& fn) {
     };
     std::vector<std::jthread> pool;
     pool.reserve(static_cast<std::size_t>(workers - 1));
-    for (int i = 1; i < workers; ++i) pool.emplace_back(work);
+    for (int i = 1; i < workers; ++i)
+        pool.emplace_back(work);
     work();
 }
 

@@ -45,7 +45,9 @@ double bumps(const SynthOptions& o, double x, double y) {
     return h;
 }
 
-double smooth(double t) { return t * t * (3.0 - 2.0 * t); }
+double smooth(double t) {
+    return t * t * (3.0 - 2.0 * t);
+}
 
 // Periodic value noise: `cells` lattice cells across each axis, wrapping.
 double value_noise(const SynthOptions& o, double u, double v, int cells, std::uint64_t octave) {
@@ -76,11 +78,12 @@ double noise(const SynthOptions& o, double x, double y) {
 
 double steep(const SynthOptions& o, double x, double y) {
     const int cells = std::max(1, std::min(o.width, o.height) / 64);
-    const double cw = static_cast<double>(o.width) / cells, ch = static_cast<double>(o.height) / cells;
+    const double cw = static_cast<double>(o.width) / cells,
+                 ch = static_cast<double>(o.height) / cells;
     const int cx = static_cast<int>(x / cw), cy = static_cast<int>(y / ch);
     const double u = x / cw - cx - 0.5, v = y / ch - cy - 0.5;  // in [-0.5, 0.5)
     if ((cx + cy) % 2 == 0) return std::max(0.0, 1.0 - 2.2 * std::sqrt(u * u + v * v));  // cone
-    return std::max(std::abs(u), std::abs(v)) < 0.3 ? 0.8 : 0.1;                        // plateau
+    return std::max(std::abs(u), std::abs(v)) < 0.3 ? 0.8 : 0.1;                         // plateau
 }
 
 double dome(const SynthOptions& o, double x, double y) {

@@ -1,3 +1,45 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Support code shared by the suites: running the CLI, temp folders, testdata.
+add_library(bumpkit_test_support STATIC support/run.cpp)
+target_include_directories(bumpkit_test_support PUBLIC support)
+target_compile_definitions(bumpkit_test_support PUBLIC
+  BUMPKIT_EXE="$<TARGET_FILE:bumpkit_cli>"
+  BUMPKIT_TESTDATA="${PROJECT_SOURCE_DIR}/testdata"
+  BUMPKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bumpkit_test_support PUBLIC bumpkit::bumpkit GTest::gtest bumpkit_warnings)
+
+# Tier 1: analytic unit tests of the library.
+add_executable(bumpkit_unit_tests
+  unit/test_conventions.cpp
+  unit/test_height_to_normal.cpp
+  unit/test_io.cpp
+  unit/test_synth.cpp
+)
+target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gtest_main)
+add_dependencies(bumpkit_unit_tests bumpkit_cli)
+gtest_discover_tests(bumpkit_unit_tests DISCOVERY_TIMEOUT 60)
+
+# Tier 2: golden images compared by stated metrics and tolerances.
+add_executable(bumpkit_golden_tests golden/test_golden.cpp)
+target_link_libraries(bumpkit_golden_tests PRIVATE bumpkit_test_support GTest::gtest_main)
+gtest_discover_tests(bumpkit_golden_tests DISCOVERY_TIMEOUT 60)
+
+# Tier 3: the CLI end to end, including every bad input.
+add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_input.cpp)
+target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
+add_dependencies(bumpkit_cli_tests bumpkit_cli)
+gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)
+
+# Repository checks: formatting of every C++ file.
+find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
+if(CLANG_FORMAT)
+  add_test(NAME clang_format
+           COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -P ${PROJECT_SOURCE_DIR}/cmake/check_format.cmake)
+endif()
+
 if(BUMPKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(bumpkit_bench bench/bench_from_height.cpp)

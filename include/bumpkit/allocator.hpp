@@ -42,7 +42,9 @@ struct ImageAllocator {
     }
 
     template <class U>
-    bool operator==(const ImageAllocator<U>&) const noexcept { return true; }
+    bool operator==(const ImageAllocator<U>&) const noexcept {
+        return true;
+    }
 };
 
 }  // namespace bumpkit

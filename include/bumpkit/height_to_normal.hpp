@@ -55,7 +55,10 @@ enum class EdgeMode {
 
 /// Which channel of the input holds the height.
 enum class HeightChannel {
-    r, g, b, a,
+    r,
+    g,
+    b,
+    a,
     luma,  ///< Rec.709 weights 0.2126 R + 0.7152 G + 0.0722 B of the stored values
     avg,   ///< (R + G + B) / 3
 };
@@ -101,15 +104,16 @@ inline constexpr double kMaxStrength = 1000.0;
 
 struct HeightToNormalOptions {
     GradientKernel kernel = GradientKernel::sobel;
-    double strength = kDefaultStrength;   ///< height range / texture width (>= 0)
-    std::optional<double> texel_strength; ///< gain per texel; overrides strength
+    double strength = kDefaultStrength;    ///< height range / texture width (>= 0)
+    std::optional<double> texel_strength;  ///< gain per texel; overrides strength
     EdgeMode edge = EdgeMode::wrap;
     YConvention y = YConvention::up;
     /// Height channel. For 1- and 2-channel (grey, grey+alpha) inputs r, g, b,
     /// luma and avg all read the grey channel.
     HeightChannel channel = HeightChannel::luma;
-    bool invert = false;      ///< use 1 - h (heights as depths)
-    bool keep_alpha = false;  ///< copy the input alpha to output channel 3 (data, not premultiplied)
+    bool invert = false;  ///< use 1 - h (heights as depths)
+    bool keep_alpha =
+        false;  ///< copy the input alpha to output channel 3 (data, not premultiplied)
     /// Non-finite heights are an error unless this is set; then they read as it.
     std::optional<float> nan_as;
     Execution exec;

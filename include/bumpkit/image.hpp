@@ -40,7 +40,10 @@ struct ConstImageView {
     ConstImageView(const float* d, int w, int h, int c, std::ptrdiff_t stride)
         : data(d), width(w), height(h), channels(c), row_stride(stride) {}
     ConstImageView(const ImageView& v)  // NOLINT: implicit, adds const only
-        : data(v.data), width(v.width), height(v.height), channels(v.channels),
+        : data(v.data),
+          width(v.width),
+          height(v.height),
+          channels(v.channels),
           row_stride(v.row_stride) {}
 
     const float* row(int y) const { return data + static_cast<std::ptrdiff_t>(y) * row_stride; }

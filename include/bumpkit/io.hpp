@@ -33,9 +33,9 @@ struct ImageInfo {
     int width = 0;
     int height = 0;
     int channels = 0;
-    int alpha_channel = -1;       ///< index of the alpha channel, -1 if none
+    int alpha_channel = -1;          ///< index of the alpha channel, -1 if none
     PixelType type = PixelType::u8;  ///< closest PixelType of the stored samples
-    std::string format;           ///< OIIO format name: "png", "openexr", ...
+    std::string format;              ///< OIIO format name: "png", "openexr", ...
     std::vector<std::string> channel_names;
     /// String-valued metadata of the file (name, value), e.g. provenance.
     std::vector<std::pair<std::string, std::string>> attributes;
@@ -45,7 +45,8 @@ struct ImageInfo {
 };
 
 struct ReadOptions {
-    std::uint64_t max_pixels = kDefaultMaxPixels;  ///< checked from the header, before any pixel is read
+    std::uint64_t max_pixels =
+        kDefaultMaxPixels;  ///< checked from the header, before any pixel is read
 };
 
 struct LoadedImage {

@@ -29,8 +29,7 @@ class [[nodiscard]] Status {
 public:
     Status() = default;  ///< success
 
-    static Status error(ErrorCode code, std::string what, std::string file,
-                        std::string cause);
+    static Status error(ErrorCode code, std::string what, std::string file, std::string cause);
 
     bool ok() const noexcept { return code_ == ErrorCode::ok; }
     explicit operator bool() const noexcept { return ok(); }
@@ -54,8 +53,8 @@ private:
 template <class T>
 class [[nodiscard]] Result {
 public:
-    Result(T value) : v_(std::move(value)) {}            // NOLINT: implicit by design
-    Result(Status status) : v_(std::move(status)) {}     // NOLINT: implicit by design
+    Result(T value) : v_(std::move(value)) {}         // NOLINT: implicit by design
+    Result(Status status) : v_(std::move(status)) {}  // NOLINT: implicit by design
 
     bool ok() const noexcept { return std::holds_alternative<T>(v_); }
     explicit operator bool() const noexcept { return ok(); }

@@ -38,7 +38,8 @@ void BM_FromHeight(benchmark::State& state) {
         benchmark::DoNotOptimize(out.bytes());
     }
     const double pixels = static_cast<double>(size) * size;
-    state.counters["Mpix/s"] = benchmark::Counter(pixels * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["Mpix/s"] =
+        benchmark::Counter(pixels * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
     state.SetLabel(std::string(to_string(o.kernel)) + " " + std::string(to_string(type)) + "-bit " +
                    simd_path_name(o.exec.simd));
 }
@@ -55,7 +56,8 @@ void BM_Memcpy(benchmark::State& state) {
         benchmark::DoNotOptimize(b.data());
     }
     const double pixels = static_cast<double>(size) * size;
-    state.counters["Mpix/s"] = benchmark::Counter(pixels * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["Mpix/s"] =
+        benchmark::Counter(pixels * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 constexpr int kU16 = static_cast<int>(PixelType::u16);
@@ -68,18 +70,25 @@ BENCHMARK(BM_Memcpy)->Arg(4096)->UseRealTime()->MinWarmUpTime(0.2)->Unit(benchma
 // Default path at 4K: 1 and 2 threads, SIMD on and off.
 BENCHMARK(BM_FromHeight)
     ->ArgsProduct({{4096}, {1, 2}, {1, 0}, {kU16}, {kSobel}})
-    ->UseRealTime()->MinWarmUpTime(0.2)
+    ->UseRealTime()
+    ->MinWarmUpTime(0.2)
     ->Unit(benchmark::kMillisecond);
 // Every kernel, 2 threads, 16-bit out.
 BENCHMARK(BM_FromHeight)
     ->ArgsProduct({{4096}, {2}, {1}, {kU16}, {0, 2, 3, 4, 5}})
-    ->UseRealTime()->MinWarmUpTime(0.2)
+    ->UseRealTime()
+    ->MinWarmUpTime(0.2)
     ->Unit(benchmark::kMillisecond);
 // 8-bit out; size sweep for flat time per pixel.
-BENCHMARK(BM_FromHeight)->Args({4096, 2, 1, kU8, kSobel})->UseRealTime()->MinWarmUpTime(0.2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FromHeight)
+    ->Args({4096, 2, 1, kU8, kSobel})
+    ->UseRealTime()
+    ->MinWarmUpTime(0.2)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FromHeight)
     ->ArgsProduct({{1024, 2048, 8192}, {2}, {1}, {kU16}, {kSobel}})
-    ->UseRealTime()->MinWarmUpTime(0.2)
+    ->UseRealTime()
+    ->MinWarmUpTime(0.2)
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
