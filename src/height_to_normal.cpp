@@ -61,39 +61,55 @@ struct Scratch {
     float* d_row() { return d.data() + detail::kMaxKernelRadius; }
 };
 
-// sum_j taps[j] * value(j) for j in [0, N), unrolled at compile time: zero
-// taps are skipped, +-1 taps add or subtract, the first term initializes.
-constexpr int first_nonzero(const std::array<int, 9>& taps, int n) {
-    for (int j = 0; j < n; ++j)
-        if (taps[static_cast<std::size_t>(j)] != 0) return j;
-    return n;
+// Filters are symmetric (smoothing) or antisymmetric (derivative), so taps
+// are applied to pairs: smooth = s0 v0 + sum_k s_k (v_k + v_-k) and
+// derive = sum_k d_k (v_k - v_-k). Half the multiplies, and a constant input
+// gives exactly zero slope. Unrolled at compile time; unit taps need no
+// multiply. Indices into `value` are 0..2R with R the centre.
+constexpr bool symmetric(const std::array<int, 9>& t, int r, int sign) {
+    for (int k = 1; k <= r; ++k)
+        if (t[static_cast<std::size_t>(r + k)] != sign * t[static_cast<std::size_t>(r - k)]) return false;
+    return sign == 1 || t[static_cast<std::size_t>(r)] == 0;
 }
 
-template <const std::array<int, 9>& Taps, int J, int N, class F>
-BUMPKIT_INLINE float dot_rest(float acc, const F& value) {
-    if constexpr (J == N) {
+template <int Tap>
+BUMPKIT_INLINE float scaled(float v) {
+    if constexpr (Tap == 1) return v;
+    else return static_cast<float>(Tap) * v;
+}
+
+template <const std::array<int, 9>& Taps, int R, int Sign, int K, class F>
+BUMPKIT_INLINE float pairs_from(float acc, const F& value) {
+    if constexpr (K > R) {
         return acc;
     } else {
-        constexpr int t = Taps[J];
-        if constexpr (t == 0)
-            return dot_rest<Taps, J + 1, N>(acc, value);
-        else if constexpr (t == 1)
-            return dot_rest<Taps, J + 1, N>(acc + value(J), value);
-        else if constexpr (t == -1)
-            return dot_rest<Taps, J + 1, N>(acc - value(J), value);
-        else
-            return dot_rest<Taps, J + 1, N>(acc + static_cast<float>(t) * value(J), value);
+        constexpr int t = Taps[R + K];
+        if constexpr (t == 0) {
+            return pairs_from<Taps, R, Sign, K + 1>(acc, value);
+        } else {
+            const float pair = Sign > 0 ? value(R + K) + value(R - K) : value(R + K) - value(R - K);
+            return pairs_from<Taps, R, Sign, K + 1>(acc + scaled<t>(pair), value);
+        }
     }
 }
 
-template <const std::array<int, 9>& Taps, int N, class F>
-BUMPKIT_INLINE float dot(const F& value) {
-    constexpr int j0 = first_nonzero(Taps, N);
-    static_assert(j0 < N, "a filter needs a nonzero tap");
-    constexpr int t = Taps[j0];
-    const float first =
-        t == 1 ? value(j0) : (t == -1 ? -value(j0) : static_cast<float>(t) * value(j0));
-    return dot_rest<Taps, j0 + 1, N>(first, value);
+// Smoothing: s0 v0 + pairs (s0 != 0 is not required: central has s = 0 1 0).
+template <const std::array<int, 9>& Taps, int R, class F>
+BUMPKIT_INLINE float smooth(const F& value) {
+    static_assert(symmetric(Taps, R, 1), "smoothing taps must be symmetric");
+    constexpr int t0 = Taps[R];
+    static_assert(t0 != 0, "smoothing needs a centre tap");
+    return pairs_from<Taps, R, 1, 1>(scaled<t0>(value(R)), value);
+}
+
+// Derivative: pairs only (the centre tap is zero).
+template <const std::array<int, 9>& Taps, int R, class F>
+BUMPKIT_INLINE float derive(const F& value) {
+    static_assert(symmetric(Taps, R, -1), "derivative taps must be antisymmetric");
+    constexpr int t1 = Taps[R + 1];
+    static_assert(t1 != 0, "derivative needs a first tap");
+    const float first = scaled<t1>(value(R + 1) - value(R - 1));
+    return pairs_from<Taps, R, -1, 2>(first, value);
 }
 
 // Vertical pass: S[x] = smooth . column, D[x] = derive . column, then padding.
@@ -107,8 +123,8 @@ BUMPKIT_INLINE void vertical(const Plan& p, int y, float* __restrict s, float* _
     const int w = p.height.width;
     for (int x = 0; x < w; ++x) {
         auto column = [&](int j) { return rows[static_cast<std::size_t>(j)][x]; };
-        s[x] = dot<K.smooth, N>(column);
-        d[x] = dot<K.derive, N>(column);
+        s[x] = smooth<K.smooth, R>(column);
+        d[x] = derive<K.derive, R>(column);
     }
     for (int i = 1; i <= R; ++i) {
         s[-i] = s[detail::resolve_edge(-i, w, p.edge)];
@@ -121,10 +137,10 @@ BUMPKIT_INLINE void vertical(const Plan& p, int y, float* __restrict s, float* _
 // Horizontal taps at x of the padded rows: (derive . S, smooth . D).
 template <const KernelTaps& K>
 BUMPKIT_INLINE std::pair<float, float> horizontal(const float* s, const float* d, int x) {
-    constexpr int R = K.radius, N = 2 * R + 1;
+    constexpr int R = K.radius;
     auto sv = [&](int k) { return s[x + k - R]; };
     auto dv = [&](int k) { return d[x + k - R]; };
-    return {dot<K.derive, N>(sv), dot<K.smooth, N>(dv)};
+    return {derive<K.derive, R>(sv), smooth<K.smooth, R>(dv)};
 }
 
 // Stored sample of a signed component (T integer: unorm code; float: as is).

@@ -33,8 +33,8 @@ Status height_to_normal_reference(ConstImageView height, const HeightToNormalOpt
                     const float* row = h.row(detail::resolve_edge(y + j, ht, o.edge));
                     for (int i = -t.radius; i <= t.radius; ++i) {
                         const double v = row[detail::resolve_edge(x + i, w, o.edge)];
-                        const auto ji = static_cast<std::size_t>(j + detail::kMaxKernelRadius);
-                        const auto ii = static_cast<std::size_t>(i + detail::kMaxKernelRadius);
+                        const auto ji = static_cast<std::size_t>(j + t.radius);
+                        const auto ii = static_cast<std::size_t>(i + t.radius);
                         tx += t.smooth[ji] * t.derive[ii] * v;
                         ty += t.derive[ji] * t.smooth[ii] * v;
                     }
