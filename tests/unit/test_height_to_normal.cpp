@@ -359,7 +359,7 @@ TEST(FromHeight, ResolutionIndependentUpToFiltering) {
                 for (int j = 0; j < 2; ++j)
                     for (int i = 0; i < 2; ++i)
                         for (int c = 0; c < 3; ++c)
-                            avg[c] += nf.at(2 * x + i, 2 * y + j, c);
+                            avg[c] += static_cast<double>(nf.at(2 * x + i, 2 * y + j, c));
                 const double g[3] = {nc.at(x, y, 0), nc.at(x, y, 1), nc.at(x, y, 2)};
                 worst = std::max(worst, angle_between_deg(avg, g));
             }
