@@ -236,15 +236,14 @@ std::vector<PixelType> storable_types(const std::string& path) {
 
 std::optional<PixelType> default_output_type(PixelType input, const std::string& path) {
     const auto types = storable_types(path);
-    auto has = [&](PixelType t) { return std::find(types.begin(), types.end(), t) != types.end(); };
     if (types.empty()) return std::nullopt;
-    if (has(input)) return input;
-    if (input == PixelType::f32 && has(PixelType::f16)) return PixelType::f16;
-    const PixelType order_float[] = {PixelType::u16, PixelType::u8};
-    const PixelType order_int[] = {PixelType::f16, PixelType::u16, PixelType::u8};
-    for (PixelType t : is_float(input) ? std::span<const PixelType>(order_float)
-                                       : std::span<const PixelType>(order_int))
-        if (has(t)) return t;
+    // Integer inputs keep their depth; float inputs (half or float) get half.
+    const PixelType preferred = is_float(input) ? PixelType::f16 : input;
+    const PixelType float_order[] = {PixelType::f16, PixelType::u16, PixelType::u8};
+    const PixelType int_order[] = {preferred, PixelType::f16, PixelType::u16, PixelType::u8};
+    for (PixelType t : is_float(input) ? std::span<const PixelType>(float_order)
+                                       : std::span<const PixelType>(int_order))
+        if (std::find(types.begin(), types.end(), t) != types.end()) return t;
     return types.front();
 }
 

@@ -80,10 +80,10 @@ struct WriteOptions {
 /// first. Unknown extensions give an empty list.
 std::vector<PixelType> storable_types(const std::string& path);
 
-/// The stored type an output gets when none is requested: the input's own
-/// type when the format stores it (a 16-bit input stays 16-bit); else, for a
-/// float input, 16-bit, then 8-bit; for an integer input, half, then 8-bit.
-/// Empty when the format is unknown.
+/// The stored type an output gets when none is requested: 8-bit inputs give
+/// 8-bit, 16-bit give 16-bit (never squeezed through 8 bits), half and float
+/// give half. Where the format cannot store that: half, then 16-bit, then
+/// 8-bit, the first it can. Empty when the format is unknown.
 std::optional<PixelType> default_output_type(PixelType input, const std::string& path);
 
 /// Writes atomically (see above). Refuses to write over a protected path.
