@@ -119,8 +119,9 @@ TEST(Io, MetadataIsWrittenAndReadBack) {
         EXPECT_EQ(info.value().attribute("Software"), "bumpkit test") << ext;
         EXPECT_EQ(info.value().attribute("ImageDescription"), "bumpkit from-height x") << ext;
         // TIFF keeps only its own tags; PNG and EXR keep any named string.
-        if (std::string(ext) != ".tif")
+        if (std::string(ext) != ".tif") {
             EXPECT_EQ(info.value().attribute("bumpkit:parameters"), "kernel=sobel") << ext;
+        }
     }
 }
 
