@@ -255,7 +255,7 @@ bool same_file(const std::string& a, const std::string& b) {
 
 Status write_image(const std::string& path, const PixelBuffer& px, const WriteOptions& o) {
     if (Status s = check_output_target(path, o); !s) return s;
-    const bool float_buffer = px.type() == PixelType::f32;
+    const bool float_buffer = is_float(px.type());  // f16 buffers hold floats too
     if (float_buffer != is_float(o.type) || (!float_buffer && px.type() != o.type))
         return Status::error(ErrorCode::internal, "write", path,
                              "buffer type does not match --depth");

@@ -96,8 +96,8 @@ int unorm_max(PixelType type) noexcept;
 bool is_float(PixelType type) noexcept;
 
 /// Encoded output samples, interleaved and tightly packed, ready to be
-/// written: uint8 samples for u8, uint16 for u16, float for f16 and f32 (the
-/// writer rounds float to half for f16).
+/// written: uint8 samples for u8, uint16 for u16, float for f16 and f32 (an
+/// f16 buffer holds floats meant for half storage; the writer rounds them).
 class PixelBuffer {
 public:
     PixelBuffer() = default;
