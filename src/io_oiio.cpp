@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <span>
 #include <system_error>
@@ -150,12 +152,31 @@ Status check_output_target(const std::string& path, const WriteOptions& o) {
     return {};
 }
 
+std::string reproducible_datetime() {
+    const char* epoch = std::getenv("SOURCE_DATE_EPOCH");
+    if (epoch == nullptr || *epoch == '\0') return {};
+    char* end = nullptr;
+    const long long seconds = std::strtoll(epoch, &end, 10);
+    if (end == epoch || *end != '\0' || seconds < 0) return {};
+    const auto t = static_cast<std::time_t>(seconds);
+    std::tm utc{};
+    gmtime_r(&t, &utc);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &utc);
+    return buf;
+}
+
 ImageSpec make_spec(const PixelBuffer& px, const WriteOptions& o, const std::string& ext) {
     ImageSpec spec(px.width(), px.height(), px.channels(), type_desc(o.type));
     if (!o.channel_names.empty()) spec.channelnames = o.channel_names;
     spec.alpha_channel = px.channels() == 4 ? 3 : (px.channels() == 2 ? 1 : -1);
     spec.attribute("oiio:UnassociatedAlpha", 1);  // never un-premultiply on write
     set_compression(spec, ext, o.compression);
+    // No wall-clock time in outputs, so reruns are byte-identical (OIIO would
+    // stamp EXR files with the current time): DateTime comes from
+    // SOURCE_DATE_EPOCH when set (the reproducible-builds convention), else
+    // it is left empty.
+    spec.attribute("DateTime", reproducible_datetime());
     for (const auto& [name, value] : o.metadata)
         spec.attribute(name, value);
     return spec;

@@ -96,9 +96,12 @@ struct EnumNames<HeightChannel> {
     }};
 };
 
-/// Default strength: height range / texture width. 1/64: a texture 1 m wide
-/// whose heights 0..1 span 15.6 mm, a typical bake for tiling surfaces.
-inline constexpr double kDefaultStrength = 1.0 / 64.0;
+/// Default strength: height range / texture width. 1/32: a texture 1 m wide
+/// whose heights 0..1 span 31 mm. Calibrated on the Cube 2 wooden planks,
+/// whose artist normal map ships with its height map: the mean angle to the
+/// artist's normals is 10.4 deg at 1/64, 9.7 at 1/32, 9.3 at 1/16, 10.2 at 1/8
+/// (the artist's map has grain the height map lacks, so no strength gets 0).
+inline constexpr double kDefaultStrength = 1.0 / 32.0;
 /// Strength limits accepted by the CLI (a bound catches typos like 1e6).
 inline constexpr double kMaxStrength = 1000.0;
 

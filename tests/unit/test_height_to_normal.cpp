@@ -505,7 +505,7 @@ TEST(FromHeight, ValidationErrors) {
 TEST(FromHeight, DescribeListsEveryResultChangingOption) {
     HeightToNormalOptions o;
     EXPECT_EQ(describe(o),
-              "kernel=sobel strength=0.015625 edge=wrap y=up channel=luma invert=0 keep-alpha=0");
+              "kernel=sobel strength=0.03125 edge=wrap y=up channel=luma invert=0 keep-alpha=0");
     o.texel_strength = 2.5;
     o.nan_as = 0.0f;
     o.exec.threads = 7;  // never part of the description

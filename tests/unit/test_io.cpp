@@ -2,8 +2,10 @@
 // (un)premultiplied, atomic writes, limits checked from the header.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "bumpkit/bumpkit.hpp"
 #include "run.hpp"
@@ -121,6 +123,37 @@ TEST(Io, MetadataIsWrittenAndReadBack) {
         // TIFF keeps only its own tags; PNG and EXR keep any named string.
         if (std::string(ext) != ".tif") {
             EXPECT_EQ(info.value().attribute("bumpkit:parameters"), "kernel=sobel") << ext;
+        }
+    }
+}
+
+TEST(Io, RewritingGivesIdenticalBytes) {
+    // No timestamps: the same pixels and metadata written a second later are
+    // the same file, in every writable format.
+    const std::string dir = test::temp_dir("iorepro");
+    auto bytes = [](const std::string& path) {
+        std::ifstream f(path, std::ios::binary);
+        std::string data(fs::file_size(path), '\0');
+        f.read(data.data(), static_cast<std::streamsize>(data.size()));
+        return data;
+    };
+    const struct {
+        const char* ext;
+        PixelType type;
+    } cases[] = {{".png", PixelType::u16}, {".tif", PixelType::f32}, {".exr", PixelType::f16},
+                 {".tga", PixelType::u8},  {".jpg", PixelType::u8},  {".bmp", PixelType::u8}};
+    std::vector<std::string> first;
+    for (int round = 0; round < 2; ++round) {
+        if (round == 1) std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+        for (std::size_t i = 0; i < std::size(cases); ++i) {
+            const std::string path = dir + "/r" + std::to_string(round) + cases[i].ext;
+            const PixelType buffer = is_float(cases[i].type) ? PixelType::f32 : cases[i].type;
+            ASSERT_TRUE(write(path, gradient(buffer, 16, 16, 3), cases[i].type).ok())
+                << cases[i].ext;
+            if (round == 0)
+                first.push_back(bytes(path));
+            else
+                EXPECT_EQ(bytes(path), first[i]) << cases[i].ext;
         }
     }
 }
