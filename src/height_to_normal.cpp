@@ -68,14 +68,17 @@ struct Scratch {
 // multiply. Indices into `value` are 0..2R with R the centre.
 constexpr bool symmetric(const std::array<int, 9>& t, int r, int sign) {
     for (int k = 1; k <= r; ++k)
-        if (t[static_cast<std::size_t>(r + k)] != sign * t[static_cast<std::size_t>(r - k)]) return false;
+        if (t[static_cast<std::size_t>(r + k)] != sign * t[static_cast<std::size_t>(r - k)])
+            return false;
     return sign == 1 || t[static_cast<std::size_t>(r)] == 0;
 }
 
 template <int Tap>
 BUMPKIT_INLINE float scaled(float v) {
-    if constexpr (Tap == 1) return v;
-    else return static_cast<float>(Tap) * v;
+    if constexpr (Tap == 1)
+        return v;
+    else
+        return static_cast<float>(Tap) * v;
 }
 
 template <const std::array<int, 9>& Taps, int R, int Sign, int K, class F>

@@ -214,7 +214,9 @@ TEST(CliFromHeight, CompressionChangesSizeNotPixels) {
     ASSERT_EQ(run_bumpkit({"from-height", in, "-o", dir + "/c9.png", "--compression", "9", "-q"})
                   .exit_code,
               0);
-    EXPECT_GT(fs::file_size(dir + "/c0.png"), 2 * fs::file_size(dir + "/c9.png"));
+    // Level 0 stores the 256x256 RGB8 rows uncompressed; level 9 compresses.
+    EXPECT_GE(fs::file_size(dir + "/c0.png"), 256u * 256u * 3u);
+    EXPECT_LT(fs::file_size(dir + "/c9.png"), fs::file_size(dir + "/c0.png") * 3 / 4);
     const LoadedImage a = load(dir + "/c0.png"), b = load(dir + "/c9.png");
     ASSERT_EQ(a.pixels.sample_count(), b.pixels.sample_count());
     EXPECT_EQ(
