@@ -1,6 +1,7 @@
 add_executable(bumpkit_cli
   main.cpp
   common.cpp
+  guard.cpp
   cmd_from_height.cpp
   cmd_synth.cpp
 )

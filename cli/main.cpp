@@ -4,9 +4,11 @@
 #include <iostream>
 
 #include "common.hpp"
+#include "guard.hpp"
 
 int main(int argc, char** argv) {
     using namespace bumpkit;
+    cli::ProcessGuard guard;
     CLI::App app{"bumpkit: normal maps for texture and asset pipelines", "bumpkit"};
     app.set_version_flag("--version", std::string("bumpkit ") + BUMPKIT_VERSION_STRING);
     app.require_subcommand(1);
@@ -27,11 +29,15 @@ int main(int argc, char** argv) {
         std::cerr << "bumpkit: error: usage: " << e.what() << " (see bumpkit --help)\n";
         return static_cast<int>(ErrorCode::usage);
     }
+    cli::ProcessGuard::running(true);
+    int code = 0;
     try {
-        return action ? action() : 0;
+        code = action ? action() : 0;
     } catch (const std::bad_alloc&) {
-        return cli::report(Status::error(ErrorCode::internal, "bumpkit", "", "out of memory"));
+        code = cli::report(Status::error(ErrorCode::internal, "bumpkit", "", "out of memory"));
     } catch (const std::exception& e) {
-        return cli::report(Status::error(ErrorCode::internal, "bumpkit", "", e.what()));
+        code = cli::report(Status::error(ErrorCode::internal, "bumpkit", "", e.what()));
     }
+    cli::ProcessGuard::running(false);
+    return code;
 }

@@ -1,5 +1,6 @@
 add_library(bumpkit STATIC
   allocator.cpp
+  atomic_file.cpp
   conventions.cpp
   execution.cpp
   height_prep.cpp

@@ -1,5 +1,6 @@
 // The OpenImageIO adapter: the only code in bumpkit that touches image files.
 // OIIO errors and exceptions stop here and become a one-line Status.
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <unistd.h>
@@ -12,6 +13,7 @@
 #include <span>
 #include <system_error>
 
+#include "atomic_file.hpp"
 #include "bumpkit/io.hpp"
 
 namespace bumpkit {
@@ -23,12 +25,17 @@ using OIIO::ImageOutput;
 using OIIO::ImageSpec;
 using OIIO::TypeDesc;
 
-// OIIO messages may span lines; our errors are one line.
-std::string one_line(std::string s) {
-    std::replace(s.begin(), s.end(), '\n', ' ');
+// OIIO messages may span many lines (one per failed scanline): keep the
+// first and count the rest, so our errors stay one line.
+std::string one_line(const std::string& text) {
+    std::string s = text;
     while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back())))
         s.pop_back();
-    return s.empty() ? std::string("unknown image library error") : s;
+    if (s.empty()) return "unknown image library error";
+    const auto nl = s.find('\n');
+    if (nl == std::string::npos) return s;
+    const auto more = std::count(s.begin() + static_cast<std::ptrdiff_t>(nl), s.end(), '\n');
+    return s.substr(0, nl) + " (+" + std::to_string(more) + " more messages)";
 }
 
 Status input_error(const std::string& path, std::string cause) {
@@ -115,18 +122,6 @@ std::string lower_extension(const std::string& path) {
     return ext;
 }
 
-std::string temp_name_for(const fs::path& target) {
-    static std::atomic<unsigned> counter{0};
-    // Hidden, marked and unique per process and call; never a valid output name.
-    std::string name(1, '.');  // (built with append: GCC 12 warns falsely on "." + string)
-    name.append(target.filename().string());
-    name.append(".bumpkit-tmp-");
-    name.append(std::to_string(::getpid()));
-    name.append("-");
-    name.append(std::to_string(counter.fetch_add(1)));
-    return name;
-}
-
 void set_compression(ImageSpec& spec, const std::string& ext, int level) {
     if (level < 0) return;
     if (ext == ".png") spec.attribute("png:compressionLevel", std::min(level, 9));
@@ -190,18 +185,43 @@ TypeDesc buffer_type(const PixelBuffer& px) {
     }
 }
 
-// Writes `px` to `temp` in the format `target` names.
-Status write_to(const std::string& target, const std::string& temp, const PixelBuffer& px,
-                const WriteOptions& o) {
+// Encodes `px` in memory, in the format `target` names. Encoding into memory
+// first means the file itself is written by write_file_atomically, whose
+// writes are all checked: some OIIO writers ignore short writes, and
+// libjpeg's default error handler would exit the process on a full disk.
+Status encode(const std::string& target, const PixelBuffer& px, const WriteOptions& o,
+              std::vector<unsigned char>& bytes) {
     auto out = ImageOutput::create(target);
     if (!out)
         return output_error(target, "no writer for this format: " + one_line(OIIO::geterror()));
+    OIIO::Filesystem::IOVecOutput proxy(bytes);
+    if (!out->set_ioproxy(&proxy))
+        return output_error(target, "this format cannot be encoded in memory");
     const ImageSpec spec = make_spec(px, o, lower_extension(target));
-    if (!out->open(temp, spec)) return output_error(target, one_line(out->geterror()));
+    if (!out->open(target, spec)) return output_error(target, one_line(out->geterror()));
     const bool wrote = out->write_image(buffer_type(px), px.bytes());
     const bool closed = out->close();
     if (!wrote || !closed) return output_error(target, one_line(out->geterror()));
     return {};
+}
+
+// Reads every pixel as float. OIIO 2.4 can report success while recording
+// an error (a truncated TIFF strip), so an error message also fails the read.
+// TIFF is read one scanline at a time: its whole-image path decodes strips
+// without checking zlib errors (a corrupt deflate stream read as zeros, with
+// no error at all), while libtiff's scanline path reports them.
+bool read_pixels(ImageInput& in, const ImageInfo& info, float* data) {
+    bool ok = true;
+    if (info.format == "tiff") {
+        const auto row =
+            static_cast<std::size_t>(info.width) * static_cast<std::size_t>(info.channels);
+        for (int y = 0; ok && y < info.height; ++y)
+            ok = in.read_scanline(y + in.spec().y, 0, TypeDesc::FLOAT,
+                                  data + static_cast<std::size_t>(y) * row);
+    } else {
+        ok = in.read_image(0, 0, 0, info.channels, TypeDesc::FLOAT, data);
+    }
+    return ok && !in.has_error() && in.geterror(false).empty();
 }
 
 }  // namespace
@@ -235,7 +255,7 @@ Result<LoadedImage> read_image(const std::string& path, const ReadOptions& o) {
         LoadedImage img;
         img.info = std::move(info).value();
         img.pixels = Image::uninitialized(img.info.width, img.info.height, img.info.channels);
-        if (!in->read_image(0, 0, 0, img.info.channels, TypeDesc::FLOAT, img.pixels.data()))
+        if (!read_pixels(*in, img.info, img.pixels.data()))
             return input_error(path, "corrupt or truncated image: " + one_line(in->geterror()));
         return img;
     } catch (const std::bad_alloc&) {
@@ -280,21 +300,15 @@ Status write_image(const std::string& path, const PixelBuffer& px, const WriteOp
     if (float_buffer != is_float(o.type) || (!float_buffer && px.type() != o.type))
         return Status::error(ErrorCode::internal, "write", path,
                              "buffer type does not match --depth");
-    const fs::path target(path);
-    const fs::path temp = target.parent_path() / temp_name_for(target);
-    Status s;
+    std::vector<unsigned char> bytes;
     try {
-        s = write_to(path, temp.string(), px, o);
+        if (Status s = encode(path, px, o, bytes); !s) return s;
+    } catch (const std::bad_alloc&) {
+        return output_error(path, "out of memory while encoding");
     } catch (const std::exception& e) {
-        s = output_error(path, one_line(e.what()));
+        return output_error(path, one_line(e.what()));
     }
-    std::error_code ec;
-    if (s) {
-        fs::rename(temp, target, ec);
-        if (ec) s = output_error(path, "cannot move the finished file into place: " + ec.message());
-    }
-    if (!s) fs::remove(temp, ec);
-    return s;
+    return detail::write_file_atomically(path, bytes.data(), bytes.size());
 }
 
 }  // namespace bumpkit

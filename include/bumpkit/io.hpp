@@ -89,6 +89,11 @@ std::optional<PixelType> default_output_type(PixelType input, const std::string&
 /// Writes atomically (see above). Refuses to write over a protected path.
 Status write_image(const std::string& path, const PixelBuffer& pixels, const WriteOptions& options);
 
+/// Removes the temporary files of writes in progress in this process. Safe
+/// to call from a signal handler or an exit handler (no locks, no
+/// allocation): the CLI calls it on SIGINT/SIGTERM and on unexpected exits.
+void remove_pending_temp_files() noexcept;
+
 /// True when both paths name the same existing file, or the same path.
 bool same_file(const std::string& a, const std::string& b);
 
