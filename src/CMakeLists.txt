@@ -8,6 +8,9 @@ add_library(bumpkit STATIC
   height_to_normal_reference.cpp
   image.cpp
   io_oiio.cpp
+  lut.cpp
+  normal_codec.cpp
+  polar.cpp
   status.cpp
   synth.cpp
 )

@@ -1,5 +1,6 @@
-// Private: planar -> interleaved RGB stores, the one step the compiler does
-// not vectorize well (it falls back to one pextrw per sample).
+// Private: planar <-> interleaved RGB, the steps the compiler does not
+// vectorize well (stores fall back to one pextrw per sample, stride-3 float
+// loads to 2-lane vectors).
 //
 // interleave3 writes out[3x + c] = plane_c[x]. The AVX2 build uses SSSE3
 // byte shuffles (9 pshufb + 6 por per 8 u16 or 16 u8 pixels); the baseline
@@ -101,6 +102,55 @@ BUMPKIT_INLINE void interleave3(const T* r, const T* g, const T* b, T* out, int 
 #endif
     (void)stream;
     interleave3_scalar(r, g, b, out, 0, w);
+}
+
+// --- interleaved float RGB -> planes -----------------------------------------
+
+BUMPKIT_INLINE void deinterleave3_scalar(const float* __restrict in, float* __restrict x,
+                                         float* __restrict y, float* __restrict z, int begin,
+                                         int end) {
+    for (int i = begin; i < end; ++i) {
+        x[i] = in[3 * i];
+        y[i] = in[3 * i + 1];
+        z[i] = in[3 * i + 2];
+    }
+}
+
+#if defined(__x86_64__) || defined(__i386__)
+// 8 pixels per step: two blends gather each plane's lanes, one permute
+// orders them (GCC only uses 2-lane vectors for stride-3 loads).
+BUMPKIT_TARGET_AVX2 inline void deinterleave3_avx2(const float* __restrict in, float* __restrict x,
+                                                   float* __restrict y, float* __restrict z,
+                                                   int n) {
+    const __m256i px = _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5);
+    const __m256i py = _mm256_setr_epi32(1, 4, 7, 2, 5, 0, 3, 6);
+    const __m256i pz = _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7);
+    int i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256 v0 = _mm256_loadu_ps(in + 3 * i);
+        const __m256 v1 = _mm256_loadu_ps(in + 3 * i + 8);
+        const __m256 v2 = _mm256_loadu_ps(in + 3 * i + 16);
+        const __m256 tx = _mm256_blend_ps(_mm256_blend_ps(v0, v1, 0x92), v2, 0x24);
+        const __m256 ty = _mm256_blend_ps(_mm256_blend_ps(v0, v1, 0x24), v2, 0x49);
+        const __m256 tz = _mm256_blend_ps(_mm256_blend_ps(v0, v1, 0x49), v2, 0x92);
+        _mm256_storeu_ps(x + i, _mm256_permutevar8x32_ps(tx, px));
+        _mm256_storeu_ps(y + i, _mm256_permutevar8x32_ps(ty, py));
+        _mm256_storeu_ps(z + i, _mm256_permutevar8x32_ps(tz, pz));
+    }
+    deinterleave3_scalar(in, x, y, z, i, n);
+}
+#endif
+
+/// plane_c[i] = in[3i + c] for i in [0, n).
+template <bool Avx2>
+BUMPKIT_INLINE void deinterleave3(const float* in, float* x, float* y, float* z, int n) {
+#if defined(__x86_64__) || defined(__i386__)
+    if constexpr (Avx2) {
+        deinterleave3_avx2(in, x, y, z, n);
+        return;
+    }
+#endif
+    deinterleave3_scalar(in, x, y, z, 0, n);
 }
 
 }  // namespace bumpkit::detail

@@ -1,0 +1,34 @@
+// bumpkit: decoding stored normal maps into signed vectors, and the
+// octahedral encoding (for comparisons and conversions).
+#pragma once
+
+#include "bumpkit/conventions.hpp"
+#include "bumpkit/image.hpp"
+#include "bumpkit/status.hpp"
+
+namespace bumpkit {
+
+struct NormalDecodeOptions {
+    /// Convention the map was made in; decoding returns the Y-up frame
+    /// (YConvention::down negates the green component).
+    YConvention y = YConvention::up;
+    /// For maps with 1 or 2 channels (X, Y only): z = sqrt(max(0, 1 - x^2 - y^2)),
+    /// clamped, never NaN. Without it such maps are a usage error.
+    bool reconstruct_z = false;
+};
+
+/// Signed components of a normal map read from a file: integer types decode
+/// as v * 2 - 1 (v = code / max, what read_image returns), float types are
+/// already signed. `out` gets 3 channels in the Y-up frame, not normalized
+/// (non-unit, zero and non-finite texels are kept as they are). Channels
+/// beyond the third (alpha) are ignored.
+Status decode_normals(ConstImageView stored, PixelType stored_type,
+                      const NormalDecodeOptions& options, Image& out);
+
+/// Octahedral encoding of a unit vector into (u, v) in [-1, 1]^2 and back
+/// (Cigolle et al. 2014, "A Survey of Efficient Representations for
+/// Independent Unit Vectors"). decode returns a unit vector.
+void octahedral_encode(const double n[3], double& u, double& v) noexcept;
+void octahedral_decode(double u, double v, double n[3]) noexcept;
+
+}  // namespace bumpkit
