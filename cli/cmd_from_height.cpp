@@ -35,6 +35,7 @@ int run_from_height(FromHeightArgs& a) {
     if (Status s = height_to_normal_encoded(loaded.value().pixels.view(), o, type.value(), normals);
         !s)
         return report(Status::error(s.code(), "from-height", a.input, s.cause()));
+    loaded.value().pixels = Image();  // free the heights before the encoder needs memory
 
     WriteOptions w;
     w.type = type.value();

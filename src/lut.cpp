@@ -71,8 +71,8 @@ Result<SinCosTable> SinCosTable::make(int size) {
     SinCosTable t;
     t.size_ = size;
     t.log2_ = std::countr_zero(static_cast<unsigned>(size));
-    t.sin_.resize(static_cast<std::size_t>(size) + 1);
-    t.cos_.resize(t.sin_.size());
+    t.sin_.assign(static_cast<std::size_t>(size) + 1, 0.0f);
+    t.cos_.assign(static_cast<std::size_t>(size) + 1, 0.0f);
     const int quarter = size / 4;
     for (int i = 0; i < size; ++i) {
         // First-quadrant value, then the exact reflection for the quadrant.
