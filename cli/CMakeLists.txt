@@ -3,6 +3,8 @@ add_executable(bumpkit_cli
   common.cpp
   guard.cpp
   cmd_from_height.cpp
+  cmd_lut.cpp
+  cmd_polar.cpp
   cmd_synth.cpp
 )
 set_target_properties(bumpkit_cli PROPERTIES OUTPUT_NAME bumpkit)

@@ -1,6 +1,7 @@
 #include "common.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <iostream>
 
 namespace bumpkit::cli {
@@ -52,6 +53,43 @@ std::vector<std::pair<std::string, std::string>> provenance(const std::string& s
             {"bumpkit:version", BUMPKIT_VERSION_STRING},
             {"bumpkit:command", subcommand},
             {"bumpkit:parameters", parameters}};
+}
+
+Result<Image> read_normals(const std::string& path, const ReadOptions& read,
+                           const NormalDecodeOptions& decode, ImageInfo* info) {
+    auto loaded = read_image(path, read);
+    if (!loaded) return loaded.status();
+    if (info) *info = loaded.value().info;
+    Image normals;
+    if (Status s =
+            decode_normals(loaded.value().pixels.view(), loaded.value().info.type, decode, normals);
+        !s)
+        return Status::error(s.code(), s.what(), path, s.cause());
+    return normals;
+}
+
+std::string json_string(const std::string& s) {
+    std::string out = "\"";
+    for (const char ch : s) {
+        const auto c = static_cast<unsigned char>(ch);
+        if (ch == '"' || ch == '\\') {
+            out += '\\';
+            out += ch;
+        } else if (c < 0x20) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", c);
+            out += buf;
+        } else {
+            out += ch;
+        }
+    }
+    return out + "\"";
+}
+
+std::string number(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
 }
 
 std::string depth_label(PixelType t) {

@@ -25,6 +25,8 @@ struct Registry {
 };
 
 void add_from_height(Registry& r);
+void add_polar(Registry& r);
+void add_lut(Registry& r);
 void add_synth(Registry& r);
 
 /// Prints "bumpkit: error: <message>" to stderr; returns the exit code.
@@ -68,6 +70,17 @@ Result<PixelType> resolve_output_type(std::optional<PixelType> requested, PixelT
 /// subcommand and its parameters) and bumpkit:* attributes.
 std::vector<std::pair<std::string, std::string>> provenance(const std::string& subcommand,
                                                             const std::string& parameters);
+
+/// Reads a normal map and decodes it to signed vectors in the Y-up frame.
+/// `info` receives the file's header.
+Result<Image> read_normals(const std::string& path, const ReadOptions& read,
+                           const NormalDecodeOptions& decode, ImageInfo* info = nullptr);
+
+/// A JSON string literal (quotes and escapes included).
+std::string json_string(const std::string& s);
+
+/// A number for reports: round-trip formatting, e.g. 0.25, 1e-07.
+std::string number(double v);
 
 /// "8-bit", "16-bit", "half", "float".
 std::string depth_label(PixelType t);

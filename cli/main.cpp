@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
     cli::Action action;
     cli::Registry registry{app, action};
     cli::add_from_height(registry);
+    cli::add_polar(registry);
+    cli::add_lut(registry);
     cli::add_synth(registry);
 
     try {

@@ -1,5 +1,6 @@
 // The OpenImageIO adapter: the only code in bumpkit that touches image files.
 // OIIO errors and exceptions stop here and become a one-line Status.
+#include <Imath/half.h>
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
@@ -129,14 +130,20 @@ void set_compression(ImageSpec& spec, const std::string& ext, int level) {
         spec.attribute("compression", "zip:" + std::to_string(std::clamp(level, 1, 9)));
 }
 
-Status check_output_target(const std::string& path, const WriteOptions& o) {
-    for (const std::string& p : o.protected_paths)
+// Checks every output shares: not an input, not a folder, in an existing folder.
+Status check_output_path(const std::string& path, const std::vector<std::string>& protected_paths) {
+    for (const std::string& p : protected_paths)
         if (same_file(p, path)) return output_error(path, "refusing to overwrite an input file");
     std::error_code ec;
     if (fs::is_directory(path, ec)) return output_error(path, "is a directory");
     fs::path dir = fs::path(path).parent_path();
     if (dir.empty()) dir = ".";
     if (!fs::is_directory(dir, ec)) return output_error(path, "folder does not exist");
+    return {};
+}
+
+Status check_output_target(const std::string& path, const WriteOptions& o) {
+    if (Status s = check_output_path(path, o.protected_paths); !s) return s;
     const auto types = storable_types(path);
     if (types.empty())
         return Status::error(ErrorCode::usage, "write", path,
@@ -309,6 +316,32 @@ Status write_image(const std::string& path, const PixelBuffer& px, const WriteOp
         return output_error(path, one_line(e.what()));
     }
     return detail::write_file_atomically(path, bytes.data(), bytes.size());
+}
+
+Image stored_samples(const PixelBuffer& px) {
+    Image out = Image::uninitialized(px.width(), px.height(), px.channels());
+    const int n = px.width() * px.channels();
+    for (int y = 0; y < px.height(); ++y) {
+        float* dst = out.view().row(y);
+        for (int i = 0; i < n; ++i) {
+            switch (px.type()) {
+            case PixelType::u8: dst[i] = px.row<std::uint8_t>(y)[i] / 255.0f; break;
+            case PixelType::u16: dst[i] = px.row<std::uint16_t>(y)[i] / 65535.0f; break;
+            case PixelType::f16:
+                dst[i] = static_cast<float>(Imath::half(px.row<float>(y)[i]));
+                break;
+            default: dst[i] = px.row<float>(y)[i]; break;
+            }
+        }
+    }
+    return out;
+}
+
+Status write_file(const std::string& path, const std::string& bytes,
+                  const std::vector<std::string>& protected_paths) {
+    if (Status s = check_output_path(path, protected_paths); !s) return s;
+    return detail::write_file_atomically(path, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                         bytes.size());
 }
 
 }  // namespace bumpkit

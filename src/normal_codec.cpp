@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace bumpkit {
 
@@ -39,6 +40,62 @@ Status decode_normals(ConstImageView in, PixelType type, const NormalDecodeOptio
         }
     }
     return {};
+}
+
+PixelBuffer encode_normals(ConstImageView in, PixelType type, YConvention y) {
+    PixelBuffer out(type, in.width, in.height, 3);
+    const float sy = y == YConvention::down ? -1.0f : 1.0f;
+    const int max = unorm_max(type);
+    for (int r = 0; r < in.height; ++r)
+        for (int x = 0; x < in.width; ++x) {
+            const float* p = in.row(r) + static_cast<std::ptrdiff_t>(x) * in.channels;
+            for (int c = 0; c < 3; ++c) {
+                float v = c == 1 ? sy * p[c] : p[c];
+                v = std::isfinite(v) ? v : 0.0f;
+                const auto i = static_cast<std::size_t>(3 * x + c);
+                if (type == PixelType::u8)
+                    out.row<std::uint8_t>(r)[i] =
+                        static_cast<std::uint8_t>(encode_unorm_reference(v, max));
+                else if (type == PixelType::u16)
+                    out.row<std::uint16_t>(r)[i] =
+                        static_cast<std::uint16_t>(encode_unorm_reference(v, max));
+                else
+                    out.row<float>(r)[i] = v;
+            }
+        }
+    return out;
+}
+
+AngularError angular_error(ConstImageView a, ConstImageView b) {
+    AngularError e;
+    std::vector<float> all;
+    all.reserve(static_cast<std::size_t>(a.width) * static_cast<std::size_t>(a.height));
+    double sum = 0, sum2 = 0;
+    for (int y = 0; y < std::min(a.height, b.height); ++y)
+        for (int x = 0; x < std::min(a.width, b.width); ++x) {
+            const float* pa = a.row(y) + static_cast<std::ptrdiff_t>(x) * a.channels;
+            const float* pb = b.row(y) + static_cast<std::ptrdiff_t>(x) * b.channels;
+            const double va[3] = {pa[0], pa[1], pa[2]}, vb[3] = {pb[0], pb[1], pb[2]};
+            const double la = va[0] * va[0] + va[1] * va[1] + va[2] * va[2];
+            const double lb = vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2];
+            if (!(la > 0.0 && std::isfinite(la) && lb > 0.0 && std::isfinite(lb))) {
+                ++e.skipped;
+                continue;
+            }
+            const double d = angle_between_deg(va, vb);
+            e.max_deg = std::max(e.max_deg, d);
+            sum += d;
+            sum2 += d * d;
+            all.push_back(static_cast<float>(d));
+        }
+    e.texels = static_cast<long>(all.size());
+    if (all.empty()) return e;
+    e.mean_deg = sum / static_cast<double>(all.size());
+    e.rms_deg = std::sqrt(sum2 / static_cast<double>(all.size()));
+    const auto k = static_cast<std::ptrdiff_t>(static_cast<double>(all.size() - 1) * 0.99);
+    std::nth_element(all.begin(), all.begin() + k, all.end());
+    e.p99_deg = all[static_cast<std::size_t>(k)];
+    return e;
 }
 
 void octahedral_encode(const double n[3], double& u, double& v) noexcept {

@@ -467,4 +467,60 @@ Status polar_to_normals(const PolarMap& p, const Execution& exec, Image& out) {
     return {};
 }
 
+PixelBuffer polar_storage(const PolarMap& p) {
+    const PixelType t = p.layout.storage();
+    const ConstImageView v = p.angles.view();
+    PixelBuffer out(t, v.width, v.height, 2);
+    for (int y = 0; y < v.height; ++y) {
+        const float* src = v.row(y);
+        for (int i = 0; i < 2 * v.width; ++i) {
+            if (t == PixelType::u8)
+                out.row<std::uint8_t>(y)[i] = static_cast<std::uint8_t>(src[i]);
+            else if (t == PixelType::u16)
+                out.row<std::uint16_t>(y)[i] = static_cast<std::uint16_t>(src[i]);
+            else
+                out.row<float>(y)[i] = src[i];
+        }
+    }
+    return out;
+}
+
+Result<PolarMap> polar_from_stored(
+    const Image& stored, PixelType type,
+    const std::vector<std::pair<std::string, std::string>>& attributes) {
+    auto layout = PolarLayout::from_metadata(attributes);
+    if (!layout) return layout.status();
+    const PolarLayout& l = layout.value();
+    auto bad = [](const std::string& cause) {
+        return Status::error(ErrorCode::input, "polar map", "", cause);
+    };
+    if (stored.channels() != 2)
+        return bad(std::to_string(stored.channels()) + " channels; a polar map has 2 (a, b)");
+    const bool float_ok = l.bits == PolarBits::f32 && is_float(type);
+    const bool int_ok = l.bits != PolarBits::f32 && type == l.storage();
+    if (!float_ok && !int_ok)
+        return bad(std::string(to_string(type)) + "-bit samples cannot hold " +
+                   std::string(to_string(l.bits)) + "-bit angles");
+    PolarMap p;
+    p.layout = l;
+    p.angles = stored;
+    if (l.bits == PolarBits::f32) {
+        for (std::size_t i = 0; i < p.angles.sample_count(); ++i)
+            if (!std::isfinite(p.angles.data()[i]) || std::fabs(p.angles.data()[i]) > 4.0f)
+                return bad("float angles must be finite radians in [-pi, pi]");
+        return p;
+    }
+    const float max = static_cast<float>(unorm_max(type)),
+                limit = static_cast<float>((1 << l.code_bits()) - 1);
+    for (std::size_t i = 0; i < p.angles.sample_count(); ++i) {
+        const float code = std::nearbyint(p.angles.data()[i] * max);
+        if (!(code >= 0.0f && code <= limit))
+            return bad("code " + std::to_string(code) + " is outside [0, " +
+                       std::to_string(static_cast<int>(limit)) + "] for " +
+                       std::string(to_string(l.bits)) + "-bit angles");
+        p.angles.data()[i] = code;
+    }
+    return p;
+}
+
 }  // namespace bumpkit

@@ -89,6 +89,17 @@ std::optional<PixelType> default_output_type(PixelType input, const std::string&
 /// Writes atomically (see above). Refuses to write over a protected path.
 Status write_image(const std::string& path, const PixelBuffer& pixels, const WriteOptions& options);
 
+/// The float samples reading a written `pixels` back would give (what
+/// read_image returns): code / max for integer types, floats rounded to half
+/// for f16, floats as they are for f32. For measuring storage error without
+/// a file.
+Image stored_samples(const PixelBuffer& pixels);
+
+/// Writes a text or binary file atomically (same guarantees as write_image),
+/// refusing to replace any of `protected_paths`.
+Status write_file(const std::string& path, const std::string& bytes,
+                  const std::vector<std::string>& protected_paths = {});
+
 /// Removes the temporary files of writes in progress in this process. Safe
 /// to call from a signal handler or an exit handler (no locks, no
 /// allocation): the CLI calls it on SIGINT/SIGTERM and on unexpected exits.

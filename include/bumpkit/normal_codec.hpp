@@ -25,6 +25,20 @@ struct NormalDecodeOptions {
 Status decode_normals(ConstImageView stored, PixelType stored_type,
                       const NormalDecodeOptions& options, Image& out);
 
+/// Encodes signed normals (3 channels, Y-up frame) for storage in the
+/// convention `y`: unorm codes round((n * 0.5 + 0.5) * max) for u8/u16,
+/// signed floats for f16/f32. Non-finite components store as 0.
+PixelBuffer encode_normals(ConstImageView normals, PixelType type, YConvention y);
+
+/// Angle statistics between two normal images of the same size (3+
+/// channels, any length), over texels where both are finite and non-zero.
+struct AngularError {
+    double max_deg = 0, mean_deg = 0, rms_deg = 0, p99_deg = 0;
+    long texels = 0;   ///< texels compared
+    long skipped = 0;  ///< zero or non-finite in either image
+};
+AngularError angular_error(ConstImageView a, ConstImageView b);
+
 /// Octahedral encoding of a unit vector into (u, v) in [-1, 1]^2 and back
 /// (Cigolle et al. 2014, "A Survey of Efficient Representations for
 /// Independent Unit Vectors"). decode returns a unit vector.

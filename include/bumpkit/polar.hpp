@@ -121,6 +121,18 @@ Status normals_to_polar_reference(ConstImageView normals, const PolarOptions& op
 /// the sin/cos table of their size (exact entries, no interpolation).
 Status polar_to_normals(const PolarMap& polar, const Execution& exec, Image& normals);
 
+/// The stored samples of a polar map, ready for write_image with
+/// PolarLayout::storage(): codes as u8/u16, or radians as f32.
+PixelBuffer polar_storage(const PolarMap& polar);
+
+/// A polar map from an image read from a file (read_image): its metadata
+/// must describe a layout this version understands, it must have 2
+/// channels, a sample type matching the layout, and codes in range.
+/// Integer samples are turned back into codes (value * max).
+Result<PolarMap> polar_from_stored(
+    const Image& stored, PixelType stored_type,
+    const std::vector<std::pair<std::string, std::string>>& attributes);
+
 /// The angles (radians) a stored sample pair stands for.
 void decode_polar_angles(const PolarLayout& layout, float code_a, float code_b, double& a,
                          double& b) noexcept;
