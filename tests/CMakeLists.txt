@@ -15,6 +15,8 @@ add_executable(bumpkit_unit_tests
   unit/test_conventions.cpp
   unit/test_height_to_normal.cpp
   unit/test_io.cpp
+  unit/test_lut.cpp
+  unit/test_polar.cpp
   unit/test_synth.cpp
 )
 target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gtest_main)
@@ -27,7 +29,8 @@ target_link_libraries(bumpkit_golden_tests PRIVATE bumpkit_test_support GTest::g
 gtest_discover_tests(bumpkit_golden_tests DISCOVERY_TIMEOUT 60)
 
 # Tier 3: the CLI end to end, including every bad input.
-add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_input.cpp)
+add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_input.cpp
+  cli/test_cli_polar_lut.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)
