@@ -90,5 +90,3 @@ BENCHMARK(BM_FromHeight)
     ->UseRealTime()
     ->MinWarmUpTime(0.2)
     ->Unit(benchmark::kMillisecond);
-
-BENCHMARK_MAIN();
