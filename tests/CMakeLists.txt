@@ -48,3 +48,7 @@ if(BUMPKIT_BUILD_BENCH)
   add_executable(bumpkit_bench bench/bench_from_height.cpp bench/bench_polar.cpp bench/main.cpp)
   target_link_libraries(bumpkit_bench PRIVATE bumpkit::bumpkit benchmark::benchmark bumpkit_warnings)
 endif()
+
+# The accuracy tables of docs/accuracy.md (deterministic).
+add_executable(bumpkit_accuracy bench/accuracy.cpp)
+target_link_libraries(bumpkit_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings)
