@@ -1,5 +1,6 @@
 add_library(bumpkit STATIC
   allocator.cpp
+  color_ocio.cpp
   atomic_file.cpp
   conventions.cpp
   execution.cpp
