@@ -12,6 +12,10 @@ add_library(bumpkit STATIC
   lut.cpp
   normal_codec.cpp
   polar.cpp
+  shade.cpp
+  shade_auto.cpp
+  shade_kernels.cpp
+  shade_reference.cpp
   status.cpp
   synth.cpp
 )

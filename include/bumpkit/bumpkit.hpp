@@ -12,6 +12,7 @@
 #include "bumpkit/normal_codec.hpp"
 #include "bumpkit/polar.hpp"
 #include "bumpkit/polar_transform.hpp"
+#include "bumpkit/shade.hpp"
 #include "bumpkit/status.hpp"
 #include "bumpkit/synth.hpp"
 #include "bumpkit/version.hpp"

@@ -1,0 +1,399 @@
+// Shading: validation, the plan, geometry, and dispatch to a method.
+#include "bumpkit/shade.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "parallel.hpp"
+#include "shade_internal.hpp"
+
+namespace bumpkit {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Status bad_scene(const std::string& cause) {
+    return Status::error(ErrorCode::usage, "shade", "", cause);
+}
+
+bool finite(const Vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+double length(const Vec3& v) {
+    return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+}
+
+Status validate(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions& o) {
+    if ((in.normals == nullptr) == (in.polar == nullptr))
+        return Status::error(ErrorCode::internal, "shade", "",
+                             "give exactly one of normals and polar");
+    if (in.normals && (in.normals->width() <= 0 || in.normals->channels() < 3))
+        return Status::error(ErrorCode::input, "shade", "",
+                             "the normal map is empty or has fewer than 3 channels");
+    if (in.polar && in.polar->angles.width() <= 0)
+        return Status::error(ErrorCode::input, "shade", "", "the polar map is empty");
+    if (s.lights.empty()) return bad_scene("at least one --light is needed");
+    for (const Light& l : s.lights) {
+        if (!finite(l.vector) || !finite(l.color) || !std::isfinite(l.intensity))
+            return bad_scene("light values must be finite");
+        if (s.light_type == LightType::directional && length(l.vector) < 1e-12)
+            return bad_scene("a directional light needs a non-zero direction");
+        if (l.intensity < 0 || l.color.x < 0 || l.color.y < 0 || l.color.z < 0)
+            return bad_scene("light colour and intensity must not be negative");
+    }
+    if (!finite(s.view) || length(s.view) < 1e-12)
+        return bad_scene("--view needs a non-zero, finite direction");
+    if (!(s.kd >= 0) || !(s.ks >= 0) || !std::isfinite(s.kd) || !std::isfinite(s.ks))
+        return bad_scene("--kd and --ks must be finite and >= 0");
+    if (!(s.shininess >= 1) || !(s.shininess <= 100000))
+        return bad_scene("--shininess must be in [1, 100000]");
+    if (!finite(s.ambient) || s.ambient.x < 0 || s.ambient.y < 0 || s.ambient.z < 0)
+        return bad_scene("--ambient must be finite and >= 0");
+    if (!(s.tile_u > 0) || !(s.tile_v > 0) || s.tile_u > 1e6 || s.tile_v > 1e6)
+        return bad_scene("--tile needs positive repeat counts");
+    if (s.width < 0 || s.height < 0 || s.width > 65536 || s.height > 65536)
+        return bad_scene("output size must be in [1, 65536]");
+    if (s.projection == Projection::perspective && !(s.camera_distance > 1.0))
+        return bad_scene("--distance must be greater than 1 (outside the object)");
+    if (o.method == ShadeMethod::polar_lut || o.method == ShadeMethod::automatic) {
+        auto t = SinCosTable::make(o.lut_size);
+        if (!t) return t.status().with_what("shade");
+    }
+    return {};
+}
+
+}  // namespace
+
+OpCounts shade_op_counts(ShadeMethod m, const ShadePlan& p) {
+    // Per pixel and light, for diffuse (+ specular when the plan has it).
+    // Counts are of the kernels as written (src/shade_kernels.cpp).
+    const int terms = p.specular ? 2 : 1;
+    OpCounts c;
+    switch (m) {
+    case ShadeMethod::reference:
+    case ShadeMethod::tbn:
+        c.mul = 6 + 3 * terms;  // normalize N' (3 squares, 3 scales) + dot per term
+        c.add = 2 + 2 * terms;
+        c.sqrt = 1;
+        c.div = 1;
+        if (!p.identity_frame) {  // build T, B, N from the frame; 3x3 transform + normalize per
+                                  // term
+            c.mul += 6 + terms * 12;
+            c.add += terms * 8;
+            c.sqrt += terms;
+            c.div += terms;
+        }
+        if (p.light_per_pixel || p.view_per_pixel) {  // L or V from positions, normalized
+            c.mul += 6;
+            c.add += 6;
+            c.sqrt += 1;
+            c.div += 1;
+        }
+        if (m == ShadeMethod::reference) c.trig = p.identity_frame ? 0 : 4;
+        break;
+    case ShadeMethod::polar:
+    case ShadeMethod::polar_lut: {
+        const bool lut = m == ShadeMethod::polar_lut;
+        if (p.identity_frame && !p.light_per_pixel && !p.view_per_pixel) {
+            // z-form of eq. 5: sin aL sin aN + cos aL cos aN cos(bL - bN)
+            c.mul = 3 * terms;
+            c.add = 1 * terms + terms;  // + the angle difference per term
+            (lut ? c.lookups : c.trig) = 2 + terms;
+        } else if (p.identity_frame) {
+            // L (or H) varies per pixel: its polar angles cost two atan2 and a sqrt
+            c.mul = 3 * terms + 8;
+            c.add = 2 * terms + 6;
+            c.sqrt = 2;
+            c.div = 1;
+            c.trig = 2 * terms;  // atan2 (fast polynomial in polar-lut)
+            (lut ? c.lookups : c.trig) += 2 + terms;
+        } else {
+            // full eq. 5 for L and H into the frame, then a dot with N' from its angles
+            c.mul = 6 * terms + 3 * terms + 2 + 4 * terms;
+            c.add = 3 * terms + 2 * terms + 2 * terms;
+            (lut ? c.lookups : c.trig) = 2 + 2 * terms + 4;
+        }
+        break;
+    }
+    default: break;
+    }
+    return c;
+}
+
+std::string ShadePlan::explain() const {
+    std::ostringstream s;
+    s << "plan: method " << to_string(method) << " (" << why << "), " << width << "x" << height
+      << ", " << lights << (lights == 1 ? " light" : " lights")
+      << (polar_input ? ", polar map input" : ", normal map input") << "\n";
+    s << "  per image: ";
+    if (!light_per_pixel)
+        s << "light directions L" << (specular && !view_per_pixel ? " and half vectors H" : "");
+    if (identity_frame && !light_per_pixel &&
+        (method == ShadeMethod::polar || method == ShadeMethod::polar_lut))
+        s << " and their polar angles (aL, bL" << (specular && !view_per_pixel ? ", aH, bH" : "")
+          << ")";
+    if (!identity_frame) s << "; geometry buffer (texel, frame angles aG bG, position) once";
+    if (!polar_input && (method == ShadeMethod::polar || method == ShadeMethod::polar_lut))
+        s << "; normal map -> polar angles (aN, bN) once";
+    if (polar_input && (method == ShadeMethod::reference || method == ShadeMethod::tbn))
+        s << "; polar map -> normals once";
+    s << "\n  per pixel: ";
+    if (identity_frame)
+        s << "identity frame (plane): no tangent transform";
+    else
+        s << "tangent frame from the geometric normal's angles (aG, bG)";
+    if (light_per_pixel) s << "; L from the light position";
+    if (view_per_pixel) s << "; V and H from the camera position";
+    s << (specular ? "; diffuse + specular"
+                   : "; diffuse only (ks = 0: no half vector, no specular)")
+      << "\n";
+    s << "  ops per pixel and light: " << ops.mul << " mul, " << ops.add << " add, " << ops.lookups
+      << " table lookups, " << ops.sqrt << " sqrt, " << ops.div << " div, " << ops.trig
+      << " trig calls";
+    if (specular) s << ", plus log2(n) multiplies for the power";
+    s << "\n  paper's claim for one vector transform: 6 mul + 3 add + 6 lookups (no "
+         "normalization)\n";
+    return s.str();
+}
+
+namespace detail {
+ShadeMethod choose_automatic(const ShadePlan& p, double tolerance, std::string& why);
+}
+
+Result<ShadePlan> plan_shade(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions& o) {
+    if (Status st = validate(in, s, o); !st) return st;
+    ShadePlan p;
+    const int mw = in.normals ? in.normals->width() : in.polar->angles.width();
+    const int mh = in.normals ? in.normals->height() : in.polar->angles.height();
+    const bool plane = s.geometry == Geometry::plane;
+    p.width = s.width > 0 ? s.width : (plane ? mw : 512);
+    p.height = s.height > 0 ? s.height : (plane ? mh : 512);
+    p.identity_frame = plane;
+    p.light_per_pixel = s.light_type == LightType::point;
+    p.view_per_pixel = s.projection == Projection::perspective;
+    p.specular = s.ks > 0;
+    p.polar_input = in.polar != nullptr;
+    p.lights = static_cast<int>(s.lights.size());
+    if (o.method == ShadeMethod::automatic) {
+        p.method = detail::choose_automatic(p, o.tolerance_levels, p.why);
+    } else {
+        p.method = o.method;
+        p.why = "requested";
+    }
+    p.ops = shade_op_counts(p.method, p);
+    return p;
+}
+
+namespace detail {
+
+SurfacePoint surface_at(const ShadeSetup& s, int x, int y) noexcept {
+    SurfacePoint sp;
+    const ShadePlan& p = s.plan;
+    const double fx = (x + 0.5) / p.width, fy = (y + 0.5) / p.height;  // [0, 1], y down
+    double u = 0, v = 0;                                               // texture coordinates, v up
+    switch (s.scene.geometry) {
+    case Geometry::plane:
+        sp.covered = true;
+        sp.p[0] = (fx * 2 - 1) * s.aspect;
+        sp.p[1] = 1 - fy * 2;
+        u = fx;
+        v = 1 - fy;
+        break;
+    case Geometry::sphere:
+    case Geometry::cylinder: {
+        constexpr double margin = 1.05;  // a little background around the object
+        const double X = (fx * 2 - 1) * margin * std::max(1.0, s.aspect);
+        const double Y = (1 - fy * 2) * margin * std::max(1.0, 1.0 / s.aspect);
+        if (s.scene.geometry == Geometry::sphere) {
+            const double r2 = X * X + Y * Y;
+            if (r2 >= 1.0) return sp;
+            const double Z = std::sqrt(1.0 - r2);
+            sp.p[0] = X, sp.p[1] = Y, sp.p[2] = Z;
+            sp.a = std::atan2(Y, std::hypot(X, Z));
+            sp.b = std::atan2(X, Z);
+            v = sp.a / kPi + 0.5;
+        } else {
+            if (std::abs(X) >= 1.0 || std::abs(Y) > 1.0) return sp;
+            const double Z = std::sqrt(1.0 - X * X);
+            sp.p[0] = X, sp.p[1] = Y, sp.p[2] = Z;
+            sp.a = 0;
+            sp.b = std::atan2(X, Z);
+            v = (Y + 1) / 2;
+        }
+        sp.covered = true;
+        u = sp.b / (2 * kPi) + 0.5;
+        break;
+    }
+    }
+    // Nearest texel of (u, v) repeated by the tile counts; row 0 is v = 1.
+    auto wrap = [](double t, int n) {
+        const auto i = static_cast<long long>(std::floor(t * n));
+        return static_cast<int>(((i % n) + n) % n);
+    };
+    const int tx = wrap(u * s.scene.tile_u, s.map_w);
+    const int ty = wrap((1 - v) * s.scene.tile_v, s.map_h);
+    sp.texel = ty * s.map_w + tx;
+    return sp;
+}
+
+GeometryBuffer build_geometry(const ShadeSetup& s, int threads) {
+    GeometryBuffer g;
+    g.width = s.plan.width;
+    g.height = s.plan.height;
+    const std::size_t n = static_cast<std::size_t>(g.width) * static_cast<std::size_t>(g.height);
+    g.texel.resize(n);
+    for (auto* v : {&g.sin_a, &g.cos_a, &g.sin_b, &g.cos_b, &g.px, &g.py, &g.pz})
+        v->resize(n);
+    g.turn_a.resize(n);
+    g.turn_b.resize(n);
+    parallel_rows(g.height, g.width, threads, [&](int y0, int y1) {
+        for (int y = y0; y < y1; ++y)
+            for (int x = 0; x < g.width; ++x) {
+                const std::size_t i =
+                    static_cast<std::size_t>(y) * static_cast<std::size_t>(g.width) +
+                    static_cast<std::size_t>(x);
+                const SurfacePoint sp = surface_at(s, x, y);
+                g.texel[i] = sp.covered ? sp.texel : -1;
+                g.sin_a[i] = static_cast<float>(std::sin(sp.a));
+                g.cos_a[i] = static_cast<float>(std::cos(sp.a));
+                g.sin_b[i] = static_cast<float>(std::sin(sp.b));
+                g.cos_b[i] = static_cast<float>(std::cos(sp.b));
+                g.turn_a[i] = turn_from_radians(sp.a);
+                g.turn_b[i] = turn_from_radians(sp.b);
+                g.px[i] = static_cast<float>(sp.p[0]);
+                g.py[i] = static_cast<float>(sp.p[1]);
+                g.pz[i] = static_cast<float>(sp.p[2]);
+            }
+    });
+    return g;
+}
+
+}  // namespace detail
+
+namespace {
+
+// Texel data the chosen method reads, prepared once per image.
+Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions& o,
+                   detail::MapData& m, PolarMap& decoded_polar) {
+    const ConstImageView nview = in.normals ? in.normals->view() : ConstImageView{};
+    const int w = in.normals ? nview.width : in.polar->angles.width();
+    const int h = in.normals ? nview.height : in.polar->angles.height();
+    m.width = w;
+    m.height = h;
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    const bool polar_method = p.method == ShadeMethod::polar || p.method == ShadeMethod::polar_lut;
+    if (!polar_method) {
+        Image decoded;
+        ConstImageView src = nview;
+        if (in.polar) {
+            if (Status s = polar_to_normals(*in.polar, o.exec, decoded); !s) return s;
+            src = decoded.view();
+        }
+        m.nx.resize(n);
+        m.ny.resize(n);
+        m.nz.resize(n);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const float* px = src.row(y) + static_cast<std::ptrdiff_t>(x) * src.channels;
+                const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                                      static_cast<std::size_t>(x);
+                m.nx[i] = px[0];
+                m.ny[i] = px[1];
+                m.nz[i] = px[2];
+            }
+    } else {
+        const PolarMap* pm = in.polar;
+        if (!pm) {
+            PolarOptions po;
+            po.bits = p.method == ShadeMethod::polar ? PolarBits::f32 : PolarBits::b16;
+            po.exec = o.exec;
+            if (Status s = normals_to_polar(nview, po, decoded_polar, nullptr); !s) return s;
+            pm = &decoded_polar;
+        }
+        m.a.resize(n);
+        m.b.resize(n);
+        m.turn_a.resize(n);
+        m.turn_b.resize(n);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                                      static_cast<std::size_t>(x);
+                double a, b;
+                decode_polar_angles(pm->layout, pm->angles.at(x, y, 0), pm->angles.at(x, y, 1), a,
+                                    b);
+                m.a[i] = static_cast<float>(a);
+                m.b[i] = static_cast<float>(b);
+                m.turn_a[i] = turn_from_radians(a);  // exact for table codes
+                m.turn_b[i] = turn_from_radians(b);
+            }
+    }
+    return {};
+}
+
+// Nearest resampling of an auxiliary map (albedo, gloss) to the map grid.
+void resample(const Image* src, int w, int h, int channels, std::vector<float>* out[3]) {
+    if (!src) return;
+    for (int c = 0; c < channels; ++c)
+        out[c]->resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+    for (int y = 0; y < h; ++y) {
+        const int sy = std::min(src->height() - 1, static_cast<int>((y + 0.5) * src->height() / h));
+        for (int x = 0; x < w; ++x) {
+            const int sx =
+                std::min(src->width() - 1, static_cast<int>((x + 0.5) * src->width() / w));
+            for (int c = 0; c < channels; ++c) {
+                const float v = src->at(sx, sy, std::min(c, src->channels() - 1));
+                (*out[c])[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                          static_cast<std::size_t>(x)] =
+                    std::isfinite(v) ? std::max(v, 0.0f) : 0.0f;
+            }
+        }
+    }
+}
+
+detail::ShadeSetup make_setup(const ShadeInputs& in, const ShadeScene& s, const ShadePlan& p) {
+    detail::ShadeSetup setup;
+    setup.scene = s;
+    setup.plan = p;
+    setup.map_w = in.normals ? in.normals->width() : in.polar->angles.width();
+    setup.map_h = in.normals ? in.normals->height() : in.polar->angles.height();
+    setup.aspect = static_cast<double>(p.width) / p.height;
+    for (const Light& l : s.lights)
+        setup.light_dirs.push_back(s.light_type == LightType::directional
+                                       ? detail::normalized(l.vector, {0, 0, 1})
+                                       : l.vector);
+    setup.view_dir = detail::normalized(s.view, {0, 0, 1});
+    return setup;
+}
+
+}  // namespace
+
+Status shade(const ShadeInputs& in, const ShadeScene& scene, const ShadeOptions& o, Image& out,
+             ShadePlan* plan_out) {
+    auto planned = plan_shade(in, scene, o);
+    if (!planned) return planned.status();
+    const ShadePlan& p = planned.value();
+    if (plan_out) *plan_out = p;
+    const detail::ShadeSetup setup = make_setup(in, scene, p);
+    detail::MapData map;
+    map.width = setup.map_w;
+    map.height = setup.map_h;
+    std::vector<float>* albedo[3] = {&map.albedo_r, &map.albedo_g, &map.albedo_b};
+    std::vector<float>* gloss[3] = {&map.gloss, nullptr, nullptr};
+    resample(in.albedo, map.width, map.height, 3, albedo);
+    resample(in.gloss, map.width, map.height, 1, gloss);
+    if (p.method == ShadeMethod::reference) return detail::shade_reference(setup, in, map, out);
+    PolarMap converted;
+    if (Status s = prepare_map(in, p, o, map, converted); !s) return s;
+    detail::GeometryBuffer geometry;
+    const bool needs_geometry = !p.identity_frame || p.light_per_pixel || p.view_per_pixel ||
+                                p.width != map.width || p.height != map.height ||
+                                scene.tile_u != 1 || scene.tile_v != 1;
+    if (needs_geometry) geometry = detail::build_geometry(setup, resolve_threads(o.exec.threads));
+    std::optional<SinCosTable> table;
+    if (p.method == ShadeMethod::polar_lut) table = SinCosTable::make(o.lut_size).value();
+    return detail::shade_fast(setup, map, needs_geometry ? &geometry : nullptr,
+                              table ? &*table : nullptr, o, out);
+}
+
+}  // namespace bumpkit

@@ -1,0 +1,71 @@
+// Private: shared pieces of the shading family (plan, geometry, kernels).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "bumpkit/shade.hpp"
+
+namespace bumpkit::detail {
+
+/// One output pixel's surface point, in double precision (shared by every
+/// method, so all of them read the same texel).
+struct SurfacePoint {
+    bool covered = false;
+    double p[3] = {0, 0, 0};  ///< world position
+    double a = 0, b = 0;      ///< polar angles of the geometric normal (frame)
+    int texel = -1;           ///< index into the map grid (y * w + x)
+};
+
+/// Everything fixed per image: sizes, unit light/view vectors, constants.
+struct ShadeSetup {
+    ShadeScene scene;
+    ShadePlan plan;
+    int map_w = 0, map_h = 0;
+    std::vector<Vec3> light_dirs;  ///< unit directions (directional) or positions (point)
+    Vec3 view_dir;                 ///< unit
+    double aspect = 1;             ///< width / height of the output
+};
+
+/// The surface point under output pixel (x, y).
+SurfacePoint surface_at(const ShadeSetup& s, int x, int y) noexcept;
+
+/// Unit vector of v, or `fallback` when v is zero or not finite.
+inline Vec3 normalized(Vec3 v, Vec3 fallback) noexcept {
+    const double l = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+    if (!(l > 1e-300) || !std::isfinite(l)) return fallback;
+    return {v.x / l, v.y / l, v.z / l};
+}
+
+/// Float geometry per output pixel for the fast methods (built once per
+/// image when the frame or position varies per pixel).
+struct GeometryBuffer {
+    int width = 0, height = 0;
+    std::vector<std::int32_t> texel;                ///< -1 = background
+    std::vector<float> sin_a, cos_a, sin_b, cos_b;  ///< frame angles' sines/cosines
+    std::vector<Turn> turn_a, turn_b;               ///< frame angles as Turns
+    std::vector<float> px, py, pz;                  ///< world position
+};
+GeometryBuffer build_geometry(const ShadeSetup& s, int threads);
+
+/// Per-texel normal data in the form each method reads.
+struct MapData {
+    int width = 0, height = 0;
+    std::vector<float> nx, ny, nz;                    ///< tbn: normals (as stored, not normalized)
+    std::vector<float> a, b;                          ///< polar: angles in radians
+    std::vector<Turn> turn_a, turn_b;                 ///< polar-lut: angles as Turns
+    std::vector<float> albedo_r, albedo_g, albedo_b;  ///< empty: albedo 1
+    std::vector<float> gloss;                         ///< empty: gloss 1
+};
+
+/// Runs the fast method the plan names into `out` (linear RGB[A]).
+Status shade_fast(const ShadeSetup& s, const MapData& map, const GeometryBuffer* geometry,
+                  const SinCosTable* table, const ShadeOptions& o, Image& out);
+
+/// The float64 reference. Reads normals (or decodes the polar map with
+/// exact trig) itself; takes albedo and gloss from `aux` (the same
+/// resampled values the fast methods read).
+Status shade_reference(const ShadeSetup& s, const ShadeInputs& in, const MapData& aux, Image& out);
+
+}  // namespace bumpkit::detail
