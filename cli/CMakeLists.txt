@@ -5,6 +5,7 @@ add_executable(bumpkit_cli
   cmd_from_height.cpp
   cmd_lut.cpp
   cmd_polar.cpp
+  cmd_shade.cpp
   cmd_synth.cpp
 )
 set_target_properties(bumpkit_cli PROPERTIES OUTPUT_NAME bumpkit)

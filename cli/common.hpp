@@ -26,6 +26,7 @@ struct Registry {
 
 void add_from_height(Registry& r);
 void add_polar(Registry& r);
+void add_shade(Registry& r);
 void add_lut(Registry& r);
 void add_synth(Registry& r);
 
@@ -50,6 +51,16 @@ CLI::Option* add_enum(CLI::App* app, const std::string& name, E& value, const st
         },
         ""));
     return opt;
+}
+
+/// A validator accepting what `parse` accepts; the message names the form.
+template <class Parse>
+CLI::Validator parsed_as(Parse parse, const std::string& form) {
+    return CLI::Validator(
+        [parse, form](std::string& s) -> std::string {
+            return parse(s) ? std::string() : "'" + s + "' is not " + form;
+        },
+        form);
 }
 
 /// --threads, --simd, --max-pixels, --quiet: the options every file-processing

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     cli::add_from_height(registry);
     cli::add_polar(registry);
     cli::add_lut(registry);
+    cli::add_shade(registry);
     cli::add_synth(registry);
 
     try {

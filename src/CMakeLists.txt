@@ -11,6 +11,7 @@ add_library(bumpkit STATIC
   io_oiio.cpp
   lut.cpp
   normal_codec.cpp
+  parse.cpp
   polar.cpp
   shade.cpp
   shade_auto.cpp

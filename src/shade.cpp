@@ -368,32 +368,65 @@ detail::ShadeSetup make_setup(const ShadeInputs& in, const ShadeScene& s, const 
 
 }  // namespace
 
-Status shade(const ShadeInputs& in, const ShadeScene& scene, const ShadeOptions& o, Image& out,
-             ShadePlan* plan_out) {
+struct PreparedShade::Impl {
+    ShadeInputs inputs;
+    ShadeOptions options;
+    detail::ShadeSetup setup;
+    detail::MapData map;
+    detail::GeometryBuffer geometry;
+    bool has_geometry = false;
+    std::optional<SinCosTable> table;
+};
+
+const ShadePlan& PreparedShade::plan() const noexcept {
+    return impl_->setup.plan;
+}
+
+Status PreparedShade::render(Image& out) const {
+    const Impl& m = *impl_;
+    if (m.setup.plan.method == ShadeMethod::reference)
+        return detail::shade_reference(m.setup, m.inputs, m.map, out);
+    return detail::shade_fast(m.setup, m.map, m.has_geometry ? &m.geometry : nullptr,
+                              m.table ? &*m.table : nullptr, m.options, out);
+}
+
+Result<PreparedShade> prepare_shade(const ShadeInputs& in, const ShadeScene& scene,
+                                    const ShadeOptions& o) {
     auto planned = plan_shade(in, scene, o);
     if (!planned) return planned.status();
     const ShadePlan& p = planned.value();
-    if (plan_out) *plan_out = p;
-    const detail::ShadeSetup setup = make_setup(in, scene, p);
-    detail::MapData map;
-    map.width = setup.map_w;
-    map.height = setup.map_h;
+    auto impl = std::make_shared<PreparedShade::Impl>();
+    impl->inputs = in;
+    impl->options = o;
+    impl->setup = make_setup(in, scene, p);
+    detail::MapData& map = impl->map;
+    map.width = impl->setup.map_w;
+    map.height = impl->setup.map_h;
     std::vector<float>* albedo[3] = {&map.albedo_r, &map.albedo_g, &map.albedo_b};
     std::vector<float>* gloss[3] = {&map.gloss, nullptr, nullptr};
     resample(in.albedo, map.width, map.height, 3, albedo);
     resample(in.gloss, map.width, map.height, 1, gloss);
-    if (p.method == ShadeMethod::reference) return detail::shade_reference(setup, in, map, out);
-    PolarMap converted;
-    if (Status s = prepare_map(in, p, o, map, converted); !s) return s;
-    detail::GeometryBuffer geometry;
-    const bool needs_geometry = !p.identity_frame || p.light_per_pixel || p.view_per_pixel ||
-                                p.width != map.width || p.height != map.height ||
-                                scene.tile_u != 1 || scene.tile_v != 1;
-    if (needs_geometry) geometry = detail::build_geometry(setup, resolve_threads(o.exec.threads));
-    std::optional<SinCosTable> table;
-    if (p.method == ShadeMethod::polar_lut) table = SinCosTable::make(o.lut_size).value();
-    return detail::shade_fast(setup, map, needs_geometry ? &geometry : nullptr,
-                              table ? &*table : nullptr, o, out);
+    if (p.method != ShadeMethod::reference) {
+        PolarMap converted;
+        if (Status s = prepare_map(in, p, o, map, converted); !s) return s;
+        impl->has_geometry = !p.identity_frame || p.light_per_pixel || p.view_per_pixel ||
+                             p.width != map.width || p.height != map.height || scene.tile_u != 1 ||
+                             scene.tile_v != 1;
+        if (impl->has_geometry)
+            impl->geometry = detail::build_geometry(impl->setup, resolve_threads(o.exec.threads));
+        if (p.method == ShadeMethod::polar_lut) impl->table = SinCosTable::make(o.lut_size).value();
+    }
+    PreparedShade prepared;
+    prepared.impl_ = impl;
+    return prepared;
+}
+
+Status shade(const ShadeInputs& in, const ShadeScene& scene, const ShadeOptions& o, Image& out,
+             ShadePlan* plan_out) {
+    auto prepared = prepare_shade(in, scene, o);
+    if (!prepared) return prepared.status();
+    if (plan_out) *plan_out = prepared.value().plan();
+    return prepared.value().render(out);
 }
 
 }  // namespace bumpkit

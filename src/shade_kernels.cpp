@@ -28,6 +28,7 @@ struct LightConst {
     float hx = 0, hy = 0, hz = 1;  // unit H (directional + ortho)
     float sin_al = 0, cos_al = 1, sin_ah = 0, cos_ah = 1;
     float bl = 0, bh = 0;  // longitudes in radians
+    float sin_bl = 0, cos_bl = 1, sin_bh = 0, cos_bh = 1;
     Turn turn_bl = 0, turn_bh = 0;
     float r = 1, g = 1, b = 1;  // intensity * colour
 };
@@ -293,26 +294,30 @@ BUMPKIT_INLINE void terms_polar(const Ctx& c, const LightConst& l, const int* te
     for (int pass = 0; pass < 2; ++pass) {
         const RowVec& v = pass == 0 ? L : H;
         float* outp = pass == 0 ? d : s;
+        // A vector that is the same for every pixel has its angles per image.
+        const bool varies = pass == 0 ? c.per_pixel_l : (c.per_pixel_l || c.per_pixel_v);
+        const float sa_c = pass == 0 ? l.sin_al : l.sin_ah, ca_c = pass == 0 ? l.cos_al : l.cos_ah;
+        const float sb_c = pass == 0 ? l.sin_bl : l.sin_bh, cb_c = pass == 0 ? l.cos_bl : l.cos_bh;
+        const Turn tb_c = pass == 0 ? l.turn_bl : l.turn_bh;
         for (int i = 0; i < n; ++i) {
-            // Polar angles of the world vector (per pixel when it varies).
-            const float av = fast_atan2(v.y[i], std::sqrt(v.x[i] * v.x[i] + v.z[i] * v.z[i]));
-            const float bv = fast_atan2(v.x[i], v.z[i]);
-            float sav, cav, sdb, cdb;
-            if constexpr (Lut) {
-                table_sincos<Linear>(c, turn_of(av), sav, cav);
-                const Turn tg = c.identity ? Turn{0} : geo_turn_b[offset + i];
-                table_sincos<Linear>(c, static_cast<Turn>(turn_of(bv) - tg), sdb, cdb);
-            } else {
-                sav = std::sin(av);
-                cav = std::cos(av);
-                const float sb = c.identity ? 0.0f : g[2][offset + i],
-                            cb = c.identity ? 1.0f : g[3][offset + i];
-                const float sbv = std::sin(bv), cbv = std::cos(bv);
-                sdb = sbv * cb - cbv * sb;  // sin(bv - bG)
-                cdb = cbv * cb + sbv * sb;  // cos(bv - bG)
+            float sav = sa_c, cav = ca_c, sdb, cdb;
+            float av = 0, bv = 0;
+            if (varies) {  // polar angles of a per-pixel vector: two atan2
+                av = fast_atan2(v.y[i], std::sqrt(v.x[i] * v.x[i] + v.z[i] * v.z[i]));
+                bv = fast_atan2(v.x[i], v.z[i]);
             }
-            const float sa = c.identity ? 0.0f : g[0][offset + i],
-                        ca = c.identity ? 1.0f : g[1][offset + i];
+            const float sg = c.identity ? 0.0f : g[2][offset + i], cg = c.identity ? 1.0f : g[3][offset + i];
+            if constexpr (Lut) {
+                if (varies) table_sincos<Linear>(c, turn_of(av), sav, cav);
+                const Turn tg = c.identity ? Turn{0} : geo_turn_b[offset + i];
+                table_sincos<Linear>(c, static_cast<Turn>((varies ? turn_of(bv) : tb_c) - tg), sdb, cdb);
+            } else {
+                float sbv = sb_c, cbv = cb_c;
+                if (varies) sav = std::sin(av), cav = std::cos(av), sbv = std::sin(bv), cbv = std::cos(bv);
+                sdb = sbv * cg - cbv * sg;  // sin(bv - bG)
+                cdb = cbv * cg + sbv * sg;  // cos(bv - bG)
+            }
+            const float sa = c.identity ? 0.0f : g[0][offset + i], ca = c.identity ? 1.0f : g[1][offset + i];
             // Eq. 5: v in the frame of (aG, bG).
             const float vk = cdb * cav;
             const float tx = cav * sdb;
@@ -418,6 +423,8 @@ LightConst light_constants(const ShadeSetup& s, std::size_t i) {
     l.sin_al = static_cast<float>(std::sin(al)), l.cos_al = static_cast<float>(std::cos(al));
     l.sin_ah = static_cast<float>(std::sin(ah)), l.cos_ah = static_cast<float>(std::cos(ah));
     l.bl = static_cast<float>(bl), l.bh = static_cast<float>(bh);
+    l.sin_bl = static_cast<float>(std::sin(bl)), l.cos_bl = static_cast<float>(std::cos(bl));
+    l.sin_bh = static_cast<float>(std::sin(bh)), l.cos_bh = static_cast<float>(std::cos(bh));
     l.turn_bl = turn_from_radians(bl);
     l.turn_bh = turn_from_radians(bh);
     l.r = static_cast<float>(light.intensity * light.color.x);

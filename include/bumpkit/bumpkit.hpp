@@ -10,6 +10,7 @@
 #include "bumpkit/io.hpp"
 #include "bumpkit/lut.hpp"
 #include "bumpkit/normal_codec.hpp"
+#include "bumpkit/parse.hpp"
 #include "bumpkit/polar.hpp"
 #include "bumpkit/polar_transform.hpp"
 #include "bumpkit/shade.hpp"

@@ -25,6 +25,7 @@
 // (see ShadePlan). The plan computes only what the scene needs.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -90,7 +91,7 @@ struct ShadeScene {
     double tile_u = 1, tile_v = 1;
     int width = 0, height = 0;  ///< 0: the map's size (plane) or 512 x 512
     LightType light_type = LightType::directional;
-    std::vector<Light> lights{Light{}};
+    std::vector<Light> lights = std::vector<Light>(1);  ///< one default light
     Vec3 ambient{0.03, 0.03, 0.03};
     Vec3 view{0, 0, 1};  ///< direction toward the viewer (ortho), camera direction (perspective)
     Projection projection = Projection::ortho;
@@ -139,6 +140,26 @@ struct ShadePlan {
     /// The plan as text (--explain): per image, per pixel, the op counts.
     std::string explain() const;
 };
+
+/// A scene made ready to render: the plan decided, the map converted to what
+/// the method reads, the geometry buffer and the sin/cos table built. Render
+/// it as often as needed (the benchmark times render() alone). The inputs
+/// passed to prepare_shade must outlive it.
+class PreparedShade {
+public:
+    const ShadePlan& plan() const noexcept;
+    /// Renders into `out` (linear RGB, or RGBA with a transparent background).
+    Status render(Image& out) const;
+
+private:
+    friend Result<PreparedShade> prepare_shade(const ShadeInputs&, const ShadeScene&,
+                                               const ShadeOptions&);
+    struct Impl;
+    std::shared_ptr<const Impl> impl_;
+};
+
+Result<PreparedShade> prepare_shade(const ShadeInputs& inputs, const ShadeScene& scene,
+                                    const ShadeOptions& options);
 
 /// Validates the scene and decides the plan (no pixels touched).
 Result<ShadePlan> plan_shade(const ShadeInputs& inputs, const ShadeScene& scene,
