@@ -17,6 +17,7 @@ add_executable(bumpkit_unit_tests
   unit/test_io.cpp
   unit/test_lut.cpp
   unit/test_polar.cpp
+  unit/test_shade.cpp
   unit/test_synth.cpp
 )
 target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gtest_main)

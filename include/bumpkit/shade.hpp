@@ -98,7 +98,7 @@ struct ShadeScene {
     double camera_distance = 3.0;  ///< perspective: camera at view * distance
     bool transparent_background = false;
     Vec3 background{0.02, 0.02, 0.02};  ///< linear RGB outside the object
-    double kd = 1.0, ks = 0.5, shininess = 64.0;
+    double kd = 0.7, ks = 0.25, shininess = 64.0;
 };
 
 struct ShadeOptions {

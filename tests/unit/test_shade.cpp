@@ -1,0 +1,378 @@
+// Tier 1: shading. Analytic scenes, every method held to the float64
+// reference on every test scene, extremes, determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "bumpkit/bumpkit.hpp"
+#include "run.hpp"
+
+using namespace bumpkit;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Image flat_normals(int w, int h) {
+    Image n(w, h, 3);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            n.at(x, y, 2) = 1.0f;
+    return n;
+}
+
+Image bumpy_normals(int size) {
+    SynthOptions s;
+    s.pattern = HeightPattern::bumps;
+    s.width = s.height = size;
+    HeightToNormalOptions o;
+    o.strength = 0.3;
+    Image n;
+    EXPECT_TRUE(height_to_normal(synth_height(s).view(), o, n).ok());
+    return n;
+}
+
+Image real_normals() {
+    auto img = read_image(test::testdata("wooden_planks_nm.png"));
+    EXPECT_TRUE(img.ok());
+    NormalDecodeOptions d;
+    d.y = YConvention::down;
+    Image n;
+    EXPECT_TRUE(decode_normals(img.value().pixels.view(), img.value().info.type, d, n).ok());
+    return n;
+}
+
+Image render(const Image& normals, const ShadeScene& scene, ShadeMethod m, int threads = 0,
+             SimdMode simd = SimdMode::automatic) {
+    ShadeInputs in;
+    in.normals = &normals;
+    ShadeOptions o;
+    o.method = m;
+    o.exec.threads = threads;
+    o.exec.simd = simd;
+    Image out;
+    const Status s = shade(in, scene, o, out);
+    EXPECT_TRUE(s.ok()) << s.message();
+    return out;
+}
+
+// Largest difference in 8-bit levels of the display-referred (sRGB) result,
+// which is what a user sees; and of the linear values (x255).
+double max_levels(const Image& a, const Image& b) {
+    double worst = 0;
+    EXPECT_EQ(a.sample_count(), b.sample_count());
+    for (std::size_t i = 0; i < std::min(a.sample_count(), b.sample_count()); ++i)
+        worst = std::max(worst, 255.0 * std::abs(static_cast<double>(a.data()[i]) -
+                                                 static_cast<double>(b.data()[i])));
+    return worst;
+}
+
+bool all_finite(const Image& img) {
+    for (std::size_t i = 0; i < img.sample_count(); ++i)
+        if (!std::isfinite(img.data()[i])) return false;
+    return true;
+}
+
+std::vector<ShadeMethod> fast_methods() {
+    return {ShadeMethod::tbn, ShadeMethod::polar, ShadeMethod::polar_lut};
+}
+
+}  // namespace
+
+TEST(Shade, FlatMapLightAlongZGivesKdPlusKs) {
+    // Flat normal map, light and view along +Z: L.N' = H.N' = 1 everywhere,
+    // so every pixel is ambient + I (kd + ks).
+    const Image n = flat_normals(37, 23);
+    ShadeScene s;
+    s.lights = {Light{{0, 0, 1}, {1, 1, 1}, 0.8}};
+    s.kd = 0.6;
+    s.ks = 0.3;
+    s.ambient = {0.05, 0.05, 0.05};
+    for (ShadeMethod m :
+         {ShadeMethod::reference, ShadeMethod::tbn, ShadeMethod::polar, ShadeMethod::polar_lut}) {
+        const Image out = render(n, s, m);
+        ASSERT_EQ(out.width(), 37);
+        for (std::size_t i = 0; i < out.sample_count(); ++i)
+            ASSERT_NEAR(out.data()[i], 0.05 + 0.8 * (0.6 + 0.3), 1e-6) << to_string(m);
+    }
+}
+
+TEST(Shade, SphereWithFlatMapIsPlainPhongOfTheSphere) {
+    // A flat map on the sphere shades like the sphere's own normals.
+    const Image n = flat_normals(64, 32);
+    ShadeScene s;
+    s.geometry = Geometry::sphere;
+    s.width = s.height = 96;
+    s.lights = {Light{{0.3, 0.4, 1.0}, {1, 1, 1}, 1.0}};
+    s.ambient = {0, 0, 0};
+    s.background = {0, 0, 0};
+    s.kd = 1.0;
+    s.ks = 0.5;
+    s.shininess = 20;
+    const double l = std::sqrt(0.09 + 0.16 + 1.0);
+    const double L[3] = {0.3 / l, 0.4 / l, 1.0 / l};
+    double H[3] = {L[0], L[1], L[2] + 1.0};
+    const double hl = std::sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2]);
+    for (double& c : H)
+        c /= hl;
+    for (ShadeMethod m :
+         {ShadeMethod::reference, ShadeMethod::tbn, ShadeMethod::polar, ShadeMethod::polar_lut}) {
+        const Image out = render(n, s, m);
+        double worst = 0;
+        for (int y = 0; y < 96; ++y)
+            for (int x = 0; x < 96; ++x) {
+                const double X = ((x + 0.5) / 96 * 2 - 1) * 1.05,
+                             Y = (1 - (y + 0.5) / 96 * 2) * 1.05;
+                const double r2 = X * X + Y * Y;
+                double expect = 0;
+                if (r2 < 1) {
+                    const double N[3] = {X, Y, std::sqrt(1 - r2)};
+                    const double d = N[0] * L[0] + N[1] * L[1] + N[2] * L[2];
+                    const double h = N[0] * H[0] + N[1] * H[1] + N[2] * H[2];
+                    if (d > 0) expect = d + 0.5 * std::pow(std::max(0.0, h), 20.0);
+                }
+                worst = std::max(worst, std::abs(static_cast<double>(out.at(x, y, 0)) - expect));
+            }
+        EXPECT_LT(worst, 2e-5) << to_string(m);
+    }
+}
+
+TEST(Shade, EveryMethodMatchesTheReferenceOnEveryScene) {
+    // Stated tolerances (linear output, x255 levels; measured 0.002 tbn/polar,
+    // 0.03 polar-lut with the default linear 4096 table).
+    const Image maps[] = {real_normals(), bumpy_normals(128)};
+    struct Scene {
+        const char* name;
+        ShadeScene s;
+    };
+    std::vector<Scene> scenes;
+    for (Geometry g : {Geometry::plane, Geometry::sphere, Geometry::cylinder})
+        for (LightType lt : {LightType::directional, LightType::point})
+            for (Projection pr : {Projection::ortho, Projection::perspective}) {
+                ShadeScene s;
+                s.geometry = g;
+                s.light_type = lt;
+                s.projection = pr;
+                if (g != Geometry::plane) s.width = s.height = 128;
+                s.lights = {
+                    Light{lt == LightType::point ? Vec3{-1.2, 1.5, 2.0} : Vec3{-0.4, 0.5, 1.0},
+                          {1, 0.9, 0.8},
+                          1.0},
+                    Light{lt == LightType::point ? Vec3{2.0, -0.5, 1.5} : Vec3{0.6, -0.2, 0.7},
+                          {0.2, 0.3, 0.5},
+                          0.7}};
+                s.shininess = 48;
+                scenes.push_back({"", s});
+            }
+    for (const Image& n : maps)
+        for (const Scene& sc : scenes) {
+            const Image ref = render(n, sc.s, ShadeMethod::reference);
+            for (ShadeMethod m : fast_methods()) {
+                const double tol = m == ShadeMethod::polar_lut ? 0.1 : 0.01;
+                EXPECT_LT(max_levels(render(n, sc.s, m), ref), tol)
+                    << to_string(m) << " " << to_string(sc.s.geometry) << " "
+                    << to_string(sc.s.light_type) << " " << to_string(sc.s.projection);
+            }
+        }
+}
+
+TEST(Shade, PolarMapInputMatchesNormalMapInput) {
+    // The same normals through a 16-bit polar map: within the storage error.
+    const Image n = real_normals();
+    PolarMap p;
+    PolarOptions po;
+    ASSERT_TRUE(normals_to_polar(n.view(), po, p, nullptr).ok());
+    ShadeScene s;
+    for (ShadeMethod m : {ShadeMethod::reference, ShadeMethod::tbn, ShadeMethod::polar_lut}) {
+        ShadeInputs in;
+        in.polar = &p;
+        ShadeOptions o;
+        o.method = m;
+        Image a;
+        ASSERT_TRUE(shade(in, s, o, a).ok());
+        EXPECT_LT(max_levels(a, render(n, s, ShadeMethod::reference)), 0.05) << to_string(m);
+    }
+}
+
+TEST(Shade, LutSizeAndInterpolationTradeAccuracy) {
+    const Image n = real_normals();
+    ShadeScene s;
+    s.shininess = 256;
+    const Image ref = render(n, s, ShadeMethod::reference);
+    auto err = [&](int size, LutInterp interp) {
+        ShadeInputs in;
+        in.normals = &n;
+        ShadeOptions o;
+        o.method = ShadeMethod::polar_lut;
+        o.lut_size = size;
+        o.lut_interp = interp;
+        Image out;
+        EXPECT_TRUE(shade(in, s, o, out).ok());
+        return max_levels(out, ref);
+    };
+    const double n256 = err(256, LutInterp::nearest), l4096 = err(4096, LutInterp::linear);
+    EXPECT_GT(n256, 1.0);   // nearest 256 is visibly off
+    EXPECT_LT(l4096, 0.1);  // linear 4096 is not
+    EXPECT_GT(n256, 20 * l4096);
+}
+
+TEST(Shade, ExtremesNeverProduceNaN) {
+    const float nan = std::nanf("");
+    // Map texels at the poles, on the seam, zero, NaN.
+    Image n(8, 1, 3);
+    const float v[8][3] = {{0, 1, 0}, {0, -1, 0},  {-1e-7f, 0, -1}, {1e-7f, 0, -1},
+                           {0, 0, 0}, {nan, 0, 1}, {1, 0, 0},       {0, 0, 1}};
+    for (int x = 0; x < 8; ++x)
+        for (int c = 0; c < 3; ++c)
+            n.at(x, 0, c) = v[x][c];
+    for (Geometry g : {Geometry::plane, Geometry::sphere, Geometry::cylinder})
+        for (const Vec3 light : {Vec3{0, 0, -1}, Vec3{1, 0, 1e-9}, Vec3{0, 0, 1}, Vec3{0, 1, 0}})
+            for (double shin : {1.0, 64.0, 10000.0})
+                for (ShadeMethod m : {ShadeMethod::reference, ShadeMethod::tbn, ShadeMethod::polar,
+                                      ShadeMethod::polar_lut}) {
+                    ShadeScene s;
+                    s.geometry = g;
+                    s.width = g == Geometry::plane ? 8 : 64;
+                    s.height = g == Geometry::plane ? 1 : 64;
+                    s.lights = {Light{light, {1, 1, 1}, 1}};
+                    s.view = {0, 0, 1};
+                    s.shininess = shin;
+                    const Image out = render(n, s, m);
+                    ASSERT_TRUE(all_finite(out)) << to_string(m) << " " << to_string(g);
+                }
+    // L = -V: zero half vector, defined result.
+    ShadeScene s;
+    s.lights = {Light{{0, 0.6, 0.8}, {1, 1, 1}, 1}};
+    s.view = {0, -0.6, -0.8};
+    for (ShadeMethod m :
+         {ShadeMethod::reference, ShadeMethod::tbn, ShadeMethod::polar, ShadeMethod::polar_lut})
+        EXPECT_TRUE(all_finite(render(n, s, m))) << to_string(m);
+}
+
+TEST(Shade, LightBehindTheSurfaceGivesAmbientOnly) {
+    const Image n = bumpy_normals(32);
+    ShadeScene s;
+    s.lights = {Light{{0.2, 0.1, -1}, {1, 1, 1}, 1}};
+    s.ambient = {0.1, 0.2, 0.3};
+    for (ShadeMethod m :
+         {ShadeMethod::reference, ShadeMethod::tbn, ShadeMethod::polar, ShadeMethod::polar_lut}) {
+        const Image out = render(n, s, m);
+        for (int y = 0; y < 32; ++y)
+            for (int x = 0; x < 32; ++x)
+                ASSERT_NEAR(out.at(x, y, 2), 0.3f, 1e-6f) << to_string(m);
+    }
+}
+
+TEST(Shade, BackgroundAndTransparency) {
+    const Image n = flat_normals(16, 16);
+    ShadeScene s;
+    s.geometry = Geometry::sphere;
+    s.width = s.height = 32;
+    s.background = {0.25, 0.5, 0.75};
+    for (ShadeMethod m : {ShadeMethod::reference, ShadeMethod::tbn, ShadeMethod::polar_lut}) {
+        const Image out = render(n, s, m);
+        EXPECT_EQ(out.channels(), 3);
+        EXPECT_FLOAT_EQ(out.at(0, 0, 1), 0.5f) << to_string(m);  // corner: outside the sphere
+        s.transparent_background = true;
+        const Image t = render(n, s, m);
+        EXPECT_EQ(t.channels(), 4);
+        EXPECT_EQ(t.at(0, 0, 3), 0.0f);
+        EXPECT_EQ(t.at(16, 16, 3), 1.0f);
+        s.transparent_background = false;
+    }
+}
+
+TEST(Shade, IdenticalForEveryThreadCountAndSimdSetting) {
+    const Image n = real_normals();
+    for (Geometry g : {Geometry::plane, Geometry::sphere})
+        for (ShadeMethod m : fast_methods()) {
+            ShadeScene s;
+            s.geometry = g;
+            const Image base = render(n, s, m, 1, SimdMode::off);
+            for (int threads : {2, 3})
+                for (SimdMode simd : {SimdMode::automatic, SimdMode::off}) {
+                    const Image out = render(n, s, m, threads, simd);
+                    ASSERT_EQ(out.sample_count(), base.sample_count());
+                    EXPECT_EQ(std::memcmp(out.data(), base.data(), base.sample_count() * 4), 0)
+                        << to_string(m) << " " << to_string(g) << " " << threads;
+                }
+        }
+}
+
+TEST(Shade, PlanComputesOnlyWhatTheSceneNeeds) {
+    const Image n = flat_normals(8, 8);
+    ShadeInputs in;
+    in.normals = &n;
+    ShadeScene s;
+    ShadeOptions o;
+    o.method = ShadeMethod::polar_lut;
+    auto p = plan_shade(in, s, o);
+    ASSERT_TRUE(p.ok());
+    EXPECT_TRUE(p.value().identity_frame);
+    EXPECT_FALSE(p.value().light_per_pixel);
+    EXPECT_TRUE(p.value().specular);
+    EXPECT_EQ(p.value().ops.lookups, 4);  // sin/cos aN, cos(bL - bN), cos(bH - bN)
+    EXPECT_EQ(p.value().ops.trig, 0);
+    s.ks = 0;  // no specular: no half vector
+    p = plan_shade(in, s, o);
+    EXPECT_FALSE(p.value().specular);
+    EXPECT_EQ(p.value().ops.lookups, 3);
+    EXPECT_EQ(p.value().explain().find("half vectors"), std::string::npos);
+    s.light_type = LightType::point;
+    p = plan_shade(in, s, o);
+    EXPECT_TRUE(p.value().light_per_pixel);
+    EXPECT_GT(p.value().ops.trig, 0);  // per-pixel polar angles of L
+    s.geometry = Geometry::sphere;
+    p = plan_shade(in, s, o);
+    EXPECT_FALSE(p.value().identity_frame);
+    EXPECT_NE(p.value().explain().find("geometry buffer"), std::string::npos);
+    o.method = ShadeMethod::automatic;
+    p = plan_shade(in, s, o);
+    EXPECT_NE(p.value().method, ShadeMethod::automatic);
+    EXPECT_NE(p.value().method, ShadeMethod::reference);
+}
+
+TEST(Shade, BadScenesAreUsageErrors) {
+    const Image n = flat_normals(4, 4);
+    ShadeInputs in;
+    in.normals = &n;
+    ShadeOptions o;
+    auto code = [&](const ShadeScene& s) {
+        Image out;
+        return shade(in, s, o, out).code();
+    };
+    ShadeScene s;
+    s.lights = {Light{{0, 0, 0}, {1, 1, 1}, 1}};
+    EXPECT_EQ(code(s), ErrorCode::usage);  // zero-length light
+    s = {};
+    s.view = {0, 0, 0};
+    EXPECT_EQ(code(s), ErrorCode::usage);
+    s = {};
+    s.shininess = -1;
+    EXPECT_EQ(code(s), ErrorCode::usage);
+    s = {};
+    s.kd = -0.5;
+    EXPECT_EQ(code(s), ErrorCode::usage);
+    s = {};
+    s.lights = {};
+    EXPECT_EQ(code(s), ErrorCode::usage);
+    s = {};
+    o.lut_size = 1000;
+    EXPECT_EQ(code(s), ErrorCode::usage);
+}
+
+TEST(Parse, VectorsAndSizes) {
+    EXPECT_TRUE(parse_vec3("1,2,3").has_value());
+    EXPECT_DOUBLE_EQ(parse_vec3(" -0.5, 2e1 ,3 ")->y, 20.0);
+    for (const char* bad : {"1,2", "1,2,3,4", "", "a,b,c", "1,,3", "nan,0,0", "inf,0,0", "1,2,3,"})
+        EXPECT_FALSE(parse_vec3(bad).has_value()) << bad;
+    EXPECT_DOUBLE_EQ(parse_rgb("0.5")->z, 0.5);
+    EXPECT_FALSE(parse_rgb("0.5,1").has_value());
+    EXPECT_EQ(parse_size("640x480")->second, 480);
+    EXPECT_EQ(parse_size("256")->first, 256);
+    for (const char* bad : {"0x4", "4x", "x4", "-4", "100000", "4x4x4", "4.5"})
+        EXPECT_FALSE(parse_size(bad).has_value()) << bad;
+    EXPECT_DOUBLE_EQ(parse_pair("2,3")->second, 3.0);
+    (void)kPi;
+}
