@@ -91,11 +91,53 @@ BUMPKIT_TARGET_AVX2 void interleave3_avx2(const T* __restrict r, const T* __rest
 }
 #endif
 
+#if defined(__x86_64__) || defined(__i386__)
+// Floats, 8 pixels per step: the inverse of deinterleave3_avx2 (permute each
+// plane into place, then two blends per output vector).
+BUMPKIT_TARGET_AVX2 inline void interleave3_f32_avx2(const float* __restrict r,
+                                                     const float* __restrict g,
+                                                     const float* __restrict b,
+                                                     float* __restrict out, int w, bool stream) {
+    // Output vector k lane j holds sample 8k + j of the interleaved sequence:
+    // pixel (8k + j) / 3, channel (8k + j) % 3.
+    const __m256i pr = _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5);
+    const __m256i pg = _mm256_setr_epi32(5, 0, 3, 6, 1, 4, 7, 2);
+    const __m256i pb = _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7);
+    int x = 0;
+    if (stream) {  // scalar head up to a 32-byte aligned destination
+        while (x < w && (reinterpret_cast<std::uintptr_t>(out + 3 * x) & 31) != 0)
+            ++x;
+        interleave3_scalar(r, g, b, out, 0, x);
+    }
+    for (; x + 8 <= w; x += 8) {
+        const __m256 vr = _mm256_permutevar8x32_ps(_mm256_loadu_ps(r + x), pr);
+        const __m256 vg = _mm256_permutevar8x32_ps(_mm256_loadu_ps(g + x), pg);
+        const __m256 vb = _mm256_permutevar8x32_ps(_mm256_loadu_ps(b + x), pb);
+        const __m256 o0 = _mm256_blend_ps(_mm256_blend_ps(vr, vg, 0x92), vb, 0x24);
+        const __m256 o1 = _mm256_blend_ps(_mm256_blend_ps(vb, vr, 0x92), vg, 0x24);
+        const __m256 o2 = _mm256_blend_ps(_mm256_blend_ps(vg, vb, 0x92), vr, 0x24);
+        if (stream) {
+            _mm256_stream_ps(out + 3 * x, o0);
+            _mm256_stream_ps(out + 3 * x + 8, o1);
+            _mm256_stream_ps(out + 3 * x + 16, o2);
+        } else {
+            _mm256_storeu_ps(out + 3 * x, o0);
+            _mm256_storeu_ps(out + 3 * x + 8, o1);
+            _mm256_storeu_ps(out + 3 * x + 16, o2);
+        }
+    }
+    interleave3_scalar(r, g, b, out, x, w);  // callers fence after the last streamed row
+}
+#endif
+
 /// out[3x + c] = plane_c[x] for x in [0, w). `stream` is a hint (AVX2 build).
 template <bool Avx2, class T>
 BUMPKIT_INLINE void interleave3(const T* r, const T* g, const T* b, T* out, int w, bool stream) {
 #if defined(__x86_64__) || defined(__i386__)
-    if constexpr (Avx2 && !std::is_same_v<T, float>) {
+    if constexpr (Avx2 && std::is_same_v<T, float>) {
+        interleave3_f32_avx2(r, g, b, out, w, stream);
+        return;
+    } else if constexpr (Avx2) {
         interleave3_avx2(r, g, b, out, w, stream);
         return;
     }

@@ -73,10 +73,8 @@ OpCounts shade_op_counts(ShadeMethod m, const ShadePlan& p) {
     switch (m) {
     case ShadeMethod::reference:
     case ShadeMethod::tbn:
-        c.mul = 6 + 3 * terms;  // normalize N' (3 squares, 3 scales) + dot per term
-        c.add = 2 + 2 * terms;
-        c.sqrt = 1;
-        c.div = 1;
+        c.mul = 3 * terms;  // a dot per term (N' is normalized once per texel, not per pixel)
+        c.add = 2 * terms;
         if (!p.identity_frame) {  // build T, B, N from the frame; 3x3 transform + normalize per
                                   // term
             c.mul += 6 + terms * 12;
@@ -298,9 +296,12 @@ Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions
                 const float* px = src.row(y) + static_cast<std::ptrdiff_t>(x) * src.channels;
                 const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
                                       static_cast<std::size_t>(x);
-                m.nx[i] = px[0];
-                m.ny[i] = px[1];
-                m.nz[i] = px[2];
+                // Unit length once per texel (zero and non-finite texels: +Z), so
+                // the kernels do no per-pixel normalization of N'.
+                const Vec3 u = detail::normalized({px[0], px[1], px[2]}, {0, 0, 1});
+                m.nx[i] = static_cast<float>(u.x);
+                m.ny[i] = static_cast<float>(u.y);
+                m.nz[i] = static_cast<float>(u.z);
             }
     } else {
         const PolarMap* pm = in.polar;

@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "bumpkit/polar_transform.hpp"
+#include "interleave.hpp"
 #include "parallel.hpp"
 #include "shade_internal.hpp"
 #include "simd.hpp"
@@ -51,6 +52,7 @@ struct Ctx {
          identity = true;
     ShadeMethod method = ShadeMethod::tbn;
     bool linear = true;
+    bool stream = false;  // output far larger than the caches: non-temporal stores
 };
 
 // --- small helpers (inlined into both builds) ----------------------------------
@@ -170,21 +172,25 @@ BUMPKIT_INLINE void power(const Ctx& c, float* s, int n) {
 // --- stage 2: the methods ------------------------------------------------------
 
 // tbn: N' normalized; L, H into the frame by a 3x3 transform (unless identity).
-template <bool Avx2>
-BUMPKIT_INLINE void terms_tbn(const Ctx& c, const LightConst& l, const int* texel,
+// Texel of chunk pixel i: direct (the plane at the map's size: texel = pixel)
+// or through the geometry buffer's index, so direct rows use plain loads.
+template <bool Direct>
+BUMPKIT_INLINE std::size_t texel_at(const int* texel, std::size_t base, int i) {
+    if constexpr (Direct)
+        return base + static_cast<std::size_t>(i);
+    else
+        return static_cast<std::size_t>(texel[i] < 0 ? 0 : texel[i]);
+}
+
+template <bool Avx2, bool Direct>
+BUMPKIT_INLINE void terms_tbn(const Ctx& c, const LightConst& l, const int* texel, std::size_t base,
                               const float* const* g, int n, int offset, float* d, float* s) {
     const MapData& m = *c.map;
+    // N' is unit length already (normalized once per texel in prepare_shade).
     float nx[kChunk], ny[kChunk], nz[kChunk];
     for (int i = 0; i < n; ++i) {
-        const int t = texel[i] < 0 ? 0 : texel[i];
-        float x = m.nx[static_cast<std::size_t>(t)], y = m.ny[static_cast<std::size_t>(t)],
-              z = m.nz[static_cast<std::size_t>(t)];
-        const float len2 = x * x + y * y + z * z;
-        const bool ok = (len2 > 1e-30f) & (len2 <= FLT_MAX);
-        const float inv = rsqrt_exact(ok ? len2 : 1.0f);
-        nx[i] = ok ? x * inv : 0.0f;
-        ny[i] = ok ? y * inv : 0.0f;
-        nz[i] = ok ? z * inv : 1.0f;
+        const std::size_t t = texel_at<Direct>(texel, base, i);
+        nx[i] = m.nx[t], ny[i] = m.ny[t], nz[i] = m.nz[t];
     }
     if (c.identity && !c.per_pixel_l && !c.per_pixel_v) {
         for (int i = 0; i < n; ++i) {
@@ -227,16 +233,16 @@ BUMPKIT_INLINE void terms_tbn(const Ctx& c, const LightConst& l, const int* texe
 }
 
 // polar / polar-lut. Exact: libm sin/cos; Lut: table lookups on Turns.
-template <bool Lut, bool Linear>
+template <bool Lut, bool Linear, bool Direct>
 BUMPKIT_INLINE void terms_polar(const Ctx& c, const LightConst& l, const int* texel,
-                                const float* const* g, const Turn* geo_turn_b, int n, int offset,
-                                float* d, float* s) {
+                                std::size_t base, const float* const* g, const Turn* geo_turn_b,
+                                int n, int offset, float* d, float* s) {
     const MapData& m = *c.map;
     float sn[kChunk], cn[kChunk];
     Turn tb[kChunk];
     float bn[kChunk];
     for (int i = 0; i < n; ++i) {
-        const auto t = static_cast<std::size_t>(texel[i] < 0 ? 0 : texel[i]);
+        const std::size_t t = texel_at<Direct>(texel, base, i);
         if constexpr (Lut) {
             table_sincos<Linear>(c, m.turn_a[t], sn[i], cn[i]);
             tb[i] = m.turn_b[t];
@@ -273,7 +279,7 @@ BUMPKIT_INLINE void terms_polar(const Ctx& c, const LightConst& l, const int* te
         if constexpr (Lut) {
             table_sincos<Linear>(c, tb[i], sb, cb);
         } else {
-            const auto t = static_cast<std::size_t>(texel[i] < 0 ? 0 : texel[i]);
+            const std::size_t t = texel_at<Direct>(texel, base, i);
             sb = std::sin(m.b[t]);
             cb = std::cos(m.b[t]);
         }
@@ -306,18 +312,22 @@ BUMPKIT_INLINE void terms_polar(const Ctx& c, const LightConst& l, const int* te
                 av = fast_atan2(v.y[i], std::sqrt(v.x[i] * v.x[i] + v.z[i] * v.z[i]));
                 bv = fast_atan2(v.x[i], v.z[i]);
             }
-            const float sg = c.identity ? 0.0f : g[2][offset + i], cg = c.identity ? 1.0f : g[3][offset + i];
+            const float sg = c.identity ? 0.0f : g[2][offset + i],
+                        cg = c.identity ? 1.0f : g[3][offset + i];
             if constexpr (Lut) {
                 if (varies) table_sincos<Linear>(c, turn_of(av), sav, cav);
                 const Turn tg = c.identity ? Turn{0} : geo_turn_b[offset + i];
-                table_sincos<Linear>(c, static_cast<Turn>((varies ? turn_of(bv) : tb_c) - tg), sdb, cdb);
+                table_sincos<Linear>(c, static_cast<Turn>((varies ? turn_of(bv) : tb_c) - tg), sdb,
+                                     cdb);
             } else {
                 float sbv = sb_c, cbv = cb_c;
-                if (varies) sav = std::sin(av), cav = std::cos(av), sbv = std::sin(bv), cbv = std::cos(bv);
+                if (varies)
+                    sav = std::sin(av), cav = std::cos(av), sbv = std::sin(bv), cbv = std::cos(bv);
                 sdb = sbv * cg - cbv * sg;  // sin(bv - bG)
                 cdb = cbv * cg + sbv * sg;  // cos(bv - bG)
             }
-            const float sa = c.identity ? 0.0f : g[0][offset + i], ca = c.identity ? 1.0f : g[1][offset + i];
+            const float sa = c.identity ? 0.0f : g[0][offset + i],
+                        ca = c.identity ? 1.0f : g[1][offset + i];
             // Eq. 5: v in the frame of (aG, bG).
             const float vk = cdb * cav;
             const float tx = cav * sdb;
@@ -330,7 +340,7 @@ BUMPKIT_INLINE void terms_polar(const Ctx& c, const LightConst& l, const int* te
 
 // --- a row ------------------------------------------------------------------------
 
-template <bool Avx2>
+template <bool Avx2, bool Direct>
 BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
     const int w = c.out.width;
     const MapData& m = *c.map;
@@ -348,13 +358,14 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
     }
     for (int x0 = 0; x0 < w; x0 += kChunk) {
         const int n = std::min(kChunk, w - x0);
+        const std::size_t base = row0 + static_cast<std::size_t>(x0);  // Direct: texel = pixel
         int texel[kChunk];
-        for (int i = 0; i < n; ++i)
-            texel[i] = c.geo ? c.geo->texel[row0 + static_cast<std::size_t>(x0 + i)]
-                             : static_cast<int>(row0) + x0 + i;
+        if constexpr (!Direct)
+            for (int i = 0; i < n; ++i)
+                texel[i] = c.geo->texel[base + static_cast<std::size_t>(i)];
         float r[kChunk], gr[kChunk], b[kChunk], ar[kChunk], ag[kChunk], ab[kChunk], gl[kChunk];
         for (int i = 0; i < n; ++i) {
-            const auto t = static_cast<std::size_t>(texel[i] < 0 ? 0 : texel[i]);
+            const std::size_t t = texel_at<Direct>(texel, base, i);
             ar[i] = has_albedo ? m.albedo_r[t] : 1.0f;
             ag[i] = has_albedo ? m.albedo_g[t] : 1.0f;
             ab[i] = has_albedo ? m.albedo_b[t] : 1.0f;
@@ -366,15 +377,18 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
             const int offset = x0;
             switch (c.method) {
             case ShadeMethod::polar:
-                terms_polar<false, false>(c, l, texel, g, geo_turn_b, n, offset, d, s);
+                terms_polar<false, false, Direct>(c, l, texel, base, g, geo_turn_b, n, offset, d,
+                                                  s);
                 break;
             case ShadeMethod::polar_lut:
                 if (c.linear)
-                    terms_polar<true, true>(c, l, texel, g, geo_turn_b, n, offset, d, s);
+                    terms_polar<true, true, Direct>(c, l, texel, base, g, geo_turn_b, n, offset, d,
+                                                    s);
                 else
-                    terms_polar<true, false>(c, l, texel, g, geo_turn_b, n, offset, d, s);
+                    terms_polar<true, false, Direct>(c, l, texel, base, g, geo_turn_b, n, offset, d,
+                                                     s);
                 break;
-            default: terms_tbn<Avx2>(c, l, texel, g, n, offset, d, s); break;
+            default: terms_tbn<Avx2, Direct>(c, l, texel, base, g, n, offset, d, s); break;
             }
             if (c.specular) power(c, s, n);
             for (int i = 0; i < n; ++i) {
@@ -384,23 +398,33 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
                 b[i] += l.b * (kd * ab[i] + ks);
             }
         }
+        // Background and the no-NaN guarantee: anything non-finite stores 0.
         for (int i = 0; i < n; ++i) {
-            const bool bg = texel[i] < 0;
-            float* p = dst + static_cast<std::ptrdiff_t>(x0 + i) * channels;
-            // No NaN or Inf reaches an output: anything non-finite stores 0.
+            const bool bg = Direct ? false : texel[i] < 0;
             const float vr = bg ? c.bg_r : r[i], vg = bg ? c.bg_g : gr[i], vb = bg ? c.bg_b : b[i];
-            p[0] = vr <= FLT_MAX ? vr : 0.0f;
-            p[1] = vg <= FLT_MAX ? vg : 0.0f;
-            p[2] = vb <= FLT_MAX ? vb : 0.0f;
-            if (channels == 4) p[3] = bg ? 0.0f : 1.0f;
+            r[i] = vr <= FLT_MAX ? vr : 0.0f;
+            gr[i] = vg <= FLT_MAX ? vg : 0.0f;
+            b[i] = vb <= FLT_MAX ? vb : 0.0f;
+            ar[i] = bg ? 0.0f : 1.0f;  // alpha
+        }
+        float* p = dst + static_cast<std::ptrdiff_t>(x0) * channels;
+        if (channels == 3) {
+            interleave3<Avx2>(r, gr, b, p, n, c.stream);
+        } else {
+            for (int i = 0; i < n; ++i)
+                p[4 * i] = r[i], p[4 * i + 1] = gr[i], p[4 * i + 2] = b[i], p[4 * i + 3] = ar[i];
         }
     }
 }
 
 template <bool Avx2>
 BUMPKIT_INLINE void shade_rows_impl(const Ctx& c, int y0, int y1) {
-    for (int y = y0; y < y1; ++y)
-        shade_row<Avx2>(c, y);
+    if (c.geo)
+        for (int y = y0; y < y1; ++y)
+            shade_row<Avx2, false>(c, y);
+    else
+        for (int y = y0; y < y1; ++y)
+            shade_row<Avx2, true>(c, y);
 }
 BUMPKIT_TARGET_AVX2 void shade_rows_avx2(const Ctx& c, int y0, int y1) {
     shade_rows_impl<true>(c, y0, y1);
@@ -472,8 +496,15 @@ Status shade_fast(const ShadeSetup& s, const MapData& map, const GeometryBuffer*
     c.transparent = s.scene.transparent_background;
     for (std::size_t i = 0; i < s.scene.lights.size(); ++i)
         c.lights.push_back(light_constants(s, i));
-    out = Image::uninitialized(s.plan.width, s.plan.height, c.transparent ? 4 : 3);
+    const int channels = c.transparent ? 4 : 3;
+    if (out.width() != s.plan.width || out.height() != s.plan.height || out.channels() != channels)
+        out = Image::uninitialized(s.plan.width, s.plan.height,
+                                   channels);  // else reuse (renders in a loop)
     c.out = out.view();
+    // Non-temporal stores were measured slower here (656 vs 700-740 Mpix/s at
+    // 4096^2, tbn): the output is written by both cores at memory speed
+    // either way, so plain stores stay.
+    c.stream = false;
     const bool avx2 = use_avx2(o.exec.simd);
     parallel_rows(s.plan.height, s.plan.width, resolve_threads(o.exec.threads),
                   [&](int y0, int y1) {
