@@ -27,12 +27,13 @@ std::optional<LutFormat> format_from_extension(const std::string& path) {
 Status write_exr(const std::string& path, const SinCosTable& t, LutInterp interp) {
     PixelBuffer px(PixelType::f32, t.size() + 1, 1, 2);
     for (int i = 0; i <= t.size(); ++i) {
-        px.row<float>(0)[2 * i] = t.sin_data()[i];
-        px.row<float>(0)[2 * i + 1] = t.cos_data()[i];
+        // EXR stores channels sorted by name, so they are written in that order.
+        px.row<float>(0)[2 * i] = t.cos_data()[i];
+        px.row<float>(0)[2 * i + 1] = t.sin_data()[i];
     }
     WriteOptions w;
     w.type = PixelType::f32;
-    w.channel_names = {"sin", "cos"};
+    w.channel_names = {"cos", "sin"};
     w.metadata = provenance(
         "lut", "size=" + std::to_string(t.size()) + " interp=" + std::string(to_string(interp)));
     w.metadata.emplace_back("bumpkit:lut:size", std::to_string(t.size()));

@@ -46,19 +46,24 @@ std::string report_json(const PolarArgs& a, const PolarReport& r) {
 
 int run_forward(PolarArgs& a) {
     if (Status s = check_polar_output(a.output, a.options.bits); !s) return report(s);
-    ImageInfo info;
-    auto normals = read_normals(a.input, a.common.read, a.decode, &info);
-    if (!normals) return report(normals.status());
-    if (info.attribute("bumpkit:polar:version") != "")
+    if (Status s = check_report_path(a.json, a.output, {a.input}); !s) return report(s);
+    auto loaded = read_image(a.input, a.common.read);
+    if (!loaded) return report(loaded.status());
+    const ImageInfo& info = loaded.value().info;
+    if (!info.attribute("bumpkit:polar:version").empty())  // before decoding: a clear message
         return report(
             Status::error(ErrorCode::usage, "polar", a.input,
                           "is already a polar map (use --inverse to turn it back into normals)"));
+    Image normals;
+    if (Status s = decode_normals(loaded.value().pixels.view(), info.type, a.decode, normals); !s)
+        return report(Status::error(s.code(), "polar", a.input, s.cause()));
+    loaded.value().pixels = Image();
     PolarOptions o = a.options;
     o.source_y = a.decode.y;
     o.exec = a.common.exec;
     PolarMap map;
     PolarReport r;
-    if (Status s = normals_to_polar(normals.value().view(), o, map, &r); !s)
+    if (Status s = normals_to_polar(normals.view(), o, map, &r); !s)
         return report(Status::error(s.code(), "polar", a.input, s.cause()));
     WriteOptions w;
     w.type = map.layout.storage();
@@ -68,10 +73,10 @@ int run_forward(PolarArgs& a) {
     for (auto& kv : map.layout.metadata())
         w.metadata.push_back(kv);
     w.protected_paths = {a.input};
-    w.channel_names = {"polar.a", "polar.b"};
+    w.channel_names = polar_channel_names();
     if (Status s = write_image(a.output, polar_storage(map), w); !s) return report(s);
-    if (!a.json.empty())
-        if (Status s = write_file(a.json, report_json(a, r), {a.input}); !s) return report(s);
+    if (Status s = write_report(a.json, report_json(a, r), a.output, {a.input}); !s)
+        return report(s);
     inform(a.common.quiet,
            "bumpkit: polar: wrote " + a.output + " (" + std::to_string(info.width) + "x" +
                std::to_string(info.height) + ", " + std::string(to_string(o.bits)) + "+" +
@@ -88,8 +93,9 @@ int run_forward(PolarArgs& a) {
 int run_inverse(PolarArgs& a) {
     auto loaded = read_image(a.input, a.common.read);
     if (!loaded) return report(loaded.status());
-    auto polar = polar_from_stored(loaded.value().pixels, loaded.value().info.type,
-                                   loaded.value().info.attributes);
+    auto polar =
+        polar_from_stored(loaded.value().pixels, loaded.value().info.type,
+                          loaded.value().info.attributes, loaded.value().info.channel_names);
     if (!polar)
         return report(Status::error(polar.status().code(), "polar --inverse", a.input,
                                     polar.status().cause()));

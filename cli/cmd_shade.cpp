@@ -80,7 +80,8 @@ int run_shade(ShadeArgs& a) {
         !a.output_colorspace.empty()
             ? a.output_colorspace
             : (is_float(type.value()) ? color.value().scene_linear() : std::string("sRGB texture"));
-    for (const std::string* cs : {&out_space, static_cast<const std::string*>(&a.albedo_colorspace)})
+    for (const std::string* cs :
+         {&out_space, static_cast<const std::string*>(&a.albedo_colorspace)})
         if (!color.value().has_colorspace(*cs))
             return report(Status::error(ErrorCode::usage, "colorspace", color.value().source(),
                                         "no colour space named '" + *cs + "' in this config"));
@@ -92,8 +93,9 @@ int run_shade(ShadeArgs& a) {
     Image normals;
     std::optional<PolarMap> polar;
     if (!loaded.value().info.attribute("bumpkit:polar:version").empty()) {
-        auto p = polar_from_stored(loaded.value().pixels, loaded.value().info.type,
-                                   loaded.value().info.attributes);
+        auto p =
+            polar_from_stored(loaded.value().pixels, loaded.value().info.type,
+                              loaded.value().info.attributes, loaded.value().info.channel_names);
         if (!p)
             return report(Status::error(p.status().code(), "shade", a.input, p.status().cause()));
         polar = std::move(p).value();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 namespace bumpkit::cli {
@@ -66,6 +67,36 @@ Result<Image> read_normals(const std::string& path, const ReadOptions& read,
         !s)
         return Status::error(s.code(), s.what(), path, s.cause());
     return normals;
+}
+
+Status check_report_path(const std::string& report, const std::string& output,
+                         const std::vector<std::string>& inputs) {
+    if (report.empty()) return {};
+    if (same_file(report, output))
+        return Status::error(ErrorCode::usage, "--json", report, "is also the output image");
+    for (const std::string& in : inputs)
+        if (!in.empty() && same_file(report, in))
+            return Status::error(ErrorCode::output, "write", report,
+                                 "refusing to overwrite an input file");
+    std::error_code ec;
+    auto dir = std::filesystem::path(report).parent_path();
+    if (dir.empty()) dir = ".";
+    if (!std::filesystem::is_directory(dir, ec))
+        return Status::error(ErrorCode::output, "write", report, "folder does not exist");
+    if (std::filesystem::is_directory(report, ec))
+        return Status::error(ErrorCode::output, "write", report, "is a directory");
+    return {};
+}
+
+Status write_report(const std::string& report, const std::string& text, const std::string& output,
+                    const std::vector<std::string>& inputs) {
+    if (report.empty()) return {};
+    Status s = write_file(report, text, inputs);
+    if (!s) {
+        std::error_code ec;
+        std::filesystem::remove(output, ec);
+    }
+    return s;
 }
 
 std::string json_string(const std::string& s) {

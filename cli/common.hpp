@@ -87,6 +87,18 @@ std::vector<std::pair<std::string, std::string>> provenance(const std::string& s
 Result<Image> read_normals(const std::string& path, const ReadOptions& read,
                            const NormalDecodeOptions& decode, ImageInfo* info = nullptr);
 
+/// Checks a report path (--json) before any work: empty means no report; it
+/// must not name the main output or an input, and its folder must exist.
+Status check_report_path(const std::string& report, const std::string& output,
+                         const std::vector<std::string>& inputs);
+
+/// Writes a report after the main output was written. If the report cannot
+/// be written, the main output is removed too, so a failed run leaves no
+/// output (the report path was checked beforehand, so this is rare: a full
+/// disk).
+Status write_report(const std::string& report, const std::string& text, const std::string& output,
+                    const std::vector<std::string>& inputs);
+
 /// A JSON string literal (quotes and escapes included).
 std::string json_string(const std::string& s);
 

@@ -23,6 +23,9 @@ namespace bumpkit {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// Channel names: no ".a"/"A" suffix (OIIO would take it for alpha) and in
+// alphabetical order (EXR sorts channels by name).
+constexpr const char* kChannelNames[2] = {"latitude", "longitude"};
 constexpr const char* kParameterization = "a=atan2(Ny,hypot(Nx,Nz)) b=atan2(Nx,Nz)";
 constexpr const char* kMapping =
     "angle=index*2pi/table_size; a: index=code-2^(bits-1); b: index=code-2^(bits-1) (b_range 180) "
@@ -176,8 +179,12 @@ bool any_below_horizon(ConstImageView n, int threads) {
     detail::parallel_rows(n.height, n.width, threads, [&](int y0, int y1) {
         int count = 0;
         for (int y = y0; y < y1; ++y)
-            for (int x = 0; x < n.width; ++x)
-                count += n.row(y)[3 * x + 2] < 0.0f;
+            for (int x = 0; x < n.width; ++x) {
+                // Texels that store the +Z fallback (zero, NaN, Inf) do not count.
+                const float* p = n.row(y) + 3 * x;
+                const float len2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+                count += (p[2] < 0.0f) & (len2 > 0.0f) & (len2 <= FLT_MAX);
+            }
         if (count) found = true;
     });
     return found;
@@ -467,6 +474,10 @@ Status polar_to_normals(const PolarMap& p, const Execution& exec, Image& out) {
     return {};
 }
 
+std::vector<std::string> polar_channel_names() {
+    return {kChannelNames[0], kChannelNames[1]};
+}
+
 PixelBuffer polar_storage(const PolarMap& p) {
     const PixelType t = p.layout.storage();
     const ConstImageView v = p.angles.view();
@@ -487,7 +498,8 @@ PixelBuffer polar_storage(const PolarMap& p) {
 
 Result<PolarMap> polar_from_stored(
     const Image& stored, PixelType type,
-    const std::vector<std::pair<std::string, std::string>>& attributes) {
+    const std::vector<std::pair<std::string, std::string>>& attributes,
+    const std::vector<std::string>& channel_names) {
     auto layout = PolarLayout::from_metadata(attributes);
     if (!layout) return layout.status();
     const PolarLayout& l = layout.value();
@@ -504,6 +516,12 @@ Result<PolarMap> polar_from_stored(
     PolarMap p;
     p.layout = l;
     p.angles = stored;
+    // Formats that sort channels by name (EXR) may hand them back in another
+    // order: put latitude first when the names say where it is.
+    if (channel_names.size() == 2 && channel_names[0] == kChannelNames[1] &&
+        channel_names[1] == kChannelNames[0])
+        for (std::size_t i = 0; i < p.angles.sample_count(); i += 2)
+            std::swap(p.angles.data()[i], p.angles.data()[i + 1]);
     if (l.bits == PolarBits::f32) {
         for (std::size_t i = 0; i < p.angles.sample_count(); ++i)
             if (!std::isfinite(p.angles.data()[i]) || std::fabs(p.angles.data()[i]) > 4.0f)

@@ -86,7 +86,7 @@ private:
 };
 
 enum class LutFormat {
-    exr,   ///< 1-row float image, channels "sin" and "cos", size + 1 columns
+    exr,   ///< 1-row float image, channels "cos" then "sin" (EXR sorts by name), size + 1 columns
     bin,   ///< little-endian: "BKSINCOS", u32 version 1, u32 size, u32 interp, then size + 1 float
            ///< sin, size + 1 float cos
     c,     ///< a C header with static const float arrays an engine compiles in

@@ -129,9 +129,15 @@ PixelBuffer polar_storage(const PolarMap& polar);
 /// must describe a layout this version understands, it must have 2
 /// channels, a sample type matching the layout, and codes in range.
 /// Integer samples are turned back into codes (value * max).
+/// `channel_names` (from ImageInfo) puts "latitude" and "longitude" in order
+/// whatever order the file returned them in.
 Result<PolarMap> polar_from_stored(
     const Image& stored, PixelType stored_type,
-    const std::vector<std::pair<std::string, std::string>>& attributes);
+    const std::vector<std::pair<std::string, std::string>>& attributes,
+    const std::vector<std::string>& channel_names = {});
+
+/// Channel names polar maps are written with: "latitude", "longitude".
+std::vector<std::string> polar_channel_names();
 
 /// The angles (radians) a stored sample pair stands for.
 void decode_polar_angles(const PolarLayout& layout, float code_a, float code_b, double& a,
