@@ -2,6 +2,7 @@ add_executable(bumpkit_cli
   main.cpp
   common.cpp
   guard.cpp
+  scene_options.cpp
   cmd_from_height.cpp
   cmd_lut.cpp
   cmd_polar.cpp

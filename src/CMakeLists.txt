@@ -1,5 +1,8 @@
 add_library(bumpkit STATIC
   allocator.cpp
+  bench.cpp
+  bench_extremes.cpp
+  bench_report.cpp
   color_ocio.cpp
   atomic_file.cpp
   conventions.cpp

@@ -1,6 +1,7 @@
 // bumpkit: umbrella header of the public library API.
 #pragma once
 
+#include "bumpkit/bench.hpp"
 #include "bumpkit/color.hpp"
 #include "bumpkit/conventions.hpp"
 #include "bumpkit/enum_names.hpp"
