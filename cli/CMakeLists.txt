@@ -3,6 +3,7 @@ add_executable(bumpkit_cli
   common.cpp
   guard.cpp
   scene_options.cpp
+  cmd_bench.cpp
   cmd_from_height.cpp
   cmd_lut.cpp
   cmd_polar.cpp
@@ -11,3 +12,4 @@ add_executable(bumpkit_cli
 )
 set_target_properties(bumpkit_cli PROPERTIES OUTPUT_NAME bumpkit)
 target_link_libraries(bumpkit_cli PRIVATE bumpkit::bumpkit CLI11::CLI11 bumpkit_warnings)
+target_compile_definitions(bumpkit_cli PRIVATE BUMPKIT_BUILD_TYPE="$<IF:$<CONFIG:>,unknown,$<CONFIG>>")

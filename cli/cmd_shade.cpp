@@ -149,6 +149,8 @@ void add_shade(Registry& r) {
                     "auto: allowed error vs reference, 8-bit levels")
         ->check(CLI::Range(0.0, 255.0))
         ->capture_default_str();
+    sub->add_option("--auto-table", a->options.auto_table,
+                    "auto: measurements from `bumpkit bench --save` (default: the built-in table)");
     add_enum(sub, "--y", a->decode.y, "Green convention of a normal-map input");
     sub->add_flag("--reconstruct-z", a->decode.reconstruct_z, "Normal-map input has X and Y only");
     sub->add_flag("--explain", a->explain,

@@ -24,6 +24,7 @@ struct Registry {
     Action& action;
 };
 
+void add_bench(Registry& r);
 void add_from_height(Registry& r);
 void add_polar(Registry& r);
 void add_shade(Registry& r);

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
     cli::add_polar(registry);
     cli::add_lut(registry);
     cli::add_shade(registry);
+    cli::add_bench(registry);
     cli::add_synth(registry);
 
     try {

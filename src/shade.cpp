@@ -66,55 +66,49 @@ Status validate(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions& 
 }  // namespace
 
 OpCounts shade_op_counts(ShadeMethod m, const ShadePlan& p) {
-    // Per pixel and light, for diffuse (+ specular when the plan has it).
-    // Counts are of the kernels as written (src/shade_kernels.cpp).
+    // Per pixel and light, for diffuse (+ specular when the plan has it), as
+    // the kernels in src/shade_kernels.cpp are written. atan2 counts as a
+    // trig call (polar-lut evaluates it with a polynomial, polar with libm).
     const int terms = p.specular ? 2 : 1;
+    const bool constant = p.identity_frame && !p.light_per_pixel && !p.view_per_pixel;
     OpCounts c;
-    switch (m) {
-    case ShadeMethod::reference:
-    case ShadeMethod::tbn:
-        c.mul = 3 * terms;  // a dot per term (N' is normalized once per texel, not per pixel)
-        c.add = 2 * terms;
-        if (!p.identity_frame) {  // build T, B, N from the frame; 3x3 transform + normalize per
-                                  // term
-            c.mul += 6 + terms * 12;
-            c.add += terms * 8;
-            c.sqrt += terms;
-            c.div += terms;
-        }
-        if (p.light_per_pixel || p.view_per_pixel) {  // L or V from positions, normalized
-            c.mul += 6;
-            c.add += 6;
-            c.sqrt += 1;
-            c.div += 1;
-        }
-        if (m == ShadeMethod::reference) c.trig = p.identity_frame ? 0 : 4;
-        break;
-    case ShadeMethod::polar:
-    case ShadeMethod::polar_lut: {
-        const bool lut = m == ShadeMethod::polar_lut;
-        if (p.identity_frame && !p.light_per_pixel && !p.view_per_pixel) {
-            // z-form of eq. 5: sin aL sin aN + cos aL cos aN cos(bL - bN)
-            c.mul = 3 * terms;
-            c.add = 1 * terms + terms;  // + the angle difference per term
-            (lut ? c.lookups : c.trig) = 2 + terms;
-        } else if (p.identity_frame) {
-            // L (or H) varies per pixel: its polar angles cost two atan2 and a sqrt
-            c.mul = 3 * terms + 8;
-            c.add = 2 * terms + 6;
-            c.sqrt = 2;
-            c.div = 1;
-            c.trig = 2 * terms;  // atan2 (fast polynomial in polar-lut)
-            (lut ? c.lookups : c.trig) += 2 + terms;
+    auto world_vectors = [&] {  // L, V per pixel as needed; H = normalize(L + V); the L . Ng gate
+        if (p.light_per_pixel) c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
+        if (p.view_per_pixel) c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
+        c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
+        c.mul += 3, c.add += 2;
+    };
+    const bool polar = m == ShadeMethod::polar || m == ShadeMethod::polar_lut;
+    int& fetch = m == ShadeMethod::polar_lut ? c.lookups : c.trig;  // sin/cos: table or libm
+    if (!polar) {
+        if (constant) {
+            c.mul = 3 * terms;  // a dot per term (N' is unit already, L and H per image)
+            c.add = 2 * terms;
         } else {
-            // full eq. 5 for L and H into the frame, then a dot with N' from its angles
-            c.mul = 6 * terms + 3 * terms + 2 + 4 * terms;
-            c.add = 3 * terms + 2 * terms + 2 * terms;
-            (lut ? c.lookups : c.trig) = 2 + 2 * terms + 4;
+            world_vectors();
+            c.mul += 6;  // T, B, N from the frame's sines and cosines
+            c.mul += terms * (9 + 3 + 3 + 1), c.add += terms * (6 + 2 + 2);  // 3x3, normalize, dot
+            c.sqrt += terms, c.div += terms;
         }
-        break;
-    }
-    default: break;
+        if (m == ShadeMethod::reference && !p.identity_frame) c.trig += 4;
+    } else if (constant) {
+        // z-form of eq. 5: sin aL sin aN + cos aL cos aN cos(bL - bN)
+        c.mul = 3 * terms;
+        c.add = 2 * terms;  // the sum and the angle difference
+        fetch = 2 + terms;  // sin/cos aN, cos(bv - bN) per term
+    } else {
+        world_vectors();
+        c.mul += 2;  // N' from its angles
+        fetch += 4;  // sin/cos aN, sin/cos bN
+        const int varying = (p.light_per_pixel ? 1 : 0) +
+                            (p.specular && (p.light_per_pixel || p.view_per_pixel) ? 1 : 0);
+        c.trig += 2 * varying, c.sqrt += varying, c.mul += 2 * varying,
+            c.add += varying;  // polar angles
+        fetch += 2 * varying;  // sin/cos av
+        fetch += 2 * terms;    // sin/cos(bv - bG)
+        if (m == ShadeMethod::polar)
+            c.mul += 4 * terms, c.add += 2 * terms;          // difference identities
+        c.mul += terms * (6 + 3), c.add += terms * (2 + 2);  // eq. 5, dot
     }
     return c;
 }
@@ -156,7 +150,7 @@ std::string ShadePlan::explain() const {
 }
 
 namespace detail {
-ShadeMethod choose_automatic(const ShadePlan& p, double tolerance, std::string& why);
+Status choose_automatic(ShadePlan& p, const ShadeOptions& o);
 }
 
 Result<ShadePlan> plan_shade(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions& o) {
@@ -173,8 +167,12 @@ Result<ShadePlan> plan_shade(const ShadeInputs& in, const ShadeScene& s, const S
     p.specular = s.ks > 0;
     p.polar_input = in.polar != nullptr;
     p.lights = static_cast<int>(s.lights.size());
+    p.lut_size = o.lut_size;
+    p.lut_interp = o.lut_interp;
+    p.polar_bits = o.method == ShadeMethod::polar ? PolarBits::f32 : PolarBits::b16;
+    if (p.polar_input) p.polar_bits = in.polar->layout.bits;
     if (o.method == ShadeMethod::automatic) {
-        p.method = detail::choose_automatic(p, o.tolerance_levels, p.why);
+        if (Status st = detail::choose_automatic(p, o); !st) return st;
     } else {
         p.method = o.method;
         p.why = "requested";
@@ -307,7 +305,7 @@ Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions
         const PolarMap* pm = in.polar;
         if (!pm) {
             PolarOptions po;
-            po.bits = p.method == ShadeMethod::polar ? PolarBits::f32 : PolarBits::b16;
+            po.bits = p.polar_bits;
             po.exec = o.exec;
             if (Status s = normals_to_polar(nview, po, decoded_polar, nullptr); !s) return s;
             pm = &decoded_polar;
@@ -415,7 +413,7 @@ Result<PreparedShade> prepare_shade(const ShadeInputs& in, const ShadeScene& sce
                              scene.tile_v != 1;
         if (impl->has_geometry)
             impl->geometry = detail::build_geometry(impl->setup, resolve_threads(o.exec.threads));
-        if (p.method == ShadeMethod::polar_lut) impl->table = SinCosTable::make(o.lut_size).value();
+        if (p.method == ShadeMethod::polar_lut) impl->table = SinCosTable::make(p.lut_size).value();
     }
     PreparedShade prepared;
     prepared.impl_ = impl;

@@ -32,6 +32,7 @@ struct LightConst {
     float sin_bl = 0, cos_bl = 1, sin_bh = 0, cos_bh = 1;
     Turn turn_bl = 0, turn_bh = 0;
     float r = 1, g = 1, b = 1;  // intensity * colour
+    bool h_degenerate = false;  // L = -V: no half vector; H' = +Z (the geometric normal) per pixel
 };
 
 struct Ctx {
@@ -301,7 +302,7 @@ BUMPKIT_INLINE void terms_polar(const Ctx& c, const LightConst& l, const int* te
         const RowVec& v = pass == 0 ? L : H;
         float* outp = pass == 0 ? d : s;
         // A vector that is the same for every pixel has its angles per image.
-        const bool varies = pass == 0 ? c.per_pixel_l : (c.per_pixel_l || c.per_pixel_v);
+        const bool varies = pass == 0 ? c.per_pixel_l : (c.per_pixel_l || c.per_pixel_v || l.h_degenerate);
         const float sa_c = pass == 0 ? l.sin_al : l.sin_ah, ca_c = pass == 0 ? l.cos_al : l.cos_ah;
         const float sb_c = pass == 0 ? l.sin_bl : l.sin_bh, cb_c = pass == 0 ? l.cos_bl : l.cos_bh;
         const Turn tb_c = pass == 0 ? l.turn_bl : l.turn_bh;
@@ -439,7 +440,9 @@ LightConst light_constants(const ShadeSetup& s, std::size_t i) {
     LightConst l;
     l.lx = static_cast<float>(L.x), l.ly = static_cast<float>(L.y), l.lz = static_cast<float>(L.z);
     const Vec3 V = s.view_dir;
-    const Vec3 H = normalized({L.x + V.x, L.y + V.y, L.z + V.z}, {0, 0, 1});
+    const Vec3 sum{L.x + V.x, L.y + V.y, L.z + V.z};
+    l.h_degenerate = std::sqrt(sum.x * sum.x + sum.y * sum.y + sum.z * sum.z) < 1e-6;
+    const Vec3 H = normalized(sum, {0, 0, 1});
     l.hx = static_cast<float>(H.x), l.hy = static_cast<float>(H.y), l.hz = static_cast<float>(H.z);
     double al, bl, ah, bh;
     polar_angles(L.x, L.y, L.z, al, bl);
@@ -471,7 +474,7 @@ Status shade_fast(const ShadeSetup& s, const MapData& map, const GeometryBuffer*
         c.log2_table = table->log2_size();
     }
     c.method = s.plan.method;
-    c.linear = o.lut_interp == LutInterp::linear;
+    c.linear = s.plan.lut_interp == LutInterp::linear;
     c.identity = s.plan.identity_frame;
     c.per_pixel_l = s.plan.light_per_pixel;
     c.per_pixel_v = s.plan.view_per_pixel;

@@ -12,6 +12,7 @@ target_link_libraries(bumpkit_test_support PUBLIC bumpkit::bumpkit GTest::gtest 
 
 # Tier 1: analytic unit tests of the library.
 add_executable(bumpkit_unit_tests
+  unit/test_bench.cpp
   unit/test_conventions.cpp
   unit/test_height_to_normal.cpp
   unit/test_io.cpp
@@ -25,13 +26,13 @@ add_dependencies(bumpkit_unit_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_unit_tests DISCOVERY_TIMEOUT 60)
 
 # Tier 2: golden images compared by stated metrics and tolerances.
-add_executable(bumpkit_golden_tests golden/test_golden.cpp)
+add_executable(bumpkit_golden_tests golden/test_golden.cpp golden/test_golden_shade.cpp)
 target_link_libraries(bumpkit_golden_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 gtest_discover_tests(bumpkit_golden_tests DISCOVERY_TIMEOUT 60)
 
 # Tier 3: the CLI end to end, including every bad input.
 add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_input.cpp
-  cli/test_cli_polar_lut.cpp)
+  cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)

@@ -106,6 +106,9 @@ struct ShadeOptions {
     int lut_size = 4096;
     LutInterp lut_interp = LutInterp::linear;
     double tolerance_levels = 0.5;  ///< auto: max error vs reference, in 8-bit levels
+    /// auto: the measurements to choose from (`bumpkit bench --save`); empty
+    /// uses the table measured for the built-in corpus (src/shade_auto_table.inc).
+    std::string auto_table;
     Execution exec;
 };
 
@@ -128,12 +131,16 @@ struct OpCounts {
 struct ShadePlan {
     ShadeMethod method = ShadeMethod::tbn;  ///< resolved, never automatic
     std::string why;                        ///< how auto chose, or "requested"
-    bool identity_frame = true;             ///< plane: no tangent transform at all
-    bool light_per_pixel = false;           ///< point lights
-    bool view_per_pixel = false;            ///< perspective
-    bool specular = true;                   ///< ks > 0
-    bool polar_input = false;               ///< the input is a polar map
-    int width = 0, height = 0;              ///< output size
+    int lut_size = 4096;                    ///< polar-lut: the table used
+    LutInterp lut_interp = LutInterp::linear;
+    PolarBits polar_bits =
+        PolarBits::b16;            ///< polar methods: angle bits a normal-map input is stored at
+    bool identity_frame = true;    ///< plane: no tangent transform at all
+    bool light_per_pixel = false;  ///< point lights
+    bool view_per_pixel = false;   ///< perspective
+    bool specular = true;          ///< ks > 0
+    bool polar_input = false;      ///< the input is a polar map
+    int width = 0, height = 0;     ///< output size
     int lights = 1;
     OpCounts ops;  ///< per pixel and light, of the chosen method
 
