@@ -1,0 +1,84 @@
+// Tier 3: bumpkit bench end to end: a small sweep, its report files, the
+// extremes table, and every bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "run.hpp"
+
+namespace fs = std::filesystem;
+using bumpkit::test::run_bumpkit;
+
+namespace {
+std::string slurp(const std::string& path) {
+    std::ifstream f(path);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+void expect_refused(const std::vector<std::string>& args, int code, const std::string& dir) {
+    const auto r = run_bumpkit(args);
+    EXPECT_EQ(r.exit_code, code) << r.err;
+    EXPECT_EQ(bumpkit::test::line_count(r.err), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("bumpkit: error: ", 0), 0u) << r.err;
+    EXPECT_TRUE(fs::is_empty(dir)) << "output left behind";
+}
+}  // namespace
+
+TEST(CliBench, SmallCorpusSweepWritesEveryReport) {
+    const std::string dir = bumpkit::test::temp_dir("bench_small");
+    const auto r = run_bumpkit({"bench",         "--corpus",
+                                "--corpus-size", "32",
+                                "--scenes",      "plane-dir,sphere-dir",
+                                "--lut-sizes",   "256,4096",
+                                "--bits",        "16",
+                                "--repetitions", "2",
+                                "--size",        "32x32",
+                                "--json",        dir + "/b.json",
+                                "--csv",         dir + "/b.csv",
+                                "--plot",        dir + "/b.svg",
+                                "--save",        dir + "/auto.csv"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("Pareto front"), std::string::npos);
+    EXPECT_NE(r.out.find("| plane-dir | all | tbn |"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("hardware threads"), std::string::npos);
+    EXPECT_NE(slurp(dir + "/b.json").find("\"results\""), std::string::npos);
+    EXPECT_EQ(slurp(dir + "/b.csv").rfind("scene,map,method", 0), 0u);
+    EXPECT_EQ(slurp(dir + "/b.svg").rfind("<svg", 0), 0u);
+    // The saved table drives shade --method auto.
+    const std::string n = dir + "/n.png";
+    ASSERT_EQ(run_bumpkit({"synth", "-o", dir + "/h.png", "--size", "32", "-q"}).exit_code, 0);
+    ASSERT_EQ(run_bumpkit({"from-height", dir + "/h.png", "-o", n, "-q"}).exit_code, 0);
+    const auto s = run_bumpkit(
+        {"shade", n, "-o", dir + "/p.png", "--auto-table", dir + "/auto.csv", "--explain"});
+    EXPECT_EQ(s.exit_code, 0) << s.err;
+    EXPECT_NE(s.err.find(dir + "/auto.csv table"), std::string::npos) << s.err;
+}
+
+TEST(CliBench, ExtremesTableHasNoNaN) {
+    const auto r = run_bumpkit({"bench", "--extremes"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("| tbn | 0 |"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("| polar-lut K=4096 linear | 0 |"), std::string::npos) << r.out;
+}
+
+TEST(CliBench, BadInputs) {
+    const std::string dir = bumpkit::test::temp_dir("bench_bad");
+    const std::string out = dir + "/out";
+    fs::create_directories(out);
+    expect_refused({"bench"}, 2, out);  // neither a map nor --corpus
+    expect_refused({"bench", "--corpus", "--methods", "fancy"}, 2, out);
+    expect_refused({"bench", "--corpus", "--methods", "reference"}, 2, out);
+    expect_refused({"bench", "--corpus", "--lut-sizes", "1000"}, 2, out);
+    expect_refused({"bench", "--corpus", "--lut-sizes", "131072"}, 2, out);
+    expect_refused({"bench", "--corpus", "--bits", "9"}, 2, out);
+    expect_refused({"bench", "--corpus", "--scenes", "moon"}, 2, out);
+    expect_refused({"bench", "--corpus", "--repetitions", "0"}, 2, out);
+    expect_refused({"bench", "--corpus", "--corpus-dir", dir + "/nope"}, 3, out);
+    expect_refused({"bench", "--corpus", "--json", dir + "/nope/r.json"}, 4, out);
+    expect_refused({"bench", "--corpus", "--plot", out + "/plot.png"}, 2, out);
+    expect_refused({"bench", dir + "/missing.png"}, 3, out);
+}
