@@ -3,6 +3,7 @@ add_executable(bumpkit_cli
   common.cpp
   guard.cpp
   scene_options.cpp
+  chain.cpp
   cmd_bench.cpp
   cmd_from_height.cpp
   cmd_lut.cpp

@@ -1,74 +1,84 @@
-// bumpkit from-height IN -o OUT: height map -> normal map.
-#include "common.hpp"
+// bumpkit from-height IN -o OUT: height map -> normal map (a chainable stage).
+#include "stage.hpp"
 
 namespace bumpkit::cli {
 namespace {
 
-struct FromHeightArgs {
-    std::string input, output;
+class FromHeightStage final : public Stage {
+public:
     HeightToNormalOptions options;
     std::optional<double> strength, texel_strength;
     std::optional<PixelType> depth;
     std::optional<float> nan_as;
     int compression = -1;
-    CommonOptions common;
-};
 
-int run_from_height(FromHeightArgs& a) {
-    HeightToNormalOptions o = a.options;
-    if (a.strength) o.strength = *a.strength;
-    o.texel_strength = a.texel_strength;
-    o.nan_as = a.nan_as;
-    o.exec = a.common.exec;
-    if (same_file(a.input, a.output))
-        return report(Status::error(ErrorCode::usage, "from-height", a.output,
-                                    "output would overwrite the input"));
-    auto type = resolve_output_type(a.depth, PixelType::u8, a.output);  // format check first
-    if (!type) return report(type.status());
+    const char* name() const override { return "from-height"; }
 
-    auto loaded = read_image(a.input, a.common.read);
-    if (!loaded) return report(loaded.status());
-    type = resolve_output_type(a.depth, loaded.value().info.type, a.output);
-    if (!type) return report(type.status());
+    HeightToNormalOptions resolved() const {
+        HeightToNormalOptions o = options;
+        if (strength) o.strength = *strength;
+        o.texel_strength = texel_strength;
+        o.nan_as = nan_as;
+        o.exec = common.exec;
+        return o;
+    }
 
-    PixelBuffer normals;
-    if (Status s = height_to_normal_encoded(loaded.value().pixels.view(), o, type.value(), normals);
-        !s)
-        return report(Status::error(s.code(), "from-height", a.input, s.cause()));
-    loaded.value().pixels = Image();  // free the heights before the encoder needs memory
+    std::string parameters() const override { return describe(resolved()); }
 
-    WriteOptions w;
-    w.type = type.value();
-    w.compression = a.compression;
-    w.metadata = provenance("from-height", describe(o));
-    w.protected_paths = {a.input};
-    if (Status s = write_image(a.output, normals, w); !s) return report(s);
-    inform(a.common.quiet,
-           "bumpkit: from-height: wrote " + a.output + " (" + std::to_string(normals.width()) +
+    Status run(StageData& d) override {
+        if (d.kind != StageData::Kind::image)
+            return Status::error(ErrorCode::usage, name(), "",
+                                 std::string("needs a height map, not ") + kind_name(d.kind));
+        // Downstream stages get float normals in the Y-up frame; this stage's
+        // own output is encoded from the heights with its --y (fused kernel).
+        HeightToNormalOptions up = resolved();
+        up.y = YConvention::up;
+        Image normals;
+        if (Status s = height_to_normal(d.image.view(), up, normals); !s)
+            return Status::error(s.code(), name(), d.origin, s.cause());
+        d.heights = std::move(d.image);
+        d.image = std::move(normals);
+        d.kind = StageData::Kind::normals;
+        d.y = options.y;
+        return {};
+    }
+
+    Result<std::string> write(const StageData& d) override {
+        const std::string target = output_format_path(output, common.format);
+        auto type = resolve_output_type(depth, d.info.type, target);
+        if (!type) return type.status();
+        PixelBuffer normals;
+        if (Status s =
+                height_to_normal_encoded(d.heights.view(), resolved(), type.value(), normals);
+            !s)
+            return Status::error(s.code(), name(), d.origin, s.cause());
+        WriteOptions w = stage_write_options(*this, d, type.value());
+        w.compression = compression;
+        w.format = common.format.empty() ? "png" : common.format;
+        if (Status s = write_image(output, normals, w); !s) return s;
+        return "bumpkit: from-height: wrote " + output + " (" + std::to_string(normals.width()) +
                "x" + std::to_string(normals.height()) + ", " + depth_label(w.type) +
-               (normals.channels() == 4 ? " RGBA" : " RGB") + ", " + describe(o) + ")");
-    return 0;
-}
+               (normals.channels() == 4 ? " RGBA" : " RGB") + ", " + parameters() + ")";
+    }
+};
 
 }  // namespace
 
 void add_from_height(Registry& r) {
-    auto args = std::make_shared<FromHeightArgs>();
-    auto& o = args->options;
+    auto stage = std::make_shared<FromHeightStage>();
+    auto& o = stage->options;
     CLI::App* sub =
         r.app.add_subcommand("from-height", "Convert a height map into a tangent-space normal map");
-    sub->add_option("input", args->input, "Height map (PNG, TIFF, EXR, TGA, JPEG, DDS, ...)")
-        ->required();
-    sub->add_option("-o,--output", args->output,
-                    "Normal map to write (.png, .tif, .exr, .tga, ...)")
-        ->required();
+    sub->add_option("input", stage->input,
+                    "Height map (PNG, TIFF, EXR, TGA, JPEG, DDS, ...; '-' for stdin)");
+    add_stage_io(sub, *stage, "Normal map to write (.png, .tif, .exr, .tga, ...)");
     add_enum(sub, "--kernel", o.kernel, "Gradient kernel, all in the same slope units");
-    auto* strength = sub->add_option("--strength", args->strength,
+    auto* strength = sub->add_option("--strength", stage->strength,
                                      "Height range (0..1) divided by the width the texture covers; "
                                      "resolution independent (default " +
                                          std::to_string(kDefaultStrength) + ")")
                          ->check(CLI::Range(0.0, kMaxStrength));
-    sub->add_option("--texel-strength", args->texel_strength,
+    sub->add_option("--texel-strength", stage->texel_strength,
                     "Gain per texel, as other tools define strength (overrides --strength)")
         ->check(CLI::Range(0.0, kMaxStrength))
         ->excludes(strength);
@@ -78,17 +88,16 @@ void add_from_height(Registry& r) {
     sub->add_flag("--invert", o.invert, "Treat values as depths (1 - h)");
     sub->add_flag("--keep-alpha", o.keep_alpha, "Copy the input alpha to the output alpha");
     sub->add_option_function<std::string>(
-           "--depth", [args](const std::string& s) { args->depth = parse_enum<PixelType>(s); },
+           "--depth", [stage](const std::string& s) { stage->depth = parse_enum<PixelType>(s); },
            "Output samples: " + enum_choices<PixelType>() +
                " (default: the input's depth where the format stores it)")
         ->type_name("DEPTH")
         ->check(CLI::IsMember({"8", "16", "half", "float"}));
-    sub->add_option("--nan-as", args->nan_as,
+    sub->add_option("--nan-as", stage->nan_as,
                     "Replace NaN/Inf heights by this value (default: error)");
-    sub->add_option("--compression", args->compression, "PNG zlib level / TIFF zip level (0-9)")
+    sub->add_option("--compression", stage->compression, "PNG zlib level / TIFF zip level (0-9)")
         ->check(CLI::Range(0, 9));
-    add_common_options(sub, args->common);
-    sub->callback([args, &r] { r.action = [args] { return run_from_height(*args); }; });
+    sub->callback([stage, &r] { r.stage = std::make_unique<FromHeightStage>(*stage); });
 }
 
 }  // namespace bumpkit::cli

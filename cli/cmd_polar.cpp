@@ -1,24 +1,13 @@
 // bumpkit polar IN -o OUT: normal map -> polar map (per-texel angles), and
-// bumpkit polar --inverse IN -o OUT: polar map -> normal map.
-#include "common.hpp"
+// bumpkit polar --inverse IN -o OUT: polar map -> normal map. A chainable stage.
+#include "stage.hpp"
 
 namespace bumpkit::cli {
 namespace {
 
-struct PolarArgs {
-    std::string input, output, json;
-    PolarOptions options;
-    NormalDecodeOptions decode;
-    bool inverse = false;
-    std::optional<PixelType> depth;  // inverse output
-    std::optional<YConvention> out_y;
-    CommonOptions common;
-};
-
 // Quantized polar maps go to PNG (2 channels, text metadata); float ones to
 // EXR. TIFF would drop the layout metadata, so it is refused.
 Status check_polar_output(const std::string& path, PolarBits bits) {
-    const auto types = storable_types(path);
     const PixelType need = PolarLayout{bits, BRange::half, YConvention::up}.storage();
     const std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
     const bool png = ext == ".png" || ext == ".PNG", exr = ext == ".exr" || ext == ".EXR";
@@ -28,136 +17,178 @@ Status check_polar_output(const std::string& path, PolarBits bits) {
                                  " polar maps are written as " +
                                  (need == PixelType::f32 ? ".exr" : ".png") +
                                  " (the format must keep the layout metadata)");
-    (void)types;
     return {};
 }
 
-std::string report_json(const PolarArgs& a, const PolarReport& r) {
-    return "{\"input\": " + json_string(a.input) + ", \"output\": " + json_string(a.output) +
-           ", \"bits\": " + json_string(std::string(to_string(a.options.bits))) +
-           ", \"b_range\": " + json_string(std::string(to_string(r.b_range))) +
-           ", \"texels\": " + std::to_string(r.texels) + ", \"max_deg\": " + number(r.max_deg) +
-           ", \"mean_deg\": " + number(r.mean_deg) + ", \"p99_deg\": " + number(r.p99_deg) +
-           ", \"fallback_zero\": " + std::to_string(r.zero) +
-           ", \"fallback_nonfinite\": " + std::to_string(r.nonfinite) +
-           ", \"below_horizon\": " + std::to_string(r.below_horizon) +
-           ", \"moved_to_horizon\": " + std::to_string(r.clamped) + "}\n";
-}
+class PolarStage final : public Stage {
+public:
+    std::string json;
+    PolarOptions options;
+    NormalDecodeOptions decode;
+    bool inverse = false;
+    std::optional<PixelType> depth;  // inverse output
+    std::optional<YConvention> out_y;
+    PolarReport report_;
 
-int run_forward(PolarArgs& a) {
-    if (Status s = check_polar_output(a.output, a.options.bits); !s) return report(s);
-    if (Status s = check_report_path(a.json, a.output, {a.input}); !s) return report(s);
-    auto loaded = read_image(a.input, a.common.read);
-    if (!loaded) return report(loaded.status());
-    const ImageInfo& info = loaded.value().info;
-    if (!info.attribute("bumpkit:polar:version").empty())  // before decoding: a clear message
-        return report(
-            Status::error(ErrorCode::usage, "polar", a.input,
-                          "is already a polar map (use --inverse to turn it back into normals)"));
-    Image normals;
-    if (Status s = decode_normals(loaded.value().pixels.view(), info.type, a.decode, normals); !s)
-        return report(Status::error(s.code(), "polar", a.input, s.cause()));
-    loaded.value().pixels = Image();
-    PolarOptions o = a.options;
-    o.source_y = a.decode.y;
-    o.exec = a.common.exec;
-    PolarMap map;
-    PolarReport r;
-    if (Status s = normals_to_polar(normals.view(), o, map, &r); !s)
-        return report(Status::error(s.code(), "polar", a.input, s.cause()));
-    WriteOptions w;
-    w.type = map.layout.storage();
-    w.metadata = provenance("polar", "bits=" + std::string(to_string(o.bits)) +
-                                         " b-range=" + std::string(to_string(map.layout.b_range)) +
-                                         " y=" + std::string(to_string(o.source_y)));
-    for (auto& kv : map.layout.metadata())
-        w.metadata.push_back(kv);
-    w.protected_paths = {a.input};
-    w.channel_names = polar_channel_names();
-    if (Status s = write_image(a.output, polar_storage(map), w); !s) return report(s);
-    if (Status s = write_report(a.json, report_json(a, r), a.output, {a.input}); !s)
-        return report(s);
-    inform(a.common.quiet,
-           "bumpkit: polar: wrote " + a.output + " (" + std::to_string(info.width) + "x" +
-               std::to_string(info.height) + ", " + std::string(to_string(o.bits)) + "+" +
-               std::string(to_string(o.bits)) + " bits, b range " +
-               std::string(to_string(r.b_range)) + ")\n" + "storage error: max " +
+    const char* name() const override { return "polar"; }
+
+    std::string parameters() const override {
+        if (inverse)
+            return "inverse=1" + (out_y ? " y=" + std::string(to_string(*out_y)) : std::string());
+        return "bits=" + std::string(to_string(options.bits)) +
+               " b-range=" + std::string(to_string(options.b_range));
+    }
+
+    std::vector<std::string> extra_inputs() const override { return {}; }
+
+    Status run(StageData& d) override {
+        if (inverse) return run_inverse(d);
+        if (Status s = check_polar_output(
+                output_format_path(output.empty() ? "x.png" : output, common.format), options.bits);
+            !output.empty() && !s)
+            return s;
+        if (Status s = check_report_path(json, output, {d.origin}); !s) return s;
+        if (d.kind == StageData::Kind::image) {
+            if (!d.info.attribute("bumpkit:polar:version")
+                     .empty())  // before decoding: a clear message
+                return Status::error(
+                    ErrorCode::usage, name(), d.origin,
+                    "is already a polar map (use --inverse to turn it back into normals)");
+            Image normals;
+            if (Status s = decode_normals(d.image.view(), d.info.type, decode, normals); !s)
+                return Status::error(s.code(), name(), d.origin, s.cause());
+            d.image = std::move(normals);
+            d.kind = StageData::Kind::normals;
+            d.y = decode.y;
+        } else if (d.kind != StageData::Kind::normals) {
+            return Status::error(ErrorCode::usage, name(), "",
+                                 std::string("needs a normal map, not ") + kind_name(d.kind));
+        }
+        PolarOptions o = options;
+        o.source_y = d.y;
+        o.exec = common.exec;
+        if (Status s = normals_to_polar(d.image.view(), o, d.polar, &report_); !s)
+            return Status::error(s.code(), name(), d.origin, s.cause());
+        d.kind = StageData::Kind::polar;
+        return {};
+    }
+
+    Status run_inverse(StageData& d) {
+        if (d.kind == StageData::Kind::image) {
+            auto p =
+                polar_from_stored(d.image, d.info.type, d.info.attributes, d.info.channel_names);
+            if (!p)
+                return Status::error(p.status().code(), "polar --inverse", d.origin,
+                                     p.status().cause());
+            d.polar = std::move(p).value();
+            d.kind = StageData::Kind::polar;
+        }
+        if (d.kind != StageData::Kind::polar)
+            return Status::error(ErrorCode::usage, "polar --inverse", "",
+                                 std::string("needs a polar map, not ") + kind_name(d.kind));
+        Image normals;
+        if (Status s = polar_to_normals(d.polar, common.exec, normals); !s)
+            return Status::error(s.code(), "polar --inverse", d.origin, s.cause());
+        d.y = d.polar.layout.source_y;
+        d.image = std::move(normals);
+        d.kind = StageData::Kind::normals;
+        return {};
+    }
+
+    std::string report_json(const StageData& d) const {
+        const PolarReport& r = report_;
+        return "{\"input\": " + json_string(d.origin) + ", \"output\": " + json_string(output) +
+               ", \"bits\": " + json_string(std::string(to_string(options.bits))) +
+               ", \"b_range\": " + json_string(std::string(to_string(r.b_range))) +
+               ", \"texels\": " + std::to_string(r.texels) + ", \"max_deg\": " + number(r.max_deg) +
+               ", \"mean_deg\": " + number(r.mean_deg) + ", \"p99_deg\": " + number(r.p99_deg) +
+               ", \"fallback_zero\": " + std::to_string(r.zero) +
+               ", \"fallback_nonfinite\": " + std::to_string(r.nonfinite) +
+               ", \"below_horizon\": " + std::to_string(r.below_horizon) +
+               ", \"moved_to_horizon\": " + std::to_string(r.clamped) + "}\n";
+    }
+
+    Result<std::string> write(const StageData& d) override {
+        return inverse ? write_inverse(d) : write_forward(d);
+    }
+
+    Result<std::string> write_forward(const StageData& d) {
+        const std::string target =
+            output_format_path(output, common.format.empty() ? "png" : common.format);
+        if (Status s = check_polar_output(target, options.bits); !s) return s;
+        WriteOptions w = stage_write_options(*this, d, d.polar.layout.storage());
+        for (auto& kv : d.polar.layout.metadata())
+            w.metadata.push_back(kv);
+        w.channel_names = polar_channel_names();
+        w.format = target.substr(target.size() - 3);
+        if (Status s = write_image(output, polar_storage(d.polar), w); !s) return s;
+        if (Status s = write_report(json, report_json(d), output, {d.origin}); !s) return s;
+        const PolarReport& r = report_;
+        return "bumpkit: polar: wrote " + output + " (" + std::to_string(d.polar.angles.width()) +
+               "x" + std::to_string(d.polar.angles.height()) + ", " +
+               std::string(to_string(options.bits)) + "+" + std::string(to_string(options.bits)) +
+               " bits, b range " + std::string(to_string(r.b_range)) + ")\nstorage error: max " +
                number(r.max_deg) + " deg, mean " + number(r.mean_deg) + " deg, p99 " +
-               number(r.p99_deg) + " deg over " + std::to_string(r.texels) + " texels\n" +
-               "fallback +Z: " + std::to_string(r.zero) + " zero-length, " +
-               std::to_string(r.nonfinite) + " NaN/Inf; below the horizon (Nz < 0): " +
-               std::to_string(r.below_horizon) + ", moved to it: " + std::to_string(r.clamped));
-    return 0;
-}
+               number(r.p99_deg) + " deg over " + std::to_string(r.texels) +
+               " texels\nfallback +Z: " + std::to_string(r.zero) + " zero-length, " +
+               std::to_string(r.nonfinite) +
+               " NaN/Inf; below the horizon (Nz < 0): " + std::to_string(r.below_horizon) +
+               ", moved to it: " + std::to_string(r.clamped);
+    }
 
-int run_inverse(PolarArgs& a) {
-    auto loaded = read_image(a.input, a.common.read);
-    if (!loaded) return report(loaded.status());
-    auto polar =
-        polar_from_stored(loaded.value().pixels, loaded.value().info.type,
-                          loaded.value().info.attributes, loaded.value().info.channel_names);
-    if (!polar)
-        return report(Status::error(polar.status().code(), "polar --inverse", a.input,
-                                    polar.status().cause()));
-    auto type = resolve_output_type(a.depth, polar.value().layout.storage(), a.output);
-    if (!type) return report(type.status());
-    Image normals;
-    if (Status s = polar_to_normals(polar.value(), a.common.exec, normals); !s)
-        return report(Status::error(s.code(), "polar --inverse", a.input, s.cause()));
-    const YConvention y = a.out_y.value_or(polar.value().layout.source_y);
-    const PixelBuffer encoded = encode_normals(normals.view(), type.value(), y);
-    WriteOptions w;
-    w.type = type.value();
-    w.metadata = provenance("polar", "inverse=1 y=" + std::string(to_string(y)));
-    w.protected_paths = {a.input};
-    if (Status s = write_image(a.output, encoded, w); !s) return report(s);
-    // What the output encoding adds on top of the polar map's own error.
-    Image stored;
-    if (Status s = decode_normals(stored_samples(encoded).view(), type.value(), {y, false}, stored);
-        !s)
-        return report(s);
-    const AngularError e = angular_error(normals.view(), stored.view());
-    inform(a.common.quiet, "bumpkit: polar --inverse: wrote " + a.output + " (" +
-                               depth_label(w.type) + ", y " + std::string(to_string(y)) +
-                               ")\nencoding error: max " + number(e.max_deg) + " deg, mean " +
-                               number(e.mean_deg) + " deg, p99 " + number(e.p99_deg) + " deg");
-    return 0;
-}
+    Result<std::string> write_inverse(const StageData& d) {
+        const std::string target = output_format_path(output, common.format);
+        auto type = resolve_output_type(depth, d.polar.layout.storage(), target);
+        if (!type) return type.status();
+        const YConvention y = out_y.value_or(d.y);
+        const PixelBuffer encoded = encode_normals(d.image.view(), type.value(), y);
+        WriteOptions w = stage_write_options(*this, d, type.value());
+        w.format = common.format.empty() ? "png" : common.format;
+        if (Status s = write_image(output, encoded, w); !s) return s;
+        // What the output encoding adds on top of the polar map's own error.
+        Image stored;
+        if (Status s =
+                decode_normals(stored_samples(encoded).view(), type.value(), {y, false}, stored);
+            !s)
+            return s;
+        const AngularError e = angular_error(d.image.view(), stored.view());
+        return "bumpkit: polar --inverse: wrote " + output + " (" + depth_label(w.type) + ", y " +
+               std::string(to_string(y)) + ")\nencoding error: max " + number(e.max_deg) +
+               " deg, mean " + number(e.mean_deg) + " deg, p99 " + number(e.p99_deg) + " deg";
+    }
+};
 
 }  // namespace
 
 void add_polar(Registry& r) {
-    auto args = std::make_shared<PolarArgs>();
+    auto stage = std::make_shared<PolarStage>();
     CLI::App* sub =
         r.app.add_subcommand("polar", "Bake per-texel polar angles of a normal map (or --inverse)");
-    sub->add_option("input", args->input, "Normal map (or polar map with --inverse)")->required();
-    sub->add_option("-o,--output", args->output,
-                    "Polar map to write: .png (8-16 bits) or .exr (float)")
-        ->required();
-    add_enum(sub, "--bits", args->options.bits,
+    sub->add_option("input", stage->input,
+                    "Normal map (or polar map with --inverse; '-' for stdin)");
+    add_stage_io(sub, *stage, "Polar map to write: .png (8-16 bits) or .exr (float)");
+    add_enum(sub, "--bits", stage->options.bits,
              "Bits per angle; quantized angles are table indices");
-    add_enum(sub, "--b-range", args->options.b_range,
+    add_enum(sub, "--b-range", stage->options.b_range,
              "Longitude range: 180 (Nz >= 0 only), 360, or auto");
-    add_enum(sub, "--y", args->decode.y, "Green convention of the input normal map");
-    sub->add_flag("--reconstruct-z", args->decode.reconstruct_z,
+    add_enum(sub, "--y", stage->decode.y, "Green convention of the input normal map");
+    sub->add_flag("--reconstruct-z", stage->decode.reconstruct_z,
                   "Input has X and Y only: z = sqrt(1 - x^2 - y^2)");
-    sub->add_option("--json", args->json, "Also write the storage-error report as JSON");
-    sub->add_flag("--inverse", args->inverse, "Turn a polar map back into a normal map");
+    sub->add_option("--json", stage->json, "Also write the storage-error report as JSON");
+    sub->add_flag("--inverse", stage->inverse, "Turn a polar map back into a normal map");
     sub->add_option_function<std::string>(
-           "--depth", [args](const std::string& s) { args->depth = parse_enum<PixelType>(s); },
+           "--depth", [stage](const std::string& s) { stage->depth = parse_enum<PixelType>(s); },
            "With --inverse: output samples " + enum_choices<PixelType>() +
                " (default from the polar map)")
         ->type_name("DEPTH")
         ->check(CLI::IsMember({"8", "16", "half", "float"}));
     sub->add_option_function<std::string>(
-           "--output-y", [args](const std::string& s) { args->out_y = parse_enum<YConvention>(s); },
+           "--output-y",
+           [stage](const std::string& s) { stage->out_y = parse_enum<YConvention>(s); },
            "With --inverse: green convention of the output (default: the source map's)")
         ->type_name("up|down")
         ->check(CLI::IsMember({"up", "down"}));
-    add_common_options(sub, args->common);
-    sub->callback([args, &r] {
-        r.action = [args] { return args->inverse ? run_inverse(*args) : run_forward(*args); };
-    });
+    sub->callback([stage, &r] { r.stage = std::make_unique<PolarStage>(*stage); });
 }
 
 }  // namespace bumpkit::cli

@@ -1,11 +1,26 @@
 // bumpkit shade IN -o OUT: a lit preview of a normal map or polar map.
 #include "scene_options.hpp"
+#include "stage.hpp"
 
 namespace bumpkit::cli {
 namespace {
 
-struct ShadeArgs {
-    std::string input, output;
+// A colour texture (albedo) converted to the config's scene-linear space.
+Result<Image> read_albedo(const std::string& path, const std::string& colorspace,
+                          const ReadOptions& read, const ColorConfig& color) {
+    auto img = read_image(path, read);
+    if (!img) return img.status();
+    Image& px = img.value().pixels;
+    if (px.channels() < 3)
+        return Status::error(ErrorCode::input, "--albedo", path,
+                             "needs RGB (" + std::to_string(px.channels()) + " channels)");
+    if (Status s = color.convert(px.view(), colorspace, color.scene_linear()); !s)
+        return Status::error(s.code(), "--albedo-colorspace", path, s.cause());
+    return std::move(px);
+}
+
+class ShadeStage final : public Stage {
+public:
     SceneArgs scene;
     ShadeOptions options;
     NormalDecodeOptions decode;
@@ -13,118 +28,145 @@ struct ShadeArgs {
     std::string ocio_config, output_colorspace;
     std::optional<PixelType> depth;
     bool explain = false;
-    CommonOptions common;
-};
+    ShadePlan plan_;
+    std::optional<ColorConfig> color_;
 
-// A colour texture (albedo) converted to the config's scene-linear space.
-Result<Image> read_albedo(const ShadeArgs& a, const ColorConfig& color) {
-    auto img = read_image(a.albedo, a.common.read);
-    if (!img) return img.status();
-    Image& px = img.value().pixels;
-    if (px.channels() < 3)
-        return Status::error(ErrorCode::input, "--albedo", a.albedo,
-                             "needs RGB (" + std::to_string(px.channels()) + " channels)");
-    if (Status s = color.convert(px.view(), a.albedo_colorspace, color.scene_linear()); !s)
-        return Status::error(s.code(), "--albedo-colorspace", a.albedo, s.cause());
-    return std::move(px);
-}
+    const char* name() const override { return "shade"; }
 
-int run_shade(ShadeArgs& a) {
-    if (Status s = build_scene(a.scene); !s) return report(s);
-    auto color = ColorConfig::resolve(a.ocio_config);
-    if (!color) return report(color.status());
-    auto type = resolve_output_type(a.depth, PixelType::u8, a.output);
-    if (!type) return report(type.status());
-    const std::string out_space =
-        !a.output_colorspace.empty()
-            ? a.output_colorspace
-            : (is_float(type.value()) ? color.value().scene_linear() : std::string("sRGB texture"));
-    for (const std::string* cs :
-         {&out_space, static_cast<const std::string*>(&a.albedo_colorspace)})
-        if (!color.value().has_colorspace(*cs))
-            return report(Status::error(ErrorCode::usage, "colorspace", color.value().source(),
-                                        "no colour space named '" + *cs + "' in this config"));
+    std::string parameters() const override {
+        const ShadeScene& s = scene.scene;
+        auto v = [](const Vec3& x) { return number(x.x) + "," + number(x.y) + "," + number(x.z); };
+        std::string p =
+            "method=" + std::string(to_string(options.method)) +
+            " geometry=" + std::string(to_string(s.geometry)) +
+            " light-type=" + std::string(to_string(s.light_type)) + " view=" + v(s.view) +
+            " projection=" + std::string(to_string(s.projection)) + " kd=" + number(s.kd) +
+            " ks=" + number(s.ks) + " n=" + number(s.shininess) + " ambient=" + v(s.ambient) +
+            " tile=" + number(s.tile_u) + "," + number(s.tile_v) +
+            " size=" + std::to_string(s.width) + "x" + std::to_string(s.height) +
+            " lut=" + std::to_string(options.lut_size) + "," +
+            std::string(to_string(options.lut_interp));
+        for (const Light& l : s.lights)
+            p += " light=" + v(l.vector) + ":" + v(l.color) + ":" + number(l.intensity);
+        if (!albedo.empty()) p += " albedo=" + albedo + ":" + albedo_colorspace;
+        if (!gloss.empty()) p += " gloss=" + gloss;
+        if (!output_colorspace.empty()) p += " colorspace=" + output_colorspace;
+        return p;
+    }
 
-    // The map: a polar map (recognised by its metadata) or a normal map.
-    auto loaded = read_image(a.input, a.common.read);
-    if (!loaded) return report(loaded.status());
-    ShadeInputs in;
-    Image normals;
-    std::optional<PolarMap> polar;
-    if (!loaded.value().info.attribute("bumpkit:polar:version").empty()) {
-        auto p =
-            polar_from_stored(loaded.value().pixels, loaded.value().info.type,
-                              loaded.value().info.attributes, loaded.value().info.channel_names);
-        if (!p)
-            return report(Status::error(p.status().code(), "shade", a.input, p.status().cause()));
-        polar = std::move(p).value();
-        in.polar = &*polar;
-    } else {
-        if (Status s = decode_normals(loaded.value().pixels.view(), loaded.value().info.type,
-                                      a.decode, normals);
+    std::vector<std::string> extra_inputs() const override {
+        std::vector<std::string> v;
+        if (!albedo.empty()) v.push_back(albedo);
+        if (!gloss.empty()) v.push_back(gloss);
+        return v;
+    }
+
+    Status run(StageData& d) override {
+        if (Status s = build_scene(scene); !s) return s;
+        auto color = ColorConfig::resolve(ocio_config);
+        if (!color) return color.status();
+        color_ = std::move(color).value();
+        if (!albedo.empty() && !color_->has_colorspace(albedo_colorspace))
+            return Status::error(
+                ErrorCode::usage, "--albedo-colorspace", color_->source(),
+                "no colour space named '" + albedo_colorspace + "' in this config");
+        if (!output.empty())
+            if (Status s = output_space().status(); !s) return s;
+        ShadeInputs in;
+        if (d.kind ==
+            StageData::Kind::image) {  // a file: polar map (by its metadata) or normal map
+            if (!d.info.attribute("bumpkit:polar:version").empty()) {
+                auto p = polar_from_stored(d.image, d.info.type, d.info.attributes,
+                                           d.info.channel_names);
+                if (!p)
+                    return Status::error(p.status().code(), name(), d.origin, p.status().cause());
+                d.polar = std::move(p).value();
+                d.kind = StageData::Kind::polar;
+            } else {
+                Image normals;
+                if (Status s = decode_normals(d.image.view(), d.info.type, decode, normals); !s)
+                    return Status::error(s.code(), name(), d.origin, s.cause());
+                d.image = std::move(normals);
+                d.kind = StageData::Kind::normals;
+            }
+        }
+        if (d.kind == StageData::Kind::polar)
+            in.polar = &d.polar;
+        else if (d.kind == StageData::Kind::normals)
+            in.normals = &d.image;
+        else
+            return Status::error(
+                ErrorCode::usage, name(), "",
+                std::string("needs a normal or polar map, not ") + kind_name(d.kind));
+        Image albedo_img, gloss_img;
+        if (!albedo.empty()) {
+            auto a = read_albedo(albedo, albedo_colorspace, common.read, *color_);
+            if (!a) return a.status();
+            albedo_img = std::move(a).value();
+            in.albedo = &albedo_img;
+        }
+        if (!gloss.empty()) {
+            auto g = read_image(gloss, common.read);
+            if (!g) return g.status();
+            gloss_img = std::move(g.value().pixels);  // data: never colour-converted
+            in.gloss = &gloss_img;
+        }
+        ShadeOptions o = options;
+        o.exec = common.exec;
+        Image rendered;
+        if (Status s = shade(in, scene.scene, o, rendered, &plan_); !s)
+            return Status::error(s.code(), s.what(), s.file().empty() ? d.origin : s.file(),
+                                 s.cause());
+        if (explain) std::cerr << plan_.explain();
+        d.image = std::move(rendered);
+        d.kind = StageData::Kind::shaded;
+        return {};
+    }
+
+    // The output's sample type and colour space (checked before rendering).
+    Result<std::pair<PixelType, std::string>> output_space() const {
+        auto type =
+            resolve_output_type(depth, PixelType::u8, output_format_path(output, common.format));
+        if (!type) return type.status();
+        const std::string space = !output_colorspace.empty() ? output_colorspace
+                                  : is_float(type.value())   ? color_->scene_linear()
+                                                             : std::string("sRGB texture");
+        if (!color_->has_colorspace(space))
+            return Status::error(ErrorCode::usage, "--output-colorspace", color_->source(),
+                                 "no colour space named '" + space + "' in this config");
+        return std::pair{type.value(), space};
+    }
+
+    Result<std::string> write(const StageData& d) override {
+        auto space = output_space();
+        if (!space) return space.status();
+        const auto [type, out_space] = space.value();
+        PixelBuffer out;
+        if (Status s = color_->convert_to_buffer(d.image.view(), color_->scene_linear(), out_space,
+                                                 is_float(type) ? PixelType::f32 : type, out);
             !s)
-            return report(Status::error(s.code(), "shade", a.input, s.cause()));
-        in.normals = &normals;
+            return s;
+        if (type == PixelType::f16)
+            out.reset(PixelType::f16, out.width(), out.height(), out.channels());
+        WriteOptions w = stage_write_options(*this, d, type);
+        w.metadata.emplace_back("oiio:ColorSpace", out_space);
+        w.format = common.format.empty() ? "png" : common.format;
+        if (Status s = write_image(output, out, w); !s) return s;
+        return "bumpkit: shade: wrote " + output + " (" + std::to_string(plan_.width) + "x" +
+               std::to_string(plan_.height) + ", " + depth_label(w.type) + " " + out_space +
+               ", method " + std::string(to_string(plan_.method)) + ")";
     }
-    loaded.value().pixels = Image();
-    Image albedo, gloss;
-    if (!a.albedo.empty()) {
-        auto alb = read_albedo(a, color.value());
-        if (!alb) return report(alb.status());
-        albedo = std::move(alb).value();
-        in.albedo = &albedo;
-    }
-    if (!a.gloss.empty()) {
-        auto g = read_image(a.gloss, a.common.read);
-        if (!g) return report(g.status());
-        gloss = std::move(g.value().pixels);  // data: never colour-converted
-        in.gloss = &gloss;
-    }
-
-    ShadeOptions o = a.options;
-    o.exec = a.common.exec;
-    Image rendered;
-    ShadePlan plan;
-    if (Status s = shade(in, a.scene.scene, o, rendered, &plan); !s)
-        return report(
-            Status::error(s.code(), s.what(), s.file().empty() ? a.input : s.file(), s.cause()));
-    if (a.explain) std::cerr << plan.explain();
-
-    PixelBuffer out;
-    if (Status s = color.value().convert_to_buffer(
-            rendered.view(), color.value().scene_linear(), out_space,
-            is_float(type.value()) ? PixelType::f32 : type.value(), out);
-        !s)
-        return report(s);
-    if (type.value() == PixelType::f16)
-        out.reset(PixelType::f16, out.width(), out.height(), out.channels());
-    WriteOptions w;
-    w.type = type.value();
-    w.metadata =
-        provenance("shade", "method=" + std::string(to_string(plan.method)) +
-                                " geometry=" + std::string(to_string(a.scene.scene.geometry)) +
-                                " colorspace=" + out_space);
-    w.metadata.emplace_back("oiio:ColorSpace", out_space);
-    w.protected_paths = {a.input, a.albedo, a.gloss};
-    if (Status s = write_image(a.output, out, w); !s) return report(s);
-    inform(a.common.quiet, "bumpkit: shade: wrote " + a.output + " (" + std::to_string(plan.width) +
-                               "x" + std::to_string(plan.height) + ", " + depth_label(w.type) +
-                               " " + out_space + ", method " + std::string(to_string(plan.method)) +
-                               ")");
-    return 0;
-}
+};
 
 }  // namespace
 
 void add_shade(Registry& r) {
-    auto a = std::make_shared<ShadeArgs>();
+    auto a = std::make_shared<ShadeStage>();
     CLI::App* sub =
         r.app.add_subcommand("shade", "Render a lit preview of a normal map or polar map");
-    sub->add_option("input", a->input, "Normal map, or polar map (recognised by its metadata)")
-        ->required();
-    sub->add_option("-o,--output", a->output,
-                    "Preview to write (.png/.tif 8 or 16 bits, .exr linear)")
-        ->required();
+    sub->add_option("input", a->input,
+                    "Normal map, or polar map (recognised by its metadata; '-' for stdin)");
+    add_stage_io(sub, *a, "Preview to write (.png/.tif 8 or 16 bits, .exr linear)");
     add_scene_options(sub, a->scene);
     sub->add_option("--albedo", a->albedo, "Colour texture (converted with OpenColorIO)");
     sub->add_option("--albedo-colorspace", a->albedo_colorspace, "Colour space of --albedo")
@@ -155,8 +197,7 @@ void add_shade(Registry& r) {
     sub->add_flag("--reconstruct-z", a->decode.reconstruct_z, "Normal-map input has X and Y only");
     sub->add_flag("--explain", a->explain,
                   "Print the plan (what is computed per image and per pixel) to stderr");
-    add_common_options(sub, a->common);
-    sub->callback([a, &r] { r.action = [a] { return run_shade(*a); }; });
+    sub->callback([a, &r] { r.stage = std::make_unique<ShadeStage>(*a); });
 }
 
 }  // namespace bumpkit::cli

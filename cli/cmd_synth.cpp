@@ -1,57 +1,83 @@
 // bumpkit synth -o OUT: deterministic synthetic height maps for tests,
-// benchmarks and demos.
-#include "common.hpp"
+// benchmarks and demos (a stage that can start a chain).
+#include "stage.hpp"
 
 namespace bumpkit::cli {
 namespace {
 
-struct SynthArgs {
-    std::string output;
+class SynthStage final : public Stage {
+public:
     SynthOptions options;
     PixelType depth = PixelType::u16;
     int size = 0;
-    bool quiet = false;
-};
 
-int run_synth(SynthArgs& a) {
-    SynthOptions o = a.options;
-    if (a.size > 0) o.width = o.height = a.size;
-    auto type = resolve_output_type(a.depth, a.depth, a.output);
-    if (!type) return report(type.status());
-    const Image height = synth_height(o);
-    WriteOptions w;
-    w.type = type.value();
-    w.metadata = provenance("synth", "pattern=" + std::string(to_string(o.pattern)) +
-                                         " width=" + std::to_string(o.width) +
-                                         " height=" + std::to_string(o.height) +
-                                         " seed=" + std::to_string(o.seed));
-    if (Status s = write_image(a.output, quantize(height.view(), w.type), w); !s) return report(s);
-    inform(a.quiet, "bumpkit: synth: wrote " + a.output + " (" + std::to_string(o.width) + "x" +
-                        std::to_string(o.height) + ", " + depth_label(w.type) + " " +
-                        std::string(to_string(o.pattern)) + ")");
-    return 0;
-}
+    const char* name() const override { return "synth"; }
+
+    SynthOptions resolved() const {
+        SynthOptions o = options;
+        if (size > 0) o.width = o.height = size;
+        return o;
+    }
+
+    std::string parameters() const override {
+        const SynthOptions o = resolved();
+        return "pattern=" + std::string(to_string(o.pattern)) +
+               " width=" + std::to_string(o.width) + " height=" + std::to_string(o.height) +
+               " seed=" + std::to_string(o.seed);
+    }
+
+    Status load(StageData& d) override {
+        if (!input.empty())
+            return Status::error(ErrorCode::usage, name(), input, "synth takes no input file");
+        d.image = synth_height(resolved());
+        d.kind = StageData::Kind::image;
+        d.info.width = d.image.width();
+        d.info.height = d.image.height();
+        d.info.channels = 1;
+        d.info.type = depth;  // downstream depth defaults follow --depth
+        d.origin.clear();
+        return {};
+    }
+
+    Status run(StageData&) override {
+        if (input == kChained)
+            return Status::error(ErrorCode::usage, name(), "", "synth can only start a chain");
+        return {};
+    }
+
+    Result<std::string> write(const StageData& d) override {
+        const std::string target = output_format_path(output, common.format);
+        auto type = resolve_output_type(depth, depth, target);
+        if (!type) return type.status();
+        WriteOptions w = stage_write_options(*this, d, type.value());
+        w.format = common.format.empty() ? "png" : common.format;
+        if (Status s = write_image(output, quantize(d.image.view(), w.type), w); !s) return s;
+        return "bumpkit: synth: wrote " + output + " (" + std::to_string(d.image.width()) + "x" +
+               std::to_string(d.image.height()) + ", " + depth_label(w.type) + " " +
+               std::string(to_string(resolved().pattern)) + ")";
+    }
+};
 
 }  // namespace
 
 void add_synth(Registry& r) {
-    auto args = std::make_shared<SynthArgs>();
+    auto stage = std::make_shared<SynthStage>();
     CLI::App* sub =
         r.app.add_subcommand("synth", "Write a synthetic height map (tests, benchmarks, demos)");
-    sub->add_option("-o,--output", args->output, "Height map to write")->required();
-    add_enum(sub, "--pattern", args->options.pattern, "Height pattern");
-    sub->add_option("--width", args->options.width, "Width in texels")
+    sub->add_option("input", stage->input, "(none: synth starts a chain)")->group("");
+    add_stage_io(sub, *stage, "Height map to write");
+    add_enum(sub, "--pattern", stage->options.pattern, "Height pattern");
+    sub->add_option("--width", stage->options.width, "Width in texels")
         ->check(CLI::Range(1, 65536))
         ->capture_default_str();
-    sub->add_option("--height", args->options.height, "Height in texels")
+    sub->add_option("--height", stage->options.height, "Height in texels")
         ->check(CLI::Range(1, 65536))
         ->capture_default_str();
-    sub->add_option("--size", args->size, "Width and height in texels")
+    sub->add_option("--size", stage->size, "Width and height in texels")
         ->check(CLI::Range(1, 65536));
-    sub->add_option("--seed", args->options.seed, "Random seed")->capture_default_str();
-    add_enum(sub, "--depth", args->depth, "Stored samples");
-    sub->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
-    sub->callback([args, &r] { r.action = [args] { return run_synth(*args); }; });
+    sub->add_option("--seed", stage->options.seed, "Random seed")->capture_default_str();
+    add_enum(sub, "--depth", stage->depth, "Stored samples");
+    sub->callback([stage, &r] { r.stage = std::make_unique<SynthStage>(*stage); });
 }
 
 }  // namespace bumpkit::cli

@@ -12,8 +12,17 @@ int report(const Status& status) {
     return static_cast<int>(status.code());
 }
 
+namespace {
+bool g_messages_to_stderr = false;
+}
+
+void set_messages_to_stderr(bool on) {
+    g_messages_to_stderr = on;
+}
+
 void inform(bool quiet, const std::string& line) {
-    if (!quiet) std::cout << line << '\n';
+    if (quiet) return;
+    (g_messages_to_stderr ? std::cerr : std::cout) << line << '\n';
 }
 
 void add_common_options(CLI::App* app, CommonOptions& o) {

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -18,10 +19,14 @@ namespace bumpkit::cli {
 /// process exit code.
 using Action = std::function<int()>;
 
-/// Registers every subcommand; each sets `action` when selected.
+class Stage;
+
+/// Registers every subcommand. A chainable subcommand sets `stage` when
+/// selected; a standalone one (lut, bench) sets `action`.
 struct Registry {
     CLI::App& app;
     Action& action;
+    std::unique_ptr<Stage>& stage;
 };
 
 void add_bench(Registry& r);
@@ -34,8 +39,10 @@ void add_synth(Registry& r);
 /// Prints "bumpkit: error: <message>" to stderr; returns the exit code.
 int report(const Status& status);
 
-/// Prints a progress or result line unless --quiet.
+/// Prints a progress or result line unless --quiet: on stdout, or on
+/// stderr once set_messages_to_stderr(true) (image data goes to stdout).
 void inform(bool quiet, const std::string& line);
+void set_messages_to_stderr(bool on);
 
 /// An option taking one of EnumNames<E>'s spellings. The help text lists the
 /// choices and the default from the same table.
@@ -70,6 +77,7 @@ struct CommonOptions {
     Execution exec;
     ReadOptions read;
     bool quiet = false;
+    std::string format;  ///< of '-' output
 };
 void add_common_options(CLI::App* app, CommonOptions& o);
 

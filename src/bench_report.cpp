@@ -15,14 +15,22 @@ namespace {
 std::string fmt(const char* style, double v) {
     char b[64];
     const std::string f(style);
-    if (f == "%.3f") std::snprintf(b, sizeof b, "%.3f", v);
-    else if (f == "%.2f") std::snprintf(b, sizeof b, "%.2f", v);
-    else if (f == "%.0f%%") std::snprintf(b, sizeof b, "%.0f%%", v);
-    else if (f == "%.2fx") std::snprintf(b, sizeof b, "%.2fx", v);
-    else if (f == "%.2g") std::snprintf(b, sizeof b, "%.2g", v);
-    else if (f == "%.3g") std::snprintf(b, sizeof b, "%.3g", v);
-    else if (f == "%.4g") std::snprintf(b, sizeof b, "%.4g", v);
-    else std::snprintf(b, sizeof b, "%.6g", v);
+    if (f == "%.3f")
+        std::snprintf(b, sizeof b, "%.3f", v);
+    else if (f == "%.2f")
+        std::snprintf(b, sizeof b, "%.2f", v);
+    else if (f == "%.0f%%")
+        std::snprintf(b, sizeof b, "%.0f%%", v);
+    else if (f == "%.2fx")
+        std::snprintf(b, sizeof b, "%.2fx", v);
+    else if (f == "%.2g")
+        std::snprintf(b, sizeof b, "%.2g", v);
+    else if (f == "%.3g")
+        std::snprintf(b, sizeof b, "%.3g", v);
+    else if (f == "%.4g")
+        std::snprintf(b, sizeof b, "%.4g", v);
+    else
+        std::snprintf(b, sizeof b, "%.6g", v);
     return b;
 }
 

@@ -5,10 +5,13 @@
 #include <OpenImageIO/imageio.h>
 
 #include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <span>
@@ -65,7 +68,10 @@ TypeDesc type_desc(PixelType t) {
 
 // Checks that the path is a non-empty regular file before OIIO sees it, so
 // the common mistakes get a precise cause.
+Status load_stdin();
+
 Status check_input_file(const std::string& path) {
+    if (path == "-") return load_stdin();
     std::error_code ec;
     const auto st = fs::status(path, ec);
     if (!fs::exists(st)) return input_error(path, "no such file");
@@ -75,10 +81,69 @@ Status check_input_file(const std::string& path) {
     return {};
 }
 
+// Standard input ("-"), read once and kept: it can be consumed only once.
+struct StdinImage {
+    std::vector<unsigned char> bytes;
+    std::string extension;  // from the magic bytes
+    std::unique_ptr<OIIO::Filesystem::IOMemReader> reader;
+    bool loaded = false;
+};
+
+StdinImage& stdin_image() {
+    static StdinImage s;
+    return s;
+}
+
+Status load_stdin() {
+    StdinImage& s = stdin_image();
+    if (s.loaded) return {};
+    s.loaded = true;
+    unsigned char buf[65536];
+    for (;;) {
+        const ssize_t k = ::read(0, buf, sizeof buf);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) break;
+        s.bytes.insert(s.bytes.end(), buf, buf + k);
+    }
+    const auto& b = s.bytes;
+    auto starts = [&](std::initializer_list<unsigned char> magic) {
+        return b.size() >= magic.size() && std::equal(magic.begin(), magic.end(), b.begin());
+    };
+    if (b.empty()) return input_error("-", "standard input is empty");
+    if (starts({0x89, 'P', 'N', 'G'}))
+        s.extension = ".png";
+    else if (starts({0x76, 0x2f, 0x31, 0x01}))
+        s.extension = ".exr";
+    else if (starts({'I', 'I', 42, 0}) || starts({'M', 'M', 0, 42}))
+        s.extension = ".tif";
+    else if (starts({0xff, 0xd8, 0xff}))
+        s.extension = ".jpg";
+    else
+        return input_error("-",
+                           "cannot tell the format of standard input (PNG, EXR, TIFF or JPEG)");
+    s.reader = std::make_unique<OIIO::Filesystem::IOMemReader>(s.bytes.data(), s.bytes.size());
+    return {};
+}
+
 ImageInput::unique_ptr open_input(const std::string& path, Status& status) {
     ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // never premultiply on read
-    auto in = ImageInput::open(path, &config);
+    ImageInput::unique_ptr in;
+    if (path == "-") {
+        StdinImage& s = stdin_image();
+        // OIIO 2.4 needs the proxy set on the reader before open (passing it
+        // to ImageInput::open is not enough for PNG).
+        s.reader->seek(0);
+        in = ImageInput::create("stdin" + s.extension, false, &config, s.reader.get());
+        ImageSpec spec;
+        if (in &&
+            !(in->set_ioproxy(s.reader.get()) && in->open("stdin" + s.extension, spec, config))) {
+            status = input_error(path, "not a readable image: " + one_line(in->geterror()));
+            return nullptr;
+        }
+    } else {
+        in = ImageInput::open(path, &config);
+    }
     if (!in) status = input_error(path, "not a readable image: " + one_line(OIIO::geterror()));
     return in;
 }
@@ -130,6 +195,12 @@ void set_compression(ImageSpec& spec, const std::string& ext, int level) {
         spec.attribute("compression", "zip:" + std::to_string(std::clamp(level, 1, 9)));
 }
 
+// The name whose extension picks the format: the path, or for standard
+// output ("-") "stdout.<format>".
+std::string format_path(const std::string& path, const WriteOptions& o) {
+    return path == "-" ? "stdout." + o.format : path;
+}
+
 // Checks every output shares: not an input, not a folder, in an existing folder.
 Status check_output_path(const std::string& path, const std::vector<std::string>& protected_paths) {
     for (const std::string& p : protected_paths)
@@ -143,8 +214,9 @@ Status check_output_path(const std::string& path, const std::vector<std::string>
 }
 
 Status check_output_target(const std::string& path, const WriteOptions& o) {
-    if (Status s = check_output_path(path, o.protected_paths); !s) return s;
-    const auto types = storable_types(path);
+    if (path != "-")
+        if (Status s = check_output_path(path, o.protected_paths); !s) return s;
+    const auto types = storable_types(format_path(path, o));
     if (types.empty())
         return Status::error(ErrorCode::usage, "write", path,
                              "unsupported output format (use .png, .exr, .tif, .tga, .jpg, .bmp)");
@@ -301,6 +373,20 @@ bool same_file(const std::string& a, const std::string& b) {
     return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
 }
 
+// Image data to standard output ("-"), with checked writes.
+Status write_stdout(const unsigned char* p, std::size_t n) {
+    while (n > 0) {
+        const ssize_t k = ::write(1, p, n);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0)
+            return output_error(
+                "-", std::string("writing standard output failed: ") + std::strerror(errno));
+        p += k;
+        n -= static_cast<std::size_t>(k);
+    }
+    return {};
+}
+
 Status write_image(const std::string& path, const PixelBuffer& px, const WriteOptions& o) {
     if (Status s = check_output_target(path, o); !s) return s;
     const bool float_buffer = is_float(px.type());  // f16 buffers hold floats too
@@ -309,12 +395,13 @@ Status write_image(const std::string& path, const PixelBuffer& px, const WriteOp
                              "buffer type does not match --depth");
     std::vector<unsigned char> bytes;
     try {
-        if (Status s = encode(path, px, o, bytes); !s) return s;
+        if (Status s = encode(format_path(path, o), px, o, bytes); !s) return s;
     } catch (const std::bad_alloc&) {
         return output_error(path, "out of memory while encoding");
     } catch (const std::exception& e) {
         return output_error(path, one_line(e.what()));
     }
+    if (path == "-") return write_stdout(bytes.data(), bytes.size());
     return detail::write_file_atomically(path, bytes.data(), bytes.size());
 }
 

@@ -118,18 +118,26 @@ std::string ShadePlan::explain() const {
     s << "plan: method " << to_string(method) << " (" << why << "), " << width << "x" << height
       << ", " << lights << (lights == 1 ? " light" : " lights")
       << (polar_input ? ", polar map input" : ", normal map input") << "\n";
-    s << "  per image: ";
+    std::vector<std::string> per_image;
     if (!light_per_pixel)
-        s << "light directions L" << (specular && !view_per_pixel ? " and half vectors H" : "");
+        per_image.push_back(std::string("light directions L") +
+                            (specular && !view_per_pixel ? " and half vectors H" : ""));
     if (identity_frame && !light_per_pixel &&
         (method == ShadeMethod::polar || method == ShadeMethod::polar_lut))
-        s << " and their polar angles (aL, bL" << (specular && !view_per_pixel ? ", aH, bH" : "")
-          << ")";
-    if (!identity_frame) s << "; geometry buffer (texel, frame angles aG bG, position) once";
+        per_image.push_back(std::string("their polar angles (aL, bL") +
+                            (specular && !view_per_pixel ? ", aH, bH" : "") + ")");
+    if (!identity_frame || light_per_pixel || view_per_pixel)
+        per_image.push_back("geometry buffer (texel, frame angles aG bG, position)");
     if (!polar_input && (method == ShadeMethod::polar || method == ShadeMethod::polar_lut))
-        s << "; normal map -> polar angles (aN, bN) once";
+        per_image.push_back("normal map -> polar angles (aN, bN)");
     if (polar_input && (method == ShadeMethod::reference || method == ShadeMethod::tbn))
-        s << "; polar map -> normals once";
+        per_image.push_back("polar map -> normals");
+    if (method == ShadeMethod::polar_lut)
+        per_image.push_back("sin/cos table of " + std::to_string(lut_size) + " entries");
+    s << "  per image: ";
+    for (std::size_t i = 0; i < per_image.size(); ++i)
+        s << (i ? "; " : "") << per_image[i];
+    if (per_image.empty()) s << "nothing beyond the plan";
     s << "\n  per pixel: ";
     if (identity_frame)
         s << "identity frame (plane): no tangent transform";

@@ -102,10 +102,10 @@ Status choose_automatic(ShadePlan& p, const ShadeOptions& o) {
     }
     if (best->method != ShadeMethod::tbn && !p.polar_input) p.polar_bits = best->bits;
     char buf[160];
-    std::snprintf(
-        buf, sizeof buf,
-        "auto: fastest on %s within %g levels in the %s table (%.3g ns/pixel, max error %.3g)",
-        cls.c_str(), o.tolerance_levels, source.c_str(), best->ns, best->err);
+    std::snprintf(buf, sizeof buf,
+                  "auto: fastest on %s within %g levels in the %s table (%.3g ns/pixel, %.3g "
+                  "levels from the reference)",
+                  cls.c_str(), o.tolerance_levels, source.c_str(), best->ns, best->err);
     p.why = buf;
     return {};
 }

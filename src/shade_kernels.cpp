@@ -302,7 +302,8 @@ BUMPKIT_INLINE void terms_polar(const Ctx& c, const LightConst& l, const int* te
         const RowVec& v = pass == 0 ? L : H;
         float* outp = pass == 0 ? d : s;
         // A vector that is the same for every pixel has its angles per image.
-        const bool varies = pass == 0 ? c.per_pixel_l : (c.per_pixel_l || c.per_pixel_v || l.h_degenerate);
+        const bool varies =
+            pass == 0 ? c.per_pixel_l : (c.per_pixel_l || c.per_pixel_v || l.h_degenerate);
         const float sa_c = pass == 0 ? l.sin_al : l.sin_ah, ca_c = pass == 0 ? l.cos_al : l.cos_ah;
         const float sb_c = pass == 0 ? l.sin_bl : l.sin_bh, cb_c = pass == 0 ? l.cos_bl : l.cos_bh;
         const Turn tb_c = pass == 0 ? l.turn_bl : l.turn_bh;

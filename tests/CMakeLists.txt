@@ -28,11 +28,12 @@ gtest_discover_tests(bumpkit_unit_tests DISCOVERY_TIMEOUT 60)
 # Tier 2: golden images compared by stated metrics and tolerances.
 add_executable(bumpkit_golden_tests golden/test_golden.cpp golden/test_golden_shade.cpp)
 target_link_libraries(bumpkit_golden_tests PRIVATE bumpkit_test_support GTest::gtest_main)
+add_dependencies(bumpkit_golden_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_golden_tests DISCOVERY_TIMEOUT 60)
 
 # Tier 3: the CLI end to end, including every bad input.
 add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_input.cpp
-  cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp)
+  cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp cli/test_cli_bench.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)

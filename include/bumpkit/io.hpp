@@ -8,6 +8,9 @@
 // - Integer samples read as code / max, so 8- and 16-bit inputs keep every
 //   bit; the original sample type is reported in ImageInfo::type.
 // - The first subimage and MIP level is read.
+// - The path "-" reads standard input (PNG, EXR, TIFF or JPEG, told by their
+//   magic bytes; read once per process) or writes standard output
+//   (WriteOptions::format names the format).
 // - Writes are atomic: a temporary file in the target folder, renamed over the
 //   target only after the image was completely written. A failed write leaves
 //   no partial file and leaves an existing target untouched.
@@ -74,6 +77,9 @@ struct WriteOptions {
     std::vector<std::string> protected_paths;
     /// Channel names (default R, G, B, A by count).
     std::vector<std::string> channel_names;
+    /// Format ("png", "exr", "tif", ...) when writing to standard output
+    /// (path "-"), where no extension says it.
+    std::string format;
 };
 
 /// Sample types the format chosen by `path`'s extension can store, best

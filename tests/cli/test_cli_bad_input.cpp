@@ -569,7 +569,8 @@ TEST(CliBadInput, OutputEqualToInputIsRefused) {
     const auto r = run_all(runs);
     for (std::size_t i = 0; i < outs.size(); ++i) {
         SCOPED_TRACE("-o " + outs[i]);
-        expect_clean_failure(r[i], {2, {}, {"overwrite", "same file", "is the input"}});
+        // Documented in the README: an output that is an input is an output error.
+        expect_clean_failure(r[i], {4, {}, {"overwrite", "same file", "is the input"}});
         EXPECT_TRUE(contains(r[i].err, outs[i]) || contains(r[i].err, d.out)) << r[i].err;
     }
     d.expect_unchanged();

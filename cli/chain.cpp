@@ -1,0 +1,103 @@
+// Running a chain of stages (see stage.hpp).
+#include <set>
+
+#include "stage.hpp"
+
+namespace bumpkit::cli {
+
+const char* kind_name(StageData::Kind k) {
+    switch (k) {
+    case StageData::Kind::image: return "an image";
+    case StageData::Kind::normals: return "a normal map";
+    case StageData::Kind::polar: return "a polar map";
+    default: return "a shaded image";
+    }
+}
+
+Status Stage::load(StageData& d) {
+    auto loaded = read_image(input, common.read);
+    if (!loaded) return loaded.status();
+    d.info = loaded.value().info;
+    d.image = std::move(loaded.value().pixels);
+    d.kind = StageData::Kind::image;
+    d.origin = input;
+    return {};
+}
+
+std::string output_format_path(const std::string& output, const std::string& format) {
+    return output == "-" ? "stdout." + (format.empty() ? std::string("png") : format) : output;
+}
+
+WriteOptions stage_write_options(const Stage& stage, const StageData& d, PixelType type) {
+    WriteOptions w;
+    w.type = type;
+    const std::string here = std::string(stage.name()) + " " + stage.parameters();
+    const std::string chain = d.history.empty() ? here : d.history;
+    w.metadata = provenance(stage.name(), stage.parameters());
+    if (chain != here) w.metadata.emplace_back("bumpkit:chain", chain);
+    w.protected_paths = {d.origin};
+    for (const std::string& p : stage.extra_inputs())
+        w.protected_paths.push_back(p);
+    return w;
+}
+
+void add_stage_io(CLI::App* sub, Stage& stage, const std::string& output_help) {
+    sub->add_option("-o,--output", stage.output, output_help + " ('-' for standard output)");
+    sub->add_option("--format", stage.common.format,
+                    "Format of '-' output: png, exr, tif (default png)")
+        ->check(CLI::IsMember({"png", "exr", "tif"}));
+    add_common_options(sub, stage.common);
+}
+
+namespace {
+
+Status check_chain(const std::vector<std::unique_ptr<Stage>>& stages) {
+    const Stage& last = *stages.back();
+    if (last.output.empty())
+        return Status::error(ErrorCode::usage, last.name(), "",
+                             "--output (-o) is required on the last stage");
+    std::vector<std::string> inputs{stages.front()->input};
+    for (const auto& s : stages)
+        for (const std::string& p : s->extra_inputs())
+            inputs.push_back(p);
+    std::vector<std::string> outputs;
+    for (const auto& s : stages) {
+        if (s->output.empty()) continue;
+        for (const std::string& in : inputs)
+            if (s->output != "-" && in != "-" && !in.empty() && same_file(in, s->output))
+                return Status::error(ErrorCode::output, s->name(), s->output,
+                                     "refusing to overwrite an input file");
+        for (const std::string& o : outputs)
+            if (o == s->output && o != "-")
+                return Status::error(ErrorCode::usage, s->name(), o,
+                                     "two stages write the same output");
+            else if (o == "-" && s->output == "-")
+                return Status::error(ErrorCode::usage, s->name(), "-",
+                                     "only one stage can write standard output");
+        outputs.push_back(s->output);
+    }
+    return {};
+}
+
+}  // namespace
+
+int run_chain(std::vector<std::unique_ptr<Stage>>& stages) {
+    if (Status s = check_chain(stages); !s) return report(s);
+    const bool to_stdout =
+        std::any_of(stages.begin(), stages.end(), [](auto& s) { return s->output == "-"; });
+    set_messages_to_stderr(to_stdout);  // nothing but image data on stdout then
+    StageData d;
+    if (Status s = stages.front()->load(d); !s) return report(s);
+    for (auto& stage : stages) {
+        const std::string step = std::string(stage->name()) + " " + stage->parameters();
+        d.history = d.history.empty() ? step : d.history + " | " + step;
+        if (Status s = stage->run(d); !s) return report(s);
+        if (stage->output.empty()) continue;
+        auto summary = stage->write(d);
+        if (!summary) return report(summary.status());
+        inform(stage->common.quiet, summary.value());
+    }
+    return 0;
+}
+
+}  // namespace bumpkit::cli

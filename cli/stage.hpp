@@ -1,0 +1,72 @@
+// Chainable subcommands: each is a Stage that loads its input file (when it
+// is first), transforms the data in memory, and writes its output (when it
+// has one). A chain `A ... then B ... then C -o OUT` passes float data from
+// stage to stage; its result is the same as running the stages one by one
+// through float files.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+
+namespace bumpkit::cli {
+
+/// The input placeholder of every stage after the first.
+inline constexpr const char* kChained = "<previous stage>";
+
+struct StageData {
+    enum class Kind {
+        image,    ///< samples of a file as read (heights, or a map still to decode)
+        normals,  ///< 3 channels, signed, Y-up frame
+        polar,    ///< a polar map
+        shaded,   ///< linear RGB(A)
+    };
+    Kind kind = Kind::image;
+    Image image;
+    PolarMap polar;
+    ImageInfo info;                   ///< header of the chain's input file
+    std::string origin;               ///< the chain's input path
+    YConvention y = YConvention::up;  ///< convention the chain's normals came in
+    std::string history;              ///< "from-height ... | polar ..." (provenance, cache keys)
+    Image heights;                    ///< from-height keeps its input for its own output
+};
+
+const char* kind_name(StageData::Kind k);
+
+class Stage {
+public:
+    virtual ~Stage() = default;
+    virtual const char* name() const = 0;
+    /// Parameters that change the result (provenance, batch cache keys).
+    virtual std::string parameters() const = 0;
+    /// Reads `input` when the stage is first. Default: the file as samples.
+    virtual Status load(StageData& d);
+    /// Transforms the data; `first` when no stage ran before.
+    virtual Status run(StageData& d) = 0;
+    /// Writes `output` (only called when it is set); returns the summary line.
+    virtual Result<std::string> write(const StageData& d) = 0;
+    /// Files besides `input` the stage reads (never to be overwritten).
+    virtual std::vector<std::string> extra_inputs() const { return {}; }
+
+    std::string input, output;
+    CommonOptions common;
+};
+
+/// Runs stages in order; returns the exit code. Checks the chain first: only
+/// the first stage names an input, the last writes an output, no output is
+/// an input or another stage's output.
+int run_chain(std::vector<std::unique_ptr<Stage>>& stages);
+
+/// The path whose extension picks the output format ("-" is "stdout.<format>").
+std::string output_format_path(const std::string& output, const std::string& format);
+
+/// WriteOptions with provenance for a stage's output.
+WriteOptions stage_write_options(const Stage& stage, const StageData& d, PixelType type);
+
+/// Registers the options every chainable stage shares: -o, --format,
+/// --threads, --simd, --max-pixels, --quiet.
+void add_stage_io(CLI::App* sub, Stage& stage, const std::string& output_help);
+
+}  // namespace bumpkit::cli
