@@ -2,8 +2,10 @@ add_executable(bumpkit_cli
   main.cpp
   common.cpp
   guard.cpp
+  parse_chain.cpp
   scene_options.cpp
   chain.cpp
+  cmd_batch.cpp
   cmd_bench.cpp
   cmd_from_height.cpp
   cmd_lut.cpp

@@ -1,4 +1,7 @@
 // Running a chain of stages (see stage.hpp).
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
 #include <set>
 
 #include "stage.hpp"
@@ -35,6 +38,12 @@ WriteOptions stage_write_options(const Stage& stage, const StageData& d, PixelTy
     const std::string chain = d.history.empty() ? here : d.history;
     w.metadata = provenance(stage.name(), stage.parameters());
     if (chain != here) w.metadata.emplace_back("bumpkit:chain", chain);
+    if (!d.hash.empty()) {
+        // In the ImageDescription too: TIFF keeps only its own tags.
+        for (auto& [k, v] : w.metadata)
+            if (k == "ImageDescription") v += " [hash " + d.hash + "]";
+        w.metadata.emplace_back("bumpkit:hash", d.hash);
+    }
     w.protected_paths = {d.origin};
     for (const std::string& p : stage.extra_inputs())
         w.protected_paths.push_back(p);
@@ -48,8 +57,6 @@ void add_stage_io(CLI::App* sub, Stage& stage, const std::string& output_help) {
         ->check(CLI::IsMember({"png", "exr", "tif"}));
     add_common_options(sub, stage.common);
 }
-
-namespace {
 
 Status check_chain(const std::vector<std::unique_ptr<Stage>>& stages) {
     const Stage& last = *stages.back();
@@ -79,25 +86,65 @@ Status check_chain(const std::vector<std::unique_ptr<Stage>>& stages) {
     return {};
 }
 
-}  // namespace
+Status execute_chain(std::vector<std::unique_ptr<Stage>>& stages, const std::string& hash,
+                     std::vector<std::string>& summaries) {
+    StageData d;
+    d.hash = hash;
+    if (Status s = stages.front()->load(d); !s) return s;
+    for (auto& stage : stages) {
+        const std::string step = std::string(stage->name()) + " " + stage->parameters();
+        d.history = d.history.empty() ? step : d.history + " | " + step;
+        if (Status s = stage->run(d); !s) return s;
+        if (stage->output.empty()) continue;
+        auto summary = stage->write(d);
+        if (!summary) return summary.status();
+        summaries.push_back(summary.value());
+    }
+    return {};
+}
 
 int run_chain(std::vector<std::unique_ptr<Stage>>& stages) {
     if (Status s = check_chain(stages); !s) return report(s);
     const bool to_stdout =
         std::any_of(stages.begin(), stages.end(), [](auto& s) { return s->output == "-"; });
     set_messages_to_stderr(to_stdout);  // nothing but image data on stdout then
-    StageData d;
-    if (Status s = stages.front()->load(d); !s) return report(s);
-    for (auto& stage : stages) {
-        const std::string step = std::string(stage->name()) + " " + stage->parameters();
-        d.history = d.history.empty() ? step : d.history + " | " + step;
-        if (Status s = stage->run(d); !s) return report(s);
-        if (stage->output.empty()) continue;
-        auto summary = stage->write(d);
-        if (!summary) return report(summary.status());
-        inform(stage->common.quiet, summary.value());
+    std::vector<std::string> summaries;
+    // Every output carries the chain's hash, so a batch later sees it as up
+    // to date, and a Ninja edge makes the same bytes as the batch.
+    const Status s = execute_chain(stages, chain_hash(stages), summaries);
+    const bool quiet = stages.back()->common.quiet;
+    for (const std::string& line : summaries)
+        inform(quiet, line);
+    return s ? 0 : report(s);
+}
+
+std::string chain_hash(const std::vector<std::unique_ptr<Stage>>& stages) {
+    std::string text = std::string("bumpkit ") + BUMPKIT_VERSION_STRING;
+    for (const auto& s : stages) {
+        text += '\n';
+        text += s->name();
+        text += ' ';
+        text += s->parameters();
+        for (const std::string& p : s->extra_inputs())
+            text += " <" + p + ">";
     }
-    return 0;
+    std::uint64_t h = 1469598103934665603ULL;  // FNV-1a 64
+    for (const char ch : text) {
+        const auto c = static_cast<unsigned char>(ch);
+        h ^= c;
+        h *= 1099511628211ULL;
+    }
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+}
+
+std::string stored_hash(const ImageInfo& info) {
+    if (const std::string h = info.attribute("bumpkit:hash"); !h.empty()) return h;
+    const std::string desc = info.attribute("ImageDescription");
+    const auto at = desc.rfind("[hash ");
+    if (at == std::string::npos || desc.size() < at + 23) return {};
+    return desc.substr(at + 6, 16);
 }
 
 }  // namespace bumpkit::cli

@@ -36,6 +36,9 @@ void add_shade(Registry& r);
 void add_lut(Registry& r);
 void add_synth(Registry& r);
 
+/// bumpkit batch (parses its own arguments: INPUTS... [options] -- CHAIN).
+int run_batch(const std::vector<std::string>& args);
+
 /// Prints "bumpkit: error: <message>" to stderr; returns the exit code.
 int report(const Status& status);
 

@@ -31,6 +31,7 @@ struct StageData {
     YConvention y = YConvention::up;  ///< convention the chain's normals came in
     std::string history;              ///< "from-height ... | polar ..." (provenance, cache keys)
     Image heights;                    ///< from-height keeps its input for its own output
+    std::string hash;                 ///< the chain's cache key, stored in every output (batch)
 };
 
 const char* kind_name(StageData::Kind k);
@@ -54,10 +55,25 @@ public:
     CommonOptions common;
 };
 
-/// Runs stages in order; returns the exit code. Checks the chain first: only
-/// the first stage names an input, the last writes an output, no output is
-/// an input or another stage's output.
+/// Checks a chain: the last stage writes an output, no output is an input or
+/// another stage's output, at most one writes standard output.
+Status check_chain(const std::vector<std::unique_ptr<Stage>>& stages);
+
+/// Runs a checked chain; collects the summary line of every write. `hash`
+/// (when set) is stored in each output (see chain_hash).
+Status execute_chain(std::vector<std::unique_ptr<Stage>>& stages, const std::string& hash,
+                     std::vector<std::string>& summaries);
+
+/// Runs stages in order and prints their summaries; returns the exit code.
 int run_chain(std::vector<std::unique_ptr<Stage>>& stages);
+
+/// The cache key of a chain: bumpkit's version, every stage's name and
+/// parameters, and the extra inputs, hashed (FNV-1a 64, hex). Inputs and
+/// outputs themselves are not part of it.
+std::string chain_hash(const std::vector<std::unique_ptr<Stage>>& stages);
+
+/// The hash stored in an output by a chain, or "" (read from the header).
+std::string stored_hash(const ImageInfo& info);
 
 /// The path whose extension picks the output format ("-" is "stdout.<format>").
 std::string output_format_path(const std::string& output, const std::string& format);

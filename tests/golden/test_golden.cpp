@@ -68,7 +68,7 @@ TEST_P(Golden, MatchesWithinStatedAngularTolerance) {
     args.insert(args.end(), g.options.begin(), g.options.end());
     const auto r = test::run_bumpkit(args);
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    if (std::getenv("BUMPKIT_UPDATE_GOLDENS")) {
+    if (const char* u = std::getenv("BUMPKIT_UPDATE_GOLDENS"); u && std::string(u) == "1") {
         fs::copy_file(out, golden, fs::copy_options::overwrite_existing);
         GTEST_SKIP() << "updated " << golden;
     }

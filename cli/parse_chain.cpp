@@ -1,0 +1,93 @@
+// Command-line parsing shared by main and batch.
+#include "parse_chain.hpp"
+
+#include <algorithm>
+#include <iostream>
+
+namespace bumpkit::cli {
+namespace {
+
+// One segment (a subcommand and its options) into a stage or an action.
+// Returns an exit code when parsing ended the run, -1 otherwise.
+int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<Stage>& stage,
+                  Action& action) {
+    CLI::App app{"bumpkit: normal maps for texture and asset pipelines", "bumpkit"};
+    app.set_version_flag("--version", std::string("bumpkit ") + BUMPKIT_VERSION_STRING);
+    app.require_subcommand(1);
+    app.footer(
+        "Chains: run several stages in one invocation, e.g.\n"
+        "  bumpkit from-height h.png then polar --bits 16 then shade -o preview.png\n"
+        "Every stage after the first reads the previous stage's result; -o is optional except on "
+        "the last.\n"
+        "Batches: bumpkit batch INPUTS... --out TEMPLATE -- STAGE [options] [then STAGE ...] "
+        "(bumpkit batch --help)");
+    Registry registry{app, action, stage};
+    add_from_height(registry);
+    add_polar(registry);
+    add_shade(registry);
+    add_synth(registry);
+    add_lut(registry);
+    add_bench(registry);
+    app.add_subcommand(
+        "batch",
+        "Run a chain over many files, incrementally and in parallel (see bumpkit batch --help)");
+    if (chained && !args.empty()) args.insert(args.begin() + 1, kChained);
+    std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
+    try {
+        app.parse(args);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "bumpkit: error: usage: " << e.what() << " (see bumpkit --help)\n";
+        return static_cast<int>(ErrorCode::usage);
+    }
+    return -1;
+}
+
+}  // namespace
+
+std::vector<std::vector<std::string>> split_chain(const std::vector<std::string>& args) {
+    std::vector<std::vector<std::string>> segments(1);
+    for (const std::string& a : args) {
+        if (a == "then")
+            segments.emplace_back();
+        else
+            segments.back().push_back(a);
+    }
+    return segments;
+}
+
+ParsedCommand parse_command(const std::vector<std::vector<std::string>>& segments) {
+    ParsedCommand p;
+    for (std::size_t k = 0; k < segments.size(); ++k) {
+        if (segments.size() > 1 && segments[k].empty()) {
+            p.exit_code = report(
+                Status::error(ErrorCode::usage, "usage", "", "'then' must separate two stages"));
+            return p;
+        }
+        std::unique_ptr<Stage> stage;
+        Action standalone;
+        if (const int code = parse_segment(segments[k], k > 0, stage, standalone); code >= 0) {
+            p.exit_code = code;
+            return p;
+        }
+        if (standalone) {
+            if (segments.size() > 1) {
+                p.exit_code =
+                    report(Status::error(ErrorCode::usage, "usage", "",
+                                         segments[k].front() + " cannot be part of a chain"));
+                return p;
+            }
+            p.action = standalone;
+        } else if (stage) {
+            p.stages.push_back(std::move(stage));
+        }
+    }
+    return p;
+}
+
+}  // namespace bumpkit::cli
