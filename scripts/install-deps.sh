@@ -19,7 +19,7 @@ packages=(
 if [[ "${1:-}" == "--bench" ]]; then
   # Baselines for docs/performance.md: oiiotool (decode+encode cost),
   # OpenCV/numpy (the script a technical artist would write), hyperfine.
-  packages+=(openimageio-tools python3-opencv python3-numpy hyperfine time)
+  packages+=(openimageio-tools python3-opencv python3-numpy hyperfine time bc)
 fi
 
 missing=()
