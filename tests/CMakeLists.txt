@@ -34,7 +34,8 @@ gtest_discover_tests(bumpkit_golden_tests DISCOVERY_TIMEOUT 60)
 # Tier 3: the CLI end to end, including every bad input.
 add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_input.cpp
   cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp cli/test_cli_bench.cpp
-  cli/test_cli_chain.cpp cli/test_cli_batch.cpp)
+  cli/test_cli_chain.cpp cli/test_cli_batch.cpp
+  cli/test_cli_hostile.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)
