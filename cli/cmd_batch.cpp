@@ -128,6 +128,9 @@ Result<std::vector<std::string>> words(const std::string& line, const std::strin
     return out;
 }
 
+constexpr std::size_t kMaxManifestLine = 1 << 20;  // 10000 options fit; a binary blob does not
+constexpr std::size_t kMaxPath = 4096;             // PATH_MAX on Linux
+
 // Manifest: "INPUT OUTPUT [first-stage options] [@stage options ...]" per line.
 Status read_manifest(const std::string& path, const std::vector<std::string>& stage_names,
                      std::vector<Entry>& entries) {
@@ -138,6 +141,13 @@ Status read_manifest(const std::string& path, const std::vector<std::string>& st
     for (std::string line; std::getline(f, line);) {
         ++number;
         const std::string where = path + ":" + std::to_string(number);
+        if (line.find('\0') != std::string::npos)
+            return Status::error(ErrorCode::input, "batch", where,
+                                 "NUL byte in the line (not a text manifest)");
+        if (line.size() > kMaxManifestLine)
+            return Status::error(ErrorCode::input, "batch", where,
+                                 "line of " + std::to_string(line.size()) + " bytes (at most " +
+                                     std::to_string(kMaxManifestLine) + ")");
         auto w = words(line, where);
         if (!w) return Status::error(ErrorCode::input, "batch", where, w.status().cause());
         if (w.value().empty()) continue;
@@ -148,6 +158,12 @@ Status read_manifest(const std::string& path, const std::vector<std::string>& st
         auto resolve = [&](const std::string& p) {
             return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
         };
+        for (std::size_t k = 0; k < 2; ++k)
+            if (w.value()[k].size() > kMaxPath)
+                return Status::error(ErrorCode::input, "batch", where,
+                                     std::string(k == 0 ? "input" : "output") + " path of " +
+                                         std::to_string(w.value()[k].size()) + " bytes (at most " +
+                                         std::to_string(kMaxPath) + ")");
         e.input = resolve(w.value()[0]);
         e.output = resolve(w.value()[1]);
         e.origin = where;
@@ -207,10 +223,17 @@ Status collect(const BatchArgs& a, const std::vector<std::string>& stage_names,
     // Refused before any work: two inputs to one output, or an output that is an input.
     std::map<std::string, std::string> seen;
     std::set<std::string> inputs;
+    // Paths the file system refuses (a component over 255 bytes, ...) keep
+    // their spelling here; opening them later fails with the file named.
+    auto canonical = [](const std::string& p) {
+        std::error_code ec;
+        const auto c = fs::weakly_canonical(p, ec);
+        return ec ? p : c.string();
+    };
     for (const Entry& e : entries)
-        inputs.insert(fs::weakly_canonical(e.input).string());
+        inputs.insert(canonical(e.input));
     for (const Entry& e : entries) {
-        const std::string key = fs::weakly_canonical(e.output).string();
+        const std::string key = canonical(e.output);
         if (auto it = seen.find(key); it != seen.end())
             return batch_error(e.output,
                                "both " + it->second + " and " + e.input + " map to this output");
@@ -225,18 +248,24 @@ Status collect(const BatchArgs& a, const std::vector<std::string>& stage_names,
 // The chain for one entry: the user's chain with the entry's input, output
 // and options; threads as the scheduler gives.
 Result<std::vector<std::unique_ptr<Stage>>> chain_for(
-    const std::vector<std::vector<std::string>>& segments, const Entry& e, int threads) {
+    const std::vector<std::vector<std::string>>& segments, const Entry& e, int threads,
+    double max_memory_mb) {
     std::vector<std::vector<std::string>> seg = segments;
     for (std::size_t k = 0; k < seg.size(); ++k) {
         seg[k].insert(seg[k].end(), e.extra[k].begin(), e.extra[k].end());
         seg[k].insert(seg[k].end(), {"--threads", std::to_string(threads), "--quiet"});
     }
+    // The batch budget is also each file's limit: a file that alone needs more
+    // is refused from its header, as a single run with --max-memory would.
+    if (max_memory_mb > 0)
+        seg.front().insert(seg.front().end(), {"--max-memory", std::to_string(max_memory_mb)});
     seg.front().insert(seg.front().begin() + 1, e.input);
     seg.back().insert(seg.back().end(), {"-o", e.output});
-    ParsedCommand p = parse_command(seg);
+    ParsedCommand p = parse_command(seg, true);
     if (p.exit_code >= 0)
         return Status::error(static_cast<ErrorCode>(p.exit_code), "batch", e.origin,
-                             "bad options for this entry");
+                             "bad options for this entry: " +
+                                 (p.error.empty() ? std::string("see bumpkit --help") : p.error));
     return std::move(p.stages);
 }
 
@@ -262,9 +291,7 @@ bool up_to_date(const Entry& e, const std::vector<std::unique_ptr<Stage>>& stage
 std::uint64_t estimated_bytes(const Entry& e) {
     auto info = read_image_info(e.input);
     if (!info) return 0;
-    // Input samples, float normals, an encoded output and the encoder's copy.
-    return static_cast<std::uint64_t>(info.value().width) *
-           static_cast<std::uint64_t>(info.value().height) * 64;
+    return estimated_memory(info.value().width, info.value().height, info.value().channels);
 }
 
 // --- progress ----------------------------------------------------------------------
@@ -456,7 +483,8 @@ int run(BatchArgs& a, const std::vector<std::vector<std::string>>& segments) {
             }
             const auto t0 = std::chrono::steady_clock::now();
             Outcome& o = outcomes[i];
-            auto stages = chain_for(segments, e, large ? cores : std::max(1, cores / jobs));
+            auto stages =
+                chain_for(segments, e, large ? cores : std::max(1, cores / jobs), a.max_memory_mb);
             if (!stages) {
                 o.status = stages.status();
             } else if (!a.force && up_to_date(e, stages.value(), chain_hash(stages.value()))) {

@@ -1,5 +1,7 @@
 #include "common.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -35,6 +37,18 @@ void add_common_options(CLI::App* app, CommonOptions& o) {
                     "Refuse inputs larger than this many pixels (checked from the header)")
         ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 40))
         ->capture_default_str();
+    app->add_option_function<double>(
+           "--max-memory",
+           [&o](double mib) { o.read.max_memory = static_cast<std::uint64_t>(mib * 1048576.0); },
+           "Refuse inputs needing more MiB than this, estimated from the header (default: half the "
+           "RAM)")
+        ->check(CLI::Range(1.0, 1e9));
+    if (o.read.max_memory == 0) {
+        const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+        if (pages > 0 && page > 0)
+            o.read.max_memory =
+                static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page) / 2;
+    }
     app->add_flag("-q,--quiet", o.quiet, "Print nothing on success");
 }
 

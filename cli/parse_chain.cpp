@@ -10,7 +10,7 @@ namespace {
 // One segment (a subcommand and its options) into a stage or an action.
 // Returns an exit code when parsing ended the run, -1 otherwise.
 int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<Stage>& stage,
-                  Action& action) {
+                  Action& action, std::string* error) {
     CLI::App app{"bumpkit: normal maps for texture and asset pipelines", "bumpkit"};
     app.set_version_flag("--version", std::string("bumpkit ") + BUMPKIT_VERSION_STRING);
     app.require_subcommand(1);
@@ -42,7 +42,10 @@ int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<S
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        std::cerr << "bumpkit: error: usage: " << e.what() << " (see bumpkit --help)\n";
+        if (error)
+            *error = e.what();
+        else
+            std::cerr << "bumpkit: error: usage: " << e.what() << " (see bumpkit --help)\n";
         return static_cast<int>(ErrorCode::usage);
     }
     return -1;
@@ -61,25 +64,32 @@ std::vector<std::vector<std::string>> split_chain(const std::vector<std::string>
     return segments;
 }
 
-ParsedCommand parse_command(const std::vector<std::vector<std::string>>& segments) {
+ParsedCommand parse_command(const std::vector<std::vector<std::string>>& segments,
+                            bool collect_errors) {
     ParsedCommand p;
+    auto fail = [&](const std::string& cause) {
+        if (collect_errors)
+            p.error = cause;
+        else
+            report(Status::error(ErrorCode::usage, "usage", "", cause));
+        return static_cast<int>(ErrorCode::usage);
+    };
     for (std::size_t k = 0; k < segments.size(); ++k) {
         if (segments.size() > 1 && segments[k].empty()) {
-            p.exit_code = report(
-                Status::error(ErrorCode::usage, "usage", "", "'then' must separate two stages"));
+            p.exit_code = fail("'then' must separate two stages");
             return p;
         }
         std::unique_ptr<Stage> stage;
         Action standalone;
-        if (const int code = parse_segment(segments[k], k > 0, stage, standalone); code >= 0) {
+        if (const int code = parse_segment(segments[k], k > 0, stage, standalone,
+                                           collect_errors ? &p.error : nullptr);
+            code >= 0) {
             p.exit_code = code;
             return p;
         }
         if (standalone) {
             if (segments.size() > 1) {
-                p.exit_code =
-                    report(Status::error(ErrorCode::usage, "usage", "",
-                                         segments[k].front() + " cannot be part of a chain"));
+                p.exit_code = fail(segments[k].front() + " cannot be part of a chain");
                 return p;
             }
             p.action = standalone;

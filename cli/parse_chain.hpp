@@ -13,13 +13,16 @@ struct ParsedCommand {
     std::vector<std::unique_ptr<Stage>> stages;  ///< a chain (possibly one stage)
     Action action;                               ///< a standalone command
     int exit_code = -1;  ///< >= 0: parsing ended the run (help, usage error)
+    std::string error;   ///< with collect_errors: the usage error, not printed
 };
 
 /// Splits arguments (without the program name) at "then".
 std::vector<std::vector<std::string>> split_chain(const std::vector<std::string>& args);
 
 /// Parses each segment into a stage; a standalone command must stand alone.
-/// `quiet_errors` suppresses CLI11's help output (batch re-parses per file).
-ParsedCommand parse_command(const std::vector<std::vector<std::string>>& segments);
+/// Usage errors are printed, or with `collect_errors` (batch, which re-parses
+/// per file and reports per file) kept in ParsedCommand::error.
+ParsedCommand parse_command(const std::vector<std::vector<std::string>>& segments,
+                            bool collect_errors = false);
 
 }  // namespace bumpkit::cli

@@ -5,6 +5,7 @@ add_library(bumpkit STATIC
   bench_report.cpp
   color_ocio.cpp
   atomic_file.cpp
+  format_guard.cpp
   conventions.cpp
   execution.cpp
   height_prep.cpp

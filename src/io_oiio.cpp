@@ -14,11 +14,13 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <span>
 #include <system_error>
 
 #include "atomic_file.hpp"
 #include "bumpkit/io.hpp"
+#include "format_guard.hpp"
 
 namespace bumpkit {
 namespace {
@@ -125,7 +127,46 @@ Status load_stdin() {
     return {};
 }
 
+std::string lower_extension(const std::string& path);
+
+// Refuses files whose container layout a decoder would trust too far (see
+// format_guard.hpp); only PNG needs it with the decoders OIIO 2.4 uses.
+Status check_layout(const std::string& path) {
+    if (path == "-") {
+        const auto& b = stdin_image().bytes;
+        if (!detail::is_png_signature(b.data(), b.size())) return {};
+        const auto problem = detail::png_layout_problem(
+            [&](std::uint64_t off, unsigned char* dst, std::size_t n) -> std::size_t {
+                if (off >= b.size()) return 0;
+                n = std::min<std::size_t>(n, b.size() - off);
+                std::copy_n(b.data() + off, n, dst);
+                return n;
+            },
+            b.size());
+        return problem.empty() ? Status{} : input_error(path, problem);
+    }
+    std::ifstream f(path, std::ios::binary);
+    std::error_code ec;
+    const auto size = fs::file_size(path, ec);
+    if (!f || ec) return {};
+    const detail::ReadAt read = [&](std::uint64_t off, unsigned char* dst,
+                                    std::size_t n) -> std::size_t {
+        f.clear();
+        f.seekg(static_cast<std::streamoff>(off));
+        f.read(reinterpret_cast<char*>(dst), static_cast<std::streamsize>(n));
+        return static_cast<std::size_t>(f.gcount());
+    };
+    unsigned char sig[8];
+    std::string problem;
+    if (read(0, sig, sizeof sig) == sizeof sig && detail::is_png_signature(sig, sizeof sig))
+        problem = detail::png_layout_problem(read, size);
+    else if (lower_extension(path) == ".tga")
+        problem = detail::tga_colormap_problem(read, size);
+    return problem.empty() ? Status{} : input_error(path, problem);
+}
+
 ImageInput::unique_ptr open_input(const std::string& path, Status& status) {
+    if (status = check_layout(path); !status.ok()) return nullptr;
     ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // never premultiply on read
     ImageInput::unique_ptr in;
@@ -164,6 +205,12 @@ Result<ImageInfo> info_from_spec(const std::string& path, const ImageInput& in,
     if (pixels > o.max_pixels)
         return input_error(path, std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                                      " exceeds --max-pixels " + std::to_string(o.max_pixels));
+    if (const auto need = estimated_memory(spec.width, spec.height, spec.nchannels);
+        o.max_memory > 0 && need > o.max_memory)
+        return input_error(path, std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                                     " needs about " + std::to_string(need >> 20) +
+                                     " MiB, over --max-memory " +
+                                     std::to_string(o.max_memory >> 20) + " MiB");
     ImageInfo info;
     info.width = spec.width;
     info.height = spec.height;
@@ -304,6 +351,16 @@ bool read_pixels(ImageInput& in, const ImageInfo& info, float* data) {
 }
 
 }  // namespace
+
+std::uint64_t estimated_memory(int width, int height, int channels) noexcept {
+    // The float input (4 bytes a channel) plus 36 bytes a pixel: float normals,
+    // the encoded output and the decoder's and encoder's buffers. Measured
+    // peaks over the 130 MB start-up footprint, 4096x4096 one-channel 16-bit:
+    // from-height 29 B/px, from-height then shade 39 B/px (estimate: 40).
+    const auto px = static_cast<std::uint64_t>(std::max(width, 0)) *
+                    static_cast<std::uint64_t>(std::max(height, 0));
+    return px * (4 * static_cast<std::uint64_t>(std::max(channels, 0)) + 36);
+}
 
 std::string ImageInfo::attribute(const std::string& name) const {
     for (const auto& [n, v] : attributes)

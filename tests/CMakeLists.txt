@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Support code shared by the suites: running the CLI, temp folders, testdata.
-add_library(bumpkit_test_support STATIC support/run.cpp)
+add_library(bumpkit_test_support STATIC support/run.cpp support/contract.cpp)
 target_include_directories(bumpkit_test_support PUBLIC support)
 target_compile_definitions(bumpkit_test_support PUBLIC
   BUMPKIT_EXE="$<TARGET_FILE:bumpkit_cli>"
@@ -14,6 +14,7 @@ target_link_libraries(bumpkit_test_support PUBLIC bumpkit::bumpkit GTest::gtest 
 add_executable(bumpkit_unit_tests
   unit/test_bench.cpp
   unit/test_conventions.cpp
+  unit/test_format_guard.cpp
   unit/test_height_to_normal.cpp
   unit/test_io.cpp
   unit/test_lut.cpp
@@ -22,6 +23,8 @@ add_executable(bumpkit_unit_tests
   unit/test_synth.cpp
 )
 target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gtest_main)
+# White-box tests of internal pieces (format_guard.hpp).
+target_include_directories(bumpkit_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 add_dependencies(bumpkit_unit_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_unit_tests DISCOVERY_TIMEOUT 60)
 

@@ -50,7 +50,13 @@ struct ImageInfo {
 struct ReadOptions {
     std::uint64_t max_pixels =
         kDefaultMaxPixels;  ///< checked from the header, before any pixel is read
+    /// Refuse inputs whose estimated_memory() exceeds this many bytes (0 = no limit).
+    std::uint64_t max_memory = 0;
 };
+
+/// Bytes a load of a width x height x channels file needs at peak: the float
+/// image plus decode buffers and the working copies a typical stage makes.
+[[nodiscard]] std::uint64_t estimated_memory(int width, int height, int channels) noexcept;
 
 struct LoadedImage {
     Image pixels;

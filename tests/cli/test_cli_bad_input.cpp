@@ -30,33 +30,16 @@
 #include <vector>
 
 #include "bumpkit/bumpkit.hpp"
-#include "run.hpp"
+#include "contract.hpp"
 
 namespace fs = std::filesystem;
 using bumpkit::test::run_bumpkit;
 using bumpkit::test::RunResult;
+using namespace bumpkit::test;
 
 namespace {
 
-using Args = std::vector<std::string>;
-
 // --- files -----------------------------------------------------------------
-
-std::string read_bytes(const std::string& path) {
-    std::error_code ec;
-    const auto size = fs::file_size(path, ec);
-    if (ec) return {};
-    std::string data(static_cast<std::size_t>(size), '\0');
-    std::ifstream f(path, std::ios::binary);
-    f.read(data.data(), static_cast<std::streamsize>(data.size()));
-    data.resize(static_cast<std::size_t>(f.gcount()));
-    return data;
-}
-
-void write_bytes(const std::string& path, const std::string& data) {
-    std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    f.write(data.data(), static_cast<std::streamsize>(data.size()));
-}
 
 /// A file of the malformed-input corpus. Fails the test when it is missing, so
 /// that a lost corpus file never passes as "no such file".
@@ -69,36 +52,6 @@ std::string bad(const std::string& name) {
 const std::string& rgb_height_map() {  // 256x256 RGB8, no alpha
     static const std::string path = bumpkit::test::testdata("rock_formation_hm.png");
     return path;
-}
-
-/// Every entry of a folder (hidden ones too), name -> contents ("<dir>" for
-/// folders): what a failed run must leave exactly as it was.
-using Snapshot = std::map<std::string, std::string>;
-
-Snapshot snapshot(const std::string& dir) {
-    Snapshot s;
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(dir, ec))
-        s[e.path().filename().string()] =
-            e.is_directory() ? std::string("<dir>") : read_bytes(e.path().string());
-    return s;
-}
-
-/// "" when equal, else which names were added, removed or changed.
-std::string changes(const Snapshot& before, const Snapshot& after) {
-    std::string out;
-    for (const auto& [name, data] : after) {
-        const auto it = before.find(name);
-        if (it == before.end())
-            out += " added '" + name + "' (" + std::to_string(data.size()) + " bytes)" +
-                   (name.find(".bumpkit-tmp-") != std::string::npos ? " [leftover temp file]" : "");
-        else if (it->second != data)
-            out += " changed '" + name + "' (" + std::to_string(it->second.size()) + " -> " +
-                   std::to_string(data.size()) + " bytes)";
-    }
-    for (const auto& [name, data] : before)
-        if (!after.count(name)) out += " removed '" + name + "'";
-    return out;
 }
 
 /// A fresh output folder, the output path in it and the folder's contents
@@ -118,69 +71,6 @@ struct OutputDir {
 };
 
 // --- runs ------------------------------------------------------------------
-
-/// Runs every command line at once (bumpkit's start-up dominates each run).
-std::vector<RunResult> run_all(const std::vector<Args>& runs) {
-    std::vector<std::future<RunResult>> pending;
-    pending.reserve(runs.size());
-    for (const Args& a : runs)
-        pending.push_back(std::async(std::launch::async, [a] { return run_bumpkit(a); }));
-    std::vector<RunResult> results;
-    results.reserve(runs.size());
-    for (auto& p : pending)
-        results.push_back(p.get());
-    return results;
-}
-
-std::string lower(std::string s) {
-    for (char& c : s)
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
-bool contains(const std::string& haystack, const std::string& needle) {
-    return lower(haystack).find(lower(needle)) != std::string::npos;
-}
-
-std::string join(const std::vector<std::string>& v) {
-    std::string out;
-    for (const auto& s : v)
-        out += (out.empty() ? "'" : ", '") + s + "'";
-    return out;
-}
-
-struct Expected {
-    int exit_code;
-    std::vector<std::string> all_of;  ///< each must appear on stderr (case-insensitive)
-    std::vector<std::string> any_of;  ///< at least one must appear (the cause), if not empty
-};
-
-/// Checks one failed run against the contract; reports every violation of
-/// it in a single failure, with the run's stdout and stderr.
-void expect_clean_failure(const RunResult& r, const Expected& e) {
-    std::vector<std::string> problems;
-    if (r.exit_code != e.exit_code)
-        problems.push_back("exit code " + std::to_string(r.exit_code) + ", documented " +
-                           std::to_string(e.exit_code));
-    if (const int n = bumpkit::test::line_count(r.err); n != 1)
-        problems.push_back("stderr has " + std::to_string(n) + " lines, not 1");
-    if (r.err.rfind("bumpkit: error: ", 0) != 0)
-        problems.push_back("stderr does not start with 'bumpkit: error: '");
-    else if (r.err.back() != '\n')
-        problems.push_back("stderr does not end with a newline");
-    if (!r.out.empty()) problems.push_back("stdout is not empty");
-    for (const auto& s : e.all_of)
-        if (!contains(r.err, s)) problems.push_back("stderr does not name '" + s + "'");
-    if (!e.any_of.empty() && std::none_of(e.any_of.begin(), e.any_of.end(),
-                                          [&](const std::string& s) { return contains(r.err, s); }))
-        problems.push_back("stderr names no cause among " + join(e.any_of));
-    if (problems.empty()) return;
-    std::string list;
-    for (const auto& p : problems)
-        list += "\n  - " + p;
-    ADD_FAILURE() << "failed run breaks the contract:" << list << "\n  stdout: " << r.out
-                  << (r.out.empty() || r.out.back() != '\n' ? "\n" : "") << "  stderr: " << r.err;
-}
 
 /// Runs from-height IN -o OUT (plus extra arguments) in a fresh folder and
 /// checks the whole contract.
@@ -211,34 +101,10 @@ void expect_corpus_refused(const std::string& test_name, const std::vector<std::
     const auto r = run_all(runs);
     for (std::size_t i = 0; i < names.size(); ++i) {
         SCOPED_TRACE(inputs[i]);
-        expect_clean_failure(r[i], {3, {inputs[i]}, causes});
+        expect_clean_failure(r[i], {{3}, {inputs[i]}, causes});
         dirs[i].expect_unchanged();
     }
 }
-
-/// Sets a resource limit (soft) for this process and the children it starts,
-/// and restores it on destruction.
-class ScopedLimit {
-public:
-    ScopedLimit(int resource, rlim_t soft) : resource_(resource) {
-        ok_ = ::getrlimit(resource_, &saved_) == 0;
-        if (!ok_) return;
-        rlimit l = saved_;
-        l.rlim_cur = std::min(soft, saved_.rlim_max);
-        ok_ = ::setrlimit(resource_, &l) == 0;
-    }
-    ~ScopedLimit() {
-        if (ok_) ::setrlimit(resource_, &saved_);
-    }
-    ScopedLimit(const ScopedLimit&) = delete;
-    ScopedLimit& operator=(const ScopedLimit&) = delete;
-    bool ok() const { return ok_; }
-
-private:
-    int resource_;
-    rlimit saved_{};
-    bool ok_ = false;
-};
 
 /// Ignores SIGXFSZ (inherited across exec), so that a write past
 /// RLIMIT_FSIZE fails with EFBIG instead of killing the writer.
@@ -327,7 +193,7 @@ TEST(CliBadInput, MissingFileIsInputError) {
     const std::string dir = bumpkit::test::temp_dir("bad_missing_input");
     expect_input_refused(
         "bad_missing", dir + "/does-not-exist.png",
-        {3, {"does-not-exist.png"}, {"no such file", "not found", "does not exist", "missing"}});
+        {{3}, {"does-not-exist.png"}, {"no such file", "not found", "does not exist", "missing"}});
 }
 
 TEST(CliBadInput, DirectoryOrDeviceAsInputIsInputError) {
@@ -338,9 +204,9 @@ TEST(CliBadInput, DirectoryOrDeviceAsInputIsInputError) {
     d2.take_snapshot();
     const auto r =
         run_all({{"from-height", dir, "-o", d1.out}, {"from-height", "/dev/null", "-o", d2.out}});
-    expect_clean_failure(r[0], {3, {dir}, {"directory"}});
+    expect_clean_failure(r[0], {{3}, {dir}, {"directory"}});
     expect_clean_failure(r[1],
-                         {3, {"/dev/null"}, {"not a regular file", "not an image", "device"}});
+                         {{3}, {"/dev/null"}, {"not a regular file", "not an image", "device"}});
     d1.expect_unchanged();
     d2.expect_unchanged();
 }
@@ -356,13 +222,13 @@ TEST(CliBadInput, UnreadableFileIsInputError) {
                         "does not stop this process reading";
     }
     expect_input_refused("bad_unreadable", in,
-                         {3, {in}, {"permission", "denied", "cannot open", "could not open"}});
+                         {{3}, {in}, {"permission", "denied", "cannot open", "could not open"}});
     fs::permissions(in, fs::perms::owner_all);
 }
 
 TEST(CliBadInput, ZeroByteFileIsInputError) {
     const std::string in = bad("empty.png");
-    expect_input_refused("bad_empty", in, {3, {in}, {"empty", "0 bytes"}});
+    expect_input_refused("bad_empty", in, {{3}, {in}, {"empty", "0 bytes"}});
 }
 
 TEST(CliBadInput, TruncatedPngIsInputError) {
@@ -373,7 +239,7 @@ TEST(CliBadInput, TruncatedPngIsInputError) {
 TEST(CliBadInput, TextFileNamedPngIsInputError) {
     const std::string in = bad("text.png");
     expect_input_refused("bad_text_png", in,
-                         {3, {in}, {"not a png", "not a readable image", "not an image"}});
+                         {{3}, {in}, {"not a png", "not a readable image", "not an image"}});
 }
 
 TEST(CliBadInput, BitFlippedPngIsInputError) {
@@ -385,12 +251,12 @@ TEST(CliBadInput, BitFlippedPngIsInputError) {
 TEST(CliBadInput, ZeroWidthPngIsInputError) {
     const std::string in = bad("zero_width.png");
     expect_input_refused("bad_zero_width", in,
-                         {3, {in}, {"ihdr", "width", "no pixels", "0x32", "header"}});
+                         {{3}, {in}, {"ihdr", "width", "no pixels", "0x32", "header"}});
 }
 
 TEST(CliBadInput, ImageLargerThanMaxPixelsIsInputError) {
     const std::string in = rgb_height_map();
-    expect_input_refused("bad_max_pixels", in, {3, {in, "256x256", "--max-pixels"}, {}},
+    expect_input_refused("bad_max_pixels", in, {{3}, {in, "256x256", "--max-pixels"}, {}},
                          {"--max-pixels", "100"});
 }
 
@@ -413,8 +279,8 @@ TEST(CliBadInput, HugeHeaderIsRefusedFromTheHeaderQuickly) {
                      {"from-height", in, "-o", d2.out, "--max-pixels", "1099511627776"}});
     }
     const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
-    expect_clean_failure(r[0], {3, {in, "100000x100000", "--max-pixels"}, {}});
-    expect_clean_failure(r[1], {3, {in}, {"memory", "truncated", "corrupt", "too large"}});
+    expect_clean_failure(r[0], {{3}, {in, "100000x100000", "--max-pixels"}, {}});
+    expect_clean_failure(r[1], {{3}, {in}, {"memory", "truncated", "corrupt", "too large"}});
     EXPECT_LT(took.count(), 5.0) << "seconds; the header alone decides";
     d1.expect_unchanged();
     d2.expect_unchanged();
@@ -428,12 +294,12 @@ TEST(CliBadInput, TruncatedTgaIsInputError) {
 TEST(CliBadInput, TruncatedTiffIsInputError) {
     const std::string in = bad("truncated.tif");
     expect_input_refused("bad_truncated_tif", in,
-                         {3, {in}, {"truncated", "end of file", "corrupt", "read error"}});
+                         {{3}, {in}, {"truncated", "end of file", "corrupt", "read error"}});
 }
 
 TEST(CliBadInput, BitFlippedTiffIsInputError) {
     const std::string in = bad("bitflip.tif");
-    expect_input_refused("bad_bitflip_tif", in, {3, {in}, {"corrupt", "decod", "invalid"}});
+    expect_input_refused("bad_bitflip_tif", in, {{3}, {in}, {"corrupt", "decod", "invalid"}});
 }
 
 TEST(CliBadInput, TruncatedOrBitFlippedExrIsInputError) {
@@ -452,8 +318,8 @@ TEST(CliBadInput, NonFiniteExrHeightsAreInputErrorUnlessNanAs) {
     const auto r = run_all({{"from-height", in, "-o", refused.out},
                             {"from-height", in, "-o", replaced.out, "--nan-as", "0"},
                             {"from-height", in, "-o", refused.out, "--nan-as", "nan"}});
-    expect_clean_failure(r[0], {3, {in, "--nan-as"}, {"nan"}});
-    expect_clean_failure(r[2], {2, {"--nan-as"}, {"finite", "number"}});
+    expect_clean_failure(r[0], {{3}, {in, "--nan-as"}, {"nan"}});
+    expect_clean_failure(r[2], {{2}, {"--nan-as"}, {"finite", "number"}});
     refused.expect_unchanged();
 
     EXPECT_EQ(r[1].exit_code, 0) << r[1].err;
@@ -477,7 +343,7 @@ TEST(CliBadInput, MissingOutputFolderIsOutputError) {
     d.take_snapshot();
     const std::string out = d.dir + "/no-such-folder/n.png";
     expect_clean_failure(run_bumpkit({"from-height", rgb_height_map(), "-o", out}),
-                         {4, {out}, {"folder", "directory", "no such"}});
+                         {{4}, {out}, {"folder", "directory", "no such"}});
     d.expect_unchanged();
     EXPECT_FALSE(fs::exists(d.dir + "/no-such-folder"));
 }
@@ -494,8 +360,9 @@ TEST(CliBadInput, ReadOnlyOutputFolderIsOutputError) {
     }
     const Snapshot before = snapshot(ro);
     const std::string out = ro + "/n.png";
-    expect_clean_failure(run_bumpkit({"from-height", rgb_height_map(), "-o", out}),
-                         {4, {out}, {"permission", "denied", "read-only", "cannot", "could not"}});
+    expect_clean_failure(
+        run_bumpkit({"from-height", rgb_height_map(), "-o", out}),
+        {{4}, {out}, {"permission", "denied", "read-only", "cannot", "could not"}});
     EXPECT_EQ(changes(before, snapshot(ro)), "");
     fs::permissions(ro, fs::perms(0755));
 }
@@ -513,10 +380,10 @@ TEST(CliBadInput, UncreatableOutputIsOutputError) {
     const auto r = run_all({{"from-height", rgb_height_map(), "-o", d.out},
                             {"from-height", rgb_height_map(), "-o", under_file},
                             {"from-height", rgb_height_map(), "-o", in_proc}});
-    expect_clean_failure(r[0], {4, {d.out}, {"directory", "folder"}});
-    expect_clean_failure(r[1], {4, {under_file}, {"directory", "folder", "not a"}});
+    expect_clean_failure(r[0], {{4}, {d.out}, {"directory", "folder"}});
+    expect_clean_failure(r[1], {{4}, {under_file}, {"directory", "folder", "not a"}});
     expect_clean_failure(
-        r[2], {4, {in_proc}, {"could not", "cannot", "permission", "denied", "read-only"}});
+        r[2], {{4}, {in_proc}, {"could not", "cannot", "permission", "denied", "read-only"}});
     EXPECT_FALSE(fs::exists(in_proc));
     d.expect_unchanged();
 }
@@ -549,7 +416,7 @@ TEST(CliBadInput, WriteFailingMidFileLeavesNoPartialOutput) {
     }
     for (std::size_t i = 0; i < cases.size(); ++i) {
         SCOPED_TRACE("output ." + cases[i].ext);
-        expect_clean_failure(r[i], {4, {dirs[i].out}, {}});
+        expect_clean_failure(r[i], {{4}, {dirs[i].out}, {}});
         dirs[i].expect_unchanged();
     }
 }
@@ -570,7 +437,7 @@ TEST(CliBadInput, OutputEqualToInputIsRefused) {
     for (std::size_t i = 0; i < outs.size(); ++i) {
         SCOPED_TRACE("-o " + outs[i]);
         // Documented in the README: an output that is an input is an output error.
-        expect_clean_failure(r[i], {4, {}, {"overwrite", "same file", "is the input"}});
+        expect_clean_failure(r[i], {{4}, {}, {"overwrite", "same file", "is the input"}});
         EXPECT_TRUE(contains(r[i].err, outs[i]) || contains(r[i].err, d.out)) << r[i].err;
     }
     d.expect_unchanged();
@@ -605,7 +472,7 @@ TEST(CliBadInput, ExistingOutputSurvivesFailedRuns) {
     const auto r = run_all(runs);
     for (std::size_t i = 0; i < cases.size(); ++i) {
         SCOPED_TRACE(cases[i].name);
-        expect_clean_failure(r[i], {cases[i].exit_code, {}, {}});
+        expect_clean_failure(r[i], {{cases[i].exit_code}, {}, {}});
         dirs[i].expect_unchanged();
     }
 }
@@ -617,8 +484,8 @@ TEST(CliBadInput, UnknownOptionOrMissingOperandIsUsageError) {
     d.take_snapshot();
     const auto r = run_all({{"from-height", rgb_height_map(), "-o", d.out, "--no-such-option"},
                             {"from-height", rgb_height_map()}});
-    expect_clean_failure(r[0], {2, {"--no-such-option"}, {}});
-    expect_clean_failure(r[1], {2, {"--output"}, {"required"}});
+    expect_clean_failure(r[0], {{2}, {"--no-such-option"}, {}});
+    expect_clean_failure(r[1], {{2}, {"--output"}, {"required"}});
     d.expect_unchanged();
 }
 
@@ -629,9 +496,9 @@ TEST(CliBadInput, StrengthOutOfRangeIsUsageError) {
     const auto r = run_all({{"from-height", in, "-o", d.out, "--strength", "-1"},
                             {"from-height", in, "-o", d.out, "--strength", "1e9"},
                             {"from-height", in, "-o", d.out, "--texel-strength", "-1"}});
-    expect_clean_failure(r[0], {2, {"--strength", "-1"}, {"range"}});
-    expect_clean_failure(r[1], {2, {"--strength", "1e9"}, {"range"}});
-    expect_clean_failure(r[2], {2, {"--texel-strength", "-1"}, {"range"}});
+    expect_clean_failure(r[0], {{2}, {"--strength", "-1"}, {"range"}});
+    expect_clean_failure(r[1], {{2}, {"--strength", "1e9"}, {"range"}});
+    expect_clean_failure(r[2], {{2}, {"--texel-strength", "-1"}, {"range"}});
     d.expect_unchanged();
 }
 
@@ -641,14 +508,14 @@ TEST(CliBadInput, ThreadsOutOfRangeIsUsageError) {
     const std::string in = rgb_height_map();
     const auto r = run_all({{"from-height", in, "-o", d.out, "--threads", "-1"},
                             {"from-height", in, "-o", d.out, "--threads", "100000"}});
-    expect_clean_failure(r[0], {2, {"--threads", "-1"}, {"range"}});
-    expect_clean_failure(r[1], {2, {"--threads", "100000"}, {"range"}});
+    expect_clean_failure(r[0], {{2}, {"--threads", "-1"}, {"range"}});
+    expect_clean_failure(r[1], {{2}, {"--threads", "100000"}, {"range"}});
     d.expect_unchanged();
 }
 
 TEST(CliBadInput, StrengthWithTexelStrengthIsUsageError) {
     expect_input_refused("bad_strength_both", rgb_height_map(),
-                         {2, {"--strength", "--texel-strength"}, {}},
+                         {{2}, {"--strength", "--texel-strength"}, {}},
                          {"--strength", "0.1", "--texel-strength", "2"});
 }
 
@@ -662,7 +529,7 @@ TEST(CliBadInput, UnknownEnumValuesAreUsageErrors) {
     const auto r = run_all(runs);
     for (std::size_t i = 0; i < options.size(); ++i) {
         SCOPED_TRACE(options[i]);
-        expect_clean_failure(r[i], {2, {options[i], "bogus"}, {}});
+        expect_clean_failure(r[i], {{2}, {options[i], "bogus"}, {}});
     }
     d.expect_unchanged();
 }
@@ -672,7 +539,7 @@ TEST(CliBadInput, HalfDepthToPngIsUsageError) {
     d.take_snapshot();
     expect_clean_failure(
         run_bumpkit({"from-height", rgb_height_map(), "-o", d.out, "--depth", "half"}),
-        {2, {d.out, "--depth", "half"}, {}});
+        {{2}, {d.out, "--depth", "half"}, {}});
     d.expect_unchanged();
 }
 
@@ -683,8 +550,8 @@ TEST(CliBadInput, UnsupportedOutputExtensionIsUsageError) {
     const std::string none = d.dir + "/normals";
     const auto r = run_all({{"from-height", rgb_height_map(), "-o", xyz},
                             {"from-height", rgb_height_map(), "-o", none}});
-    expect_clean_failure(r[0], {2, {xyz}, {"unsupported", "format"}});
-    expect_clean_failure(r[1], {2, {none}, {"unsupported", "format"}});
+    expect_clean_failure(r[0], {{2}, {xyz}, {"unsupported", "format"}});
+    expect_clean_failure(r[1], {{2}, {none}, {"unsupported", "format"}});
     d.expect_unchanged();
 }
 
@@ -694,7 +561,7 @@ TEST(CliBadInput, AlphaOptionsOnImageWithoutAlphaAreUsageErrors) {
     const std::string in = rgb_height_map();
     const auto r = run_all({{"from-height", in, "-o", d.out, "--channel", "a"},
                             {"from-height", in, "-o", d.out, "--keep-alpha"}});
-    expect_clean_failure(r[0], {2, {in, "--channel a", "alpha"}, {}});
-    expect_clean_failure(r[1], {2, {in, "--keep-alpha", "alpha"}, {}});
+    expect_clean_failure(r[0], {{2}, {in, "--channel a", "alpha"}, {}});
+    expect_clean_failure(r[1], {{2}, {in, "--keep-alpha", "alpha"}, {}});
     d.expect_unchanged();
 }

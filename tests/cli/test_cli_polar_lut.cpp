@@ -4,7 +4,7 @@
 // PolarLayout::metadata(), possibly altered), except the real normal map
 // testdata/wooden_planks_nm.png (8-bit RGBA, DirectX convention).
 //
-// Failed runs are held to the contract of test_cli_bad_input.cpp: the
+// Failed runs are held to the contract of tests/support/contract.hpp: the
 // documented exit code (2 usage, 3 input, 4 output), exactly one stderr line
 // "bumpkit: error: ..." naming the offending file where there is one, empty
 // stdout, and the output folder exactly as before (no output, no temporary
@@ -31,37 +31,21 @@
 #include <vector>
 
 #include "bumpkit/bumpkit.hpp"
-#include "run.hpp"
+#include "contract.hpp"
 
 namespace fs = std::filesystem;
 using namespace bumpkit;
 using bumpkit::test::run_bumpkit;
 using bumpkit::test::RunResult;
+using namespace bumpkit::test;
 
 namespace {
 
-using Args = std::vector<std::string>;
 using Metadata = std::vector<std::pair<std::string, std::string>>;
 
 constexpr double kPi = 3.14159265358979323846;
 
 // --- files -----------------------------------------------------------------
-
-std::string read_bytes(const std::string& path) {
-    std::error_code ec;
-    const auto size = fs::file_size(path, ec);
-    if (ec) return {};
-    std::string data(static_cast<std::size_t>(size), '\0');
-    std::ifstream f(path, std::ios::binary);
-    f.read(data.data(), static_cast<std::streamsize>(data.size()));
-    data.resize(static_cast<std::size_t>(f.gcount()));
-    return data;
-}
-
-void write_bytes(const std::string& path, const std::string& data) {
-    std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    f.write(data.data(), static_cast<std::streamsize>(data.size()));
-}
 
 LoadedImage load(const std::string& path) {
     auto img = read_image(path);
@@ -72,35 +56,6 @@ LoadedImage load(const std::string& path) {
 const std::string& wood_normals() {  // 600x600 RGBA8, green down
     static const std::string path = test::testdata("wooden_planks_nm.png");
     return path;
-}
-
-/// Every entry of a folder, name -> contents ("<dir>" for folders).
-using Snapshot = std::map<std::string, std::string>;
-
-Snapshot snapshot(const std::string& dir) {
-    Snapshot s;
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(dir, ec))
-        s[e.path().filename().string()] =
-            e.is_directory() ? std::string("<dir>") : read_bytes(e.path().string());
-    return s;
-}
-
-/// "" when equal, else which names were added, removed or changed.
-std::string changes(const Snapshot& before, const Snapshot& after) {
-    std::string out;
-    for (const auto& [name, data] : after) {
-        const auto it = before.find(name);
-        if (it == before.end())
-            out += " added '" + name + "' (" + std::to_string(data.size()) + " bytes)" +
-                   (name.find(".bumpkit-tmp-") != std::string::npos ? " [leftover temp file]" : "");
-        else if (it->second != data)
-            out += " changed '" + name + "' (" + std::to_string(it->second.size()) + " -> " +
-                   std::to_string(data.size()) + " bytes)";
-    }
-    for (const auto& [name, data] : before)
-        if (!after.count(name)) out += " removed '" + name + "'";
-    return out;
 }
 
 /// A fresh output folder holding an existing output file (which a failed run
@@ -121,67 +76,11 @@ struct OutputDir {
 
 // --- runs ------------------------------------------------------------------
 
-/// Runs every command line at once (bumpkit's start-up dominates short runs).
-std::vector<RunResult> run_all(const std::vector<Args>& runs) {
-    std::vector<std::future<RunResult>> pending;
-    pending.reserve(runs.size());
-    for (const Args& a : runs)
-        pending.push_back(std::async(std::launch::async, [a] { return run_bumpkit(a); }));
-    std::vector<RunResult> results;
-    results.reserve(runs.size());
-    for (auto& p : pending)
-        results.push_back(p.get());
-    return results;
-}
-
-std::string lower(std::string s) {
-    for (char& c : s)
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
-bool contains(const std::string& haystack, const std::string& needle) {
-    return lower(haystack).find(lower(needle)) != std::string::npos;
-}
-
 std::string join(const Args& v) {
     std::string out;
     for (const auto& s : v)
         out += (out.empty() ? "" : " ") + s;
     return out;
-}
-
-struct Expected {
-    std::vector<int> exit_codes;      ///< the documented code (or codes, when either is defensible)
-    std::vector<std::string> all_of;  ///< each must appear on stderr (case-insensitive)
-    std::vector<std::string> any_of;  ///< at least one must appear (the cause), if not empty
-};
-
-/// Checks one failed run against the contract; reports every violation in a
-/// single failure, with the run's stdout and stderr.
-void expect_clean_failure(const RunResult& r, const Expected& e) {
-    std::vector<std::string> problems;
-    if (std::find(e.exit_codes.begin(), e.exit_codes.end(), r.exit_code) == e.exit_codes.end())
-        problems.push_back("exit code " + std::to_string(r.exit_code) + ", documented " +
-                           std::to_string(e.exit_codes.front()));
-    if (const int n = test::line_count(r.err); n != 1)
-        problems.push_back("stderr has " + std::to_string(n) + " lines, not 1");
-    if (r.err.rfind("bumpkit: error: ", 0) != 0)
-        problems.push_back("stderr does not start with 'bumpkit: error: '");
-    else if (r.err.back() != '\n')
-        problems.push_back("stderr does not end with a newline");
-    if (!r.out.empty()) problems.push_back("stdout is not empty");
-    for (const auto& s : e.all_of)
-        if (!contains(r.err, s)) problems.push_back("stderr does not name '" + s + "'");
-    if (!e.any_of.empty() && std::none_of(e.any_of.begin(), e.any_of.end(),
-                                          [&](const std::string& s) { return contains(r.err, s); }))
-        problems.push_back("stderr names no cause among '" + join(e.any_of) + "'");
-    if (problems.empty()) return;
-    std::string list;
-    for (const auto& p : problems)
-        list += "\n  - " + p;
-    ADD_FAILURE() << "failed run breaks the contract:" << list << "\n  stdout: " << r.out
-                  << (r.out.empty() || r.out.back() != '\n' ? "\n" : "") << "  stderr: " << r.err;
 }
 
 /// A failing command line, what it must say and the folder it must not touch.

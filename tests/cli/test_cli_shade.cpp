@@ -11,7 +11,7 @@
 // Image comparisons are in levels of the output's integer type (8-bit: of
 // 255), the unit the shading tolerances are stated in.
 //
-// Failed runs are held to the contract of test_cli_bad_input.cpp: the
+// Failed runs are held to the contract of tests/support/contract.hpp: the
 // documented exit code (2 usage, 3 input, 4 output), exactly one stderr line
 // "bumpkit: error: ...", empty stdout, and the output folder exactly as
 // before (no output, no temporary leftovers, an existing output untouched).
@@ -33,35 +33,19 @@
 #include <vector>
 
 #include "bumpkit/bumpkit.hpp"
-#include "run.hpp"
+#include "contract.hpp"
 
 namespace fs = std::filesystem;
 using namespace bumpkit;
 using bumpkit::test::run_bumpkit;
 using bumpkit::test::RunResult;
+using namespace bumpkit::test;
 
 namespace {
 
-using Args = std::vector<std::string>;
 using Metadata = std::vector<std::pair<std::string, std::string>>;
 
 // --- files -----------------------------------------------------------------
-
-std::string read_bytes(const std::string& path) {
-    std::error_code ec;
-    const auto size = fs::file_size(path, ec);
-    if (ec) return {};
-    std::string data(static_cast<std::size_t>(size), '\0');
-    std::ifstream f(path, std::ios::binary);
-    f.read(data.data(), static_cast<std::streamsize>(data.size()));
-    data.resize(static_cast<std::size_t>(f.gcount()));
-    return data;
-}
-
-void write_bytes(const std::string& path, const std::string& data) {
-    std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    f.write(data.data(), static_cast<std::streamsize>(data.size()));
-}
 
 LoadedImage load(const std::string& path) {
     auto img = read_image(path);
@@ -93,35 +77,6 @@ const std::string& test_config() {
     return path;
 }
 
-/// Every entry of a folder, name -> contents ("<dir>" for folders).
-using Snapshot = std::map<std::string, std::string>;
-
-Snapshot snapshot(const std::string& dir) {
-    Snapshot s;
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(dir, ec))
-        s[e.path().filename().string()] =
-            e.is_directory() ? std::string("<dir>") : read_bytes(e.path().string());
-    return s;
-}
-
-/// "" when equal, else which names were added, removed or changed.
-std::string changes(const Snapshot& before, const Snapshot& after) {
-    std::string out;
-    for (const auto& [name, data] : after) {
-        const auto it = before.find(name);
-        if (it == before.end())
-            out += " added '" + name + "' (" + std::to_string(data.size()) + " bytes)" +
-                   (name.find(".bumpkit-tmp-") != std::string::npos ? " [leftover temp file]" : "");
-        else if (it->second != data)
-            out += " changed '" + name + "' (" + std::to_string(it->second.size()) + " -> " +
-                   std::to_string(data.size()) + " bytes)";
-    }
-    for (const auto& [name, data] : before)
-        if (!after.count(name)) out += " removed '" + name + "'";
-    return out;
-}
-
 /// A fresh output folder holding an existing output file (which a failed run
 /// must leave byte-identical), and its contents before the run.
 struct OutputDir {
@@ -140,34 +95,11 @@ struct OutputDir {
 
 // --- runs ------------------------------------------------------------------
 
-/// Runs every command line at once (bumpkit's start-up dominates short runs).
-std::vector<RunResult> run_all(const std::vector<Args>& runs) {
-    std::vector<std::future<RunResult>> pending;
-    pending.reserve(runs.size());
-    for (const Args& a : runs)
-        pending.push_back(std::async(std::launch::async, [a] { return run_bumpkit(a); }));
-    std::vector<RunResult> results;
-    results.reserve(runs.size());
-    for (auto& p : pending)
-        results.push_back(p.get());
-    return results;
-}
-
 /// `bumpkit shade` of the wood normal map (--y down) into `out`, 64x64.
 Args shade(const std::string& out, const Args& extra = {}) {
     Args a{"shade", wood_normals(), "--y", "down", "-o", out, "--size", "64x64"};
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
-}
-
-std::string lower(std::string s) {
-    for (char& c : s)
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
-bool contains(const std::string& haystack, const std::string& needle) {
-    return lower(haystack).find(lower(needle)) != std::string::npos;
 }
 
 std::string join(const Args& v) {
@@ -185,39 +117,6 @@ void expect_success(const RunResult& r, const std::string& out, bool stderr_ok =
         EXPECT_TRUE(r.err.empty()) << r.err;
     }
     EXPECT_TRUE(fs::is_regular_file(out)) << out << " not written; stderr: " << r.err;
-}
-
-struct Expected {
-    std::vector<int> exit_codes;      ///< the documented code (or codes, when either is defensible)
-    std::vector<std::string> all_of;  ///< each must appear on stderr (case-insensitive)
-    std::vector<std::string> any_of;  ///< at least one must appear (the cause), if not empty
-};
-
-/// Checks one failed run against the contract; reports every violation in a
-/// single failure, with the run's stdout and stderr.
-void expect_clean_failure(const RunResult& r, const Expected& e) {
-    std::vector<std::string> problems;
-    if (std::find(e.exit_codes.begin(), e.exit_codes.end(), r.exit_code) == e.exit_codes.end())
-        problems.push_back("exit code " + std::to_string(r.exit_code) + ", documented " +
-                           std::to_string(e.exit_codes.front()));
-    if (const int n = test::line_count(r.err); n != 1)
-        problems.push_back("stderr has " + std::to_string(n) + " lines, not 1");
-    if (r.err.rfind("bumpkit: error: ", 0) != 0)
-        problems.push_back("stderr does not start with 'bumpkit: error: '");
-    else if (r.err.back() != '\n')
-        problems.push_back("stderr does not end with a newline");
-    if (!r.out.empty()) problems.push_back("stdout is not empty");
-    for (const auto& s : e.all_of)
-        if (!contains(r.err, s)) problems.push_back("stderr does not name '" + s + "'");
-    if (!e.any_of.empty() && std::none_of(e.any_of.begin(), e.any_of.end(),
-                                          [&](const std::string& s) { return contains(r.err, s); }))
-        problems.push_back("stderr names no cause among '" + join(e.any_of) + "'");
-    if (problems.empty()) return;
-    std::string list;
-    for (const auto& p : problems)
-        list += "\n  - " + p;
-    ADD_FAILURE() << "failed run breaks the contract:" << list << "\n  stdout: " << r.out
-                  << (r.out.empty() || r.out.back() != '\n' ? "\n" : "") << "  stderr: " << r.err;
 }
 
 /// A failing command line, what it must say and the folder it must not touch.

@@ -1,0 +1,114 @@
+// Tier 1: the structural checks run before a decoder sees a file.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+
+#include "format_guard.hpp"
+
+namespace {
+
+using bumpkit::detail::png_layout_problem;
+using bumpkit::detail::tga_colormap_problem;
+
+bumpkit::detail::ReadAt reader(const std::string& bytes) {
+    return [&bytes](std::uint64_t off, unsigned char* dst, std::size_t n) -> std::size_t {
+        if (off >= bytes.size()) return 0;
+        n = std::min<std::size_t>(n, bytes.size() - static_cast<std::size_t>(off));
+        std::memcpy(dst, bytes.data() + off, n);
+        return n;
+    };
+}
+
+std::string be32(std::uint32_t v) {
+    return {static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8),
+            static_cast<char>(v)};
+}
+
+// A chunk with a dummy CRC: the walk checks lengths and types, not CRCs.
+std::string chunk(const std::string& type, const std::string& data) {
+    return be32(static_cast<std::uint32_t>(data.size())) + type + data + "CRC!";
+}
+
+const std::string kSig("\x89PNG\r\n\x1a\n", 8);
+
+std::string problem(const std::string& png) {
+    return png_layout_problem(reader(png), png.size());
+}
+
+}  // namespace
+
+TEST(FormatGuard, SoundPngLayoutPasses) {
+    const std::string png =
+        kSig + chunk("IHDR", std::string(13, '\0')) + chunk("IDAT", "abc") + chunk("IEND", "");
+    EXPECT_EQ(problem(png), "");
+    // Bytes after IEND are not looked at; a missing IEND is the decoder's call.
+    EXPECT_EQ(problem(png + "trailing junk"), "");
+    EXPECT_EQ(problem(kSig + chunk("IHDR", std::string(13, '\0'))), "");
+}
+
+TEST(FormatGuard, ChunkPastTheEndIsTruncation) {
+    std::string png = kSig + chunk("IHDR", std::string(13, '\0')) + chunk("IDAT", "abcdef");
+    png.resize(png.size() - 5);
+    const std::string p = problem(png);
+    EXPECT_NE(p.find("truncated PNG"), std::string::npos) << p;
+    EXPECT_NE(p.find("'IDAT' at byte 33 claims 6 bytes"), std::string::npos) << p;
+}
+
+TEST(FormatGuard, HugeLengthIsRefusedWithoutReadingIt) {
+    const std::string png = kSig + chunk("IHDR", std::string(13, '\0')) + be32(0x7fffffffu) +
+                            "tEXt" + std::string(20, 'x');
+    EXPECT_NE(problem(png).find("claims 2147483647 bytes"), std::string::npos);
+    const std::string over = kSig + be32(0x80000000u) + "tEXt" + std::string(8, 'x');
+    EXPECT_NE(problem(over).find("limit is 2^31 - 1"), std::string::npos);
+}
+
+TEST(FormatGuard, BadChunkTypeAndCutHeaderAreRefused) {
+    EXPECT_NE(problem(kSig + be32(0) + std::string("\x01\x02zz", 4) + "CRC!").find("no valid type"),
+              std::string::npos);
+    EXPECT_NE(problem(kSig + be32(0) + "IE").find("inside the chunk header"), std::string::npos);
+}
+
+namespace {
+
+// An 8-bit colour-mapped TGA header: 4-entry 24-bit map starting at `first`.
+std::string tga(int type, int w, int h, int first, const std::string& body) {
+    std::string t(18, '\0');
+    t[1] = 1;
+    t[2] = static_cast<char>(type);
+    t[3] = static_cast<char>(first);
+    t[5] = 4;
+    t[7] = 24;
+    t[12] = static_cast<char>(w);
+    t[14] = static_cast<char>(h);
+    t[16] = 8;
+    return t + std::string(12, '\x40') + body;
+}
+
+std::string tga_problem(const std::string& t) {
+    return tga_colormap_problem(reader(t), t.size());
+}
+
+}  // namespace
+
+TEST(FormatGuard, ColourIndicesInsideTheMapPass) {
+    EXPECT_EQ(tga_problem(tga(1, 2, 2, 0, std::string("\x00\x01\x02\x03", 4))), "");
+    // RLE: a run of 3 of index 2, then one raw index 1.
+    EXPECT_EQ(tga_problem(tga(9, 2, 2, 0, std::string("\x82\x02\x00\x01", 4))), "");
+    // With a first entry of 10, indices 10..13 are the map.
+    EXPECT_EQ(tga_problem(tga(1, 2, 1, 10, "\x0a\x0d")), "");
+    // Not colour-mapped: nothing to check.
+    std::string grey = tga(3, 2, 2, 0, "abcd");
+    grey[1] = 0;
+    EXPECT_EQ(tga_problem(grey), "");
+}
+
+TEST(FormatGuard, ColourIndexOutsideTheMapIsRefused) {
+    const std::string p = tga_problem(tga(1, 2, 2, 0, std::string("\x00\x01\x04\x03", 4)));
+    EXPECT_NE(p.find("colour index 4 at texel 2"), std::string::npos) << p;
+    EXPECT_NE(tga_problem(tga(9, 2, 2, 0, "\x83\x07")).find("colour index 7 at texel 0"),
+              std::string::npos);
+    EXPECT_NE(tga_problem(tga(1, 2, 1, 10, "\x0a\x09")).find("colour index 9"), std::string::npos);
+    // A truncated index stream is left to the decoder.
+    EXPECT_EQ(tga_problem(tga(1, 4, 4, 0, "\x00\x01")), "");
+}
