@@ -12,9 +12,16 @@
 //   whose shadow memory makes that limit meaningless).
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "contract.hpp"
@@ -251,4 +258,78 @@ TEST(CliHostile, ReadmeListsEveryCorpusFile) {
             << name << " is not described";
     }
     EXPECT_GT(files, 60);
+}
+
+namespace {
+
+/// Names in `dir` that look like bumpkit's temporary files.
+std::vector<std::string> temp_files(const std::string& dir) {
+    std::vector<std::string> out;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+        if (e.path().filename().string().find(".bumpkit-tmp-") != std::string::npos)
+            out.push_back(e.path().filename().string());
+    return out;
+}
+
+}  // namespace
+
+// SIGKILL while bumpkit writes a large output: the previous output is intact,
+// the temporary file is the only trace, and later runs neither mistake it for
+// an output nor trip over it.
+TEST(CliHostile, KilledWhileWritingLeavesThePreviousOutputIntact) {
+    const std::string dir = temp_dir("hostile_kill");
+    const std::string out = dir + "/n.exr";
+    const auto first = run_bumpkit({"synth", "--size", "64", "--depth", "float", "-o", out, "-q"});
+    ASSERT_EQ(first.exit_code, 0) << first.err;
+    const std::string previous = read_bytes(out);
+    ASSERT_FALSE(previous.empty());
+
+    // 4096x4096 float EXR (192 MiB of samples): the write takes long enough to
+    // be caught in the act; the kill comes as soon as the temporary file exists.
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        const int null = ::open("/dev/null", O_WRONLY);
+        ::dup2(null, 1);
+        ::dup2(null, 2);
+        ::execl(BUMPKIT_EXE, BUMPKIT_EXE, "synth", "--size", "4096", "--depth", "float",
+                "--pattern", "noise", "-o", out.c_str(), static_cast<char*>(nullptr));
+        ::_exit(127);
+    }
+    bool caught = false;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+        if (!temp_files(dir).empty()) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));  // mid-write
+            caught = ::waitpid(pid, &status, WNOHANG) == 0;
+            ::kill(pid, SIGKILL);
+            break;
+        }
+        if (::waitpid(pid, &status, WNOHANG) == pid) break;  // finished before we looked
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (caught) ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(caught) << "the writer was not caught while writing";
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+    EXPECT_EQ(read_bytes(out), previous) << "the previous output changed";
+    const auto leftovers = temp_files(dir);
+    ASSERT_EQ(leftovers.size(), 1u) << "expected the killed run's temporary file";
+
+    // A batch over the folder does not take the leftover for an input, and an
+    // incremental run does not take it for an output.
+    const std::string mirror = temp_dir("hostile_kill_batch");
+    const auto b =
+        run_bumpkit({"batch", dir, "--out", mirror + "/{stem}_n.png", "--", "from-height"});
+    EXPECT_EQ(b.exit_code, 0) << b.err;
+    std::vector<std::string> made;
+    for (const auto& e : fs::directory_iterator(mirror))
+        made.push_back(e.path().filename().string());
+    EXPECT_EQ(made, std::vector<std::string>{"n_n.png"}) << b.err;
+    // Writing the same output again works and removes nothing it does not own.
+    const auto again = run_bumpkit({"synth", "--size", "64", "--depth", "float", "-o", out, "-q"});
+    EXPECT_EQ(again.exit_code, 0) << again.err;
+    EXPECT_EQ(read_bytes(out), previous) << "deterministic: the same bytes again";
+    EXPECT_EQ(temp_files(dir), leftovers);
 }
