@@ -12,6 +12,12 @@ build="${1:-build}"
 count="${2:-200}"
 bin="$(cd "$build/cli" 2>/dev/null && pwd)/bumpkit"
 [[ -x "$bin" ]] || { echo "no $build/cli/bumpkit: build first" >&2; exit 1; }
+# Provenance for the report: the commit the build was configured from.
+src="$(sed -n 's/^CMAKE_HOME_DIRECTORY:INTERNAL=//p' "$build/CMakeCache.txt" 2>/dev/null)"
+commit="$(git -C "${src:-.}" rev-parse --short HEAD 2>/dev/null || echo unknown)"
+[[ -z "$(git -C "${src:-.}" status --porcelain -- src include cli CMakeLists.txt 2>/dev/null)" ]] ||
+  commit="$commit + uncommitted source changes"
+load0="$(cut -d' ' -f1-3 /proc/loadavg)"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/in"
@@ -35,8 +41,13 @@ t2=$(now)
 t3=$(now)
 "$bin" batch "$work/in" --out "$work/batch/{stem}.png" --jobs 2 --quiet -- "${first[@]}" "${rest[@]}"
 t4=$(now)
-# The same bytes whichever way (the same chain, so the same hash in the metadata too).
-cmp -s "$work/batch/h1.png" "$work/xargs_h1.png" && same=yes || same=no
+# The same bytes whichever way (the same chain, so the same hash in the metadata
+# too): every output of the three ways is compared.
+same=yes
+for f in "$work"/in/*.png; do
+  b="$(basename "$f")"
+  cmp -s "$work/batch/$b" "$work/xargs_$b" && cmp -s "$work/batch/$b" "$work/seq_$b" || { same=no; break; }
+done
 
 seq_s=$(elapsed "$t0" "$t1"); xargs_s=$(elapsed "$t1" "$t2"); batch_s=$(elapsed "$t2" "$t3"); again_s=$(elapsed "$t3" "$t4")
 printf '| way | seconds | files/s | vs one at a time |\n|---|---:|---:|---:|\n'
@@ -45,4 +56,4 @@ for row in "one invocation per file, one at a time:$seq_s" "xargs -P2 over singl
   printf '| %s | %.2f | %.1f | %.2fx |\n' "$name" "$s" "$(echo "$count / $s" | bc -l)" "$(echo "$seq_s / $s" | bc -l)"
 done
 echo
-echo "$count files of 1024x1024, $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')), load $(cut -d' ' -f1-3 /proc/loadavg); batch output byte-identical to the single-file output: $same"
+echo "$count files of 1024x1024, $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')), build of $commit, $(date -u '+%Y-%m-%d %H:%M UTC'), load $load0 at start and $(cut -d' ' -f1-3 /proc/loadavg) at the end; all $count outputs byte-identical across the three ways: $same"

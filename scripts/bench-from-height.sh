@@ -21,70 +21,28 @@
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-BUILD=${BUILD_DIR:-$ROOT/build}
-BUMPKIT=$BUILD/cli/bumpkit
-BENCH=$BUILD/tests/bumpkit_bench
-PY=/usr/bin/python3  # Debian's python: has cv2 and numpy (a pyenv python3 may not)
-DOC=$ROOT/docs/performance.md
+BENCH_NAME=bench-from-height
+# shellcheck source=bench-lib.sh
+source "$ROOT/scripts/bench-lib.sh"
 RUNS=${RUNS:-5}
 OCV_REPS=${OCV_REPS:-9}
 SIZE=4096
 LEVEL=6  # PNG zlib level for every writer (OIIO's PNG default)
-WRITE_DOC=1
 
-die() {
-  echo "bench-from-height: error: $*" >&2
-  exit 1
-}
-log() { echo "bench-from-height: $*" >&2; }
-
-for arg in "$@"; do
-  case $arg in
-  --no-doc) WRITE_DOC=0 ;;
-  -h | --help)
-    sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d; s/^# \{0,1\}//'
-    exit 0
-    ;;
-  *) die "unknown argument '$arg' (try --help)" ;;
-  esac
-done
+bench_args "$@"
 if ! [[ $RUNS =~ ^[0-9]+$ ]] || ((RUNS < 5)); then die "RUNS must be an integer >= 5 (got '$RUNS')"; fi
 if ! [[ $OCV_REPS =~ ^[0-9]+$ ]] || ((OCV_REPS < 3)); then die "OCV_REPS must be an integer >= 3"; fi
 
 # --- preconditions ----------------------------------------------------------
-[[ -f $BUILD/CMakeCache.txt ]] ||
-  die "no build in $BUILD. Build first:
-  cmake -S $ROOT -B $BUILD -G Ninja -DCMAKE_BUILD_TYPE=Release && cmake --build $BUILD"
-[[ -x $BUMPKIT ]] || die "$BUMPKIT is missing: run cmake --build $BUILD"
-[[ -x $BENCH ]] || die "$BENCH is missing (needs libbenchmark-dev at configure time): run cmake --build $BUILD"
-BUILD_TYPE=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
-# The sources the build was configured from (usually $ROOT): provenance below.
-SRC=$(sed -n 's/^CMAKE_HOME_DIRECTORY:INTERNAL=//p' "$BUILD/CMakeCache.txt")
-SRC=${SRC:-$ROOT}
-[[ $BUILD_TYPE == Release ]] ||
-  log "WARNING: $BUILD is a '${BUILD_TYPE:-no type}' build; published figures should come from Release"
-if grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja' "$BUILD/CMakeCache.txt"; then
-  stale=$(cmake --build "$BUILD" -- -n 2>/dev/null | grep -c '^\[' || true)
-  ((stale == 0)) || die "$BUILD is out of date ($stale build steps pending): run cmake --build $BUILD"
-fi
+bench_check_build --whole-build bumpkit_cli bumpkit_bench
 for tool in oiiotool hyperfine; do
   command -v "$tool" >/dev/null || die "$tool not found: run scripts/install-deps.sh --bench"
 done
 [[ -x /usr/bin/time ]] || die "GNU time (/usr/bin/time) not found: run scripts/install-deps.sh --bench"
-"$PY" -c 'import cv2, numpy' 2>/dev/null ||
-  die "$PY cannot import cv2/numpy: run scripts/install-deps.sh --bench"
-
-TMP=$(mktemp -d "${TMPDIR:-/tmp}/bumpkit-bench.XXXXXX")
-trap 'rm -rf "$TMP"' EXIT
-trap 'exit 130' INT TERM
+bench_need_python cv2 numpy -- run scripts/install-deps.sh --bench
+bench_tmp bumpkit-bench
 cd "$TMP"
-
-cpu_stat() { awk '/^cpu /{t=0; for(i=2;i<=NF;i++) t+=$i; print t, $9}' /proc/stat; }
-read -r T0 S0 < <(cpu_stat)
-START=$(date +%s)
-LOAD0=$(cut -d' ' -f1-3 /proc/loadavg)
-awk -v n="$(nproc)" '{exit !($1 > n / 2)}' /proc/loadavg &&
-  log "WARNING: load average ${LOAD0%% *} on $(nproc) cores: other work is running, figures will be noisy"
+bench_start
 
 # --- 1 + 5: kernel in memory ------------------------------------------------
 # BM_FromHeight args: size/threads/simd(1=auto)/type(1=u16)/kernel(1=sobel).
@@ -135,49 +93,25 @@ log "OpenCV baseline: $OCV_REPS repetitions after a warm-up..."
 "$PY" "$ROOT/scripts/opencv_baseline.py" --input h.png --reps "$OCV_REPS" --check n.png --json \
   >"$TMP/opencv.json"
 
-read -r T1 S1 < <(cpu_stat)
-export BK_STEAL_PCT BK_SECONDS BK_LOAD0
-BK_STEAL_PCT=$(awk -v a="$S0" -v b="$S1" -v c="$T0" -v d="$T1" 'BEGIN{printf "%.1f", 100*(b-a)/(d-c)}')
-BK_SECONDS=$(($(date +%s) - START))
-BK_LOAD0=$LOAD0
-BK_LOAD1=$(cut -d' ' -f1 /proc/loadavg)
-export BK_LOAD1
+bench_stop
 
 # --- report -----------------------------------------------------------------
-export BK_DATE BK_NPROC BK_CPU BK_BUILD_TYPE BK_COMMIT BK_COMMAND BK_LEVEL BK_SIZE BK_RUNS
-BK_DATE=$(date -u '+%Y-%m-%d %H:%M UTC')
-BK_NPROC=$(nproc)
-BK_CPU=$(lscpu | sed -n 's/^Model name: *//p' | head -n1)
-BK_BUILD_TYPE=$BUILD_TYPE
-BK_COMMIT=$(git -C "$SRC" rev-parse --short HEAD 2>/dev/null || echo "unknown commit")
-if [[ -n $(git -C "$SRC" status --porcelain -- src include cli tests cmake CMakeLists.txt 2>/dev/null) ]]; then
-  BK_COMMIT="$BK_COMMIT + uncommitted source changes"
-fi
-BK_COMMAND="scripts/bench-from-height.sh${*:+ $*}"
-[[ $RUNS != 5 ]] && BK_COMMAND="RUNS=$RUNS $BK_COMMAND"
-[[ $OCV_REPS != 9 ]] && BK_COMMAND="OCV_REPS=$OCV_REPS $BK_COMMAND"
-[[ $BUILD != "$ROOT/build" ]] && BK_COMMAND="BUILD_DIR=$BUILD $BK_COMMAND"
-BK_LEVEL=$LEVEL BK_SIZE=$SIZE BK_RUNS=$RUNS
+bench_provenance src include cli tests cmake CMakeLists.txt
+bench_command RUNS=5 OCV_REPS=9
+export BK_LEVEL=$LEVEL BK_SIZE=$SIZE BK_RUNS=$RUNS
 
-"$PY" - "$TMP" >"$TMP/report.md" <<'PYEOF'
-import json, os, re, statistics, sys
+bench_report <<'PYEOF'
+import statistics
 
-tmp = sys.argv[1]
-env = os.environ
 size = int(env["BK_SIZE"])
 mpix4k = size * size * 1e-6
 
-# Google Benchmark medians, keyed by run_name without the fixed suffix.
-bench = {}
-for b in json.load(open(f"{tmp}/bench.json"))["benchmarks"]:
-    if b.get("run_type") == "aggregate" and b.get("aggregate_name") in ("median", "cv"):
-        key = b["run_name"].split("/min_warmup_time")[0]
-        bench.setdefault(key, {})[b["aggregate_name"]] = b
+load_bench("bench.json")
 def kern(size, threads):
-    return bench[f"BM_FromHeight/{size}/{threads}/1/1/1"]
+    return get(f"BM_FromHeight/{size}/{threads}/1/1/1")
 k2 = kern(size, 2)["median"]["Mpix/s"]
 k1 = kern(size, 1)["median"]["Mpix/s"]
-mem = bench[f"BM_Memcpy/{size}"]["median"]["Mpix/s"]
+mem = mpix(f"BM_Memcpy/{size}")
 def cv_pct(entry):  # coefficient of variation of the real time, in %
     return 100 * entry["cv"]["real_time"]
 
@@ -213,7 +147,7 @@ w(f"| bumpkit kernel, 2 threads | {k2:.0f} Mpix/s ({kc2['median']['real_time']:.
   f"| {k2 / mem:.2f}x BM_Memcpy |")
 w(f"| bumpkit kernel, 1 thread | {k1:.0f} Mpix/s ({kc1['median']['real_time']:.1f} ms, cv {cv_pct(kc1):.1f}%) "
   f"| {k1 / mem:.2f}x BM_Memcpy; 2 threads = {k2 / k1:.2f}x 1 thread |")
-mc = bench[f"BM_Memcpy/{size}"]
+mc = get(f"BM_Memcpy/{size}")
 w(f"| BM_Memcpy of the kernel's bytes (copies 10 B/pixel = 4 in + 6 out) | {mem:.0f} Mpix/s ({mem * 10 / 1e3:.1f} GB/s copied, "
   f"cv {cv_pct(mc):.1f}%) | yardstick |")
 w(f"| OpenCV {ocv['cv2_version']} `cv2.Sobel` + numpy {ocv['numpy_version']} "
@@ -271,24 +205,5 @@ w(f"Derived: time per pixel is **{'flat' if flat else 'not flat'}** (max/min {sp
   f"so both do the same work.")
 print("\n".join(out))
 PYEOF
-
-cat "$TMP/report.md"
-
-if ((WRITE_DOC)); then
-  "$PY" - "$DOC" "$TMP/report.md" <<'PYEOF'
-import os, re, sys
-doc, report = sys.argv[1], open(sys.argv[2]).read().rstrip("\n")
-begin, end = "<!-- from-height:begin -->", "<!-- from-height:end -->"
-block = f"{begin}\n{report}\n{end}"
-text = open(doc).read() if os.path.exists(doc) else "# Performance\n"
-if begin in text and end in text:
-    text = re.sub(re.escape(begin) + r".*?" + re.escape(end), lambda m: block, text, count=1,
-                  flags=re.S)
-else:
-    text = text.rstrip("\n") + "\n\n## from-height\n\nRegenerate with `scripts/bench-from-height.sh`.\n\n" \
-           + block + "\n"
-open(doc, "w").write(text)
-PYEOF
-  log "updated ${DOC#"$ROOT"/}"
-fi
-log "done in $(($(date +%s) - START)) s"
+bench_write_doc from-height
+bench_done

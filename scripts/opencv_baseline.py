@@ -16,13 +16,14 @@ Run with Debian's /usr/bin/python3 (python3-opencv, python3-numpy); a pyenv
 
 --check compares the result with bumpkit's normal map of the same heights
 (default options) away from the border, to show both do the same work.
+
+The timing loop and the output are scripts/numpy_shade_baseline.py's
+(time_runs, print_report; imported from the same folder), so both baselines
+are timed and reported alike.
 """
 
 import argparse
-import json
-import statistics
 import sys
-import time
 
 try:
     import cv2
@@ -31,11 +32,15 @@ except ImportError as e:  # pragma: no cover
     sys.exit(f"opencv_baseline.py: {e}; run it with /usr/bin/python3 "
              "(apt-get install python3-opencv python3-numpy)")
 
-# bumpkit's default: strength 1/64 (height range / texture width), so the
-# gain per texel is k = width / 64. cv2.Sobel ksize 3 is unnormalized: its
+sys.dont_write_bytecode = True  # no scripts/__pycache__ from the import below
+from numpy_shade_baseline import print_report, time_runs, timing_text  # noqa: E402 (same folder)
+
+# bumpkit's default: strength 1/32 (height range / texture width,
+# kDefaultStrength in include/bumpkit/height_to_normal.hpp), so the gain per
+# texel is k = width / 32. cv2.Sobel ksize 3 is unnormalized: its
 # taps [1 2 1] x [-1 0 1] sum to 8 times the slope per texel, so divide by 8
 # to be in bumpkit's slope units (folded into k: costs nothing).
-DEFAULT_STRENGTH = 1.0 / 64.0
+DEFAULT_STRENGTH = 1.0 / 32.0
 SOBEL3_GAIN = 8.0
 
 
@@ -90,40 +95,19 @@ def main():
     h = load_heights(args)
     height, width = h.shape
     k = np.float32(args.strength * width / SOBEL3_GAIN)
-    out = height_to_normal_u16(h, k)  # warm-up
-    times = []
-    for _ in range(args.reps):
-        t0 = time.perf_counter()
-        out = height_to_normal_u16(h, k)
-        times.append(time.perf_counter() - t0)
-    med = statistics.median(times)
-    pixels = width * height
+    out, timing = time_runs(lambda: height_to_normal_u16(h, k), args.reps, width, height)
     result = {
-        "width": width,
-        "height": height,
-        "reps": args.reps,
-        "median_s": med,
-        "min_s": min(times),
-        "max_s": max(times),
-        "mpix_per_s": pixels / med * 1e-6,
+        **timing,
         "cv2_threads": cv2.getNumThreads(),
         "cv2_version": cv2.__version__,
         "numpy_version": np.__version__,
     }
-    if args.check:
-        result["max_code_diff_rgb"] = check(out, args.check)
-    if args.json:
-        print(json.dumps(result))
-    else:
-        print(f"OpenCV {cv2.__version__} ({cv2.getNumThreads()} threads), numpy {np.__version__}: "
-              f"{width}x{height}, median {med * 1e3:.1f} ms of {args.reps} "
-              f"(min {min(times) * 1e3:.1f}, max {max(times) * 1e3:.1f}) = "
-              f"{result['mpix_per_s']:.1f} Mpix/s")
-        if args.check:
-            print(f"max difference to {args.check} (16-bit codes, interior): "
-                  f"R {result['max_code_diff_rgb'][0]}, G {result['max_code_diff_rgb'][1]}, "
-                  f"B {result['max_code_diff_rgb'][2]}")
-
+    print_report(result, args,
+                 f"OpenCV {cv2.__version__} ({cv2.getNumThreads()} threads), numpy "
+                 f"{np.__version__}: {width}x{height}, {timing_text(timing)}",
+                 "max_code_diff_rgb", lambda: check(out, args.check),
+                 lambda d: f"max difference to {args.check} (16-bit codes, interior): "
+                           f"R {d[0]}, G {d[1]}, B {d[2]}")
 
 if __name__ == "__main__":
     main()
