@@ -12,6 +12,7 @@ endif()
 
 option(BUMPKIT_WERROR "Treat warnings as errors (CI)" OFF)
 option(BUMPKIT_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
+option(BUMPKIT_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only)" OFF)
 option(BUMPKIT_BUILD_TESTS "Build the test suites" ON)
 option(BUMPKIT_BUILD_BENCH "Build the Google Benchmark suites" ON)
 
@@ -33,6 +34,9 @@ configure_file(cmake/version.hpp.in
 
 add_subdirectory(src)
 add_subdirectory(cli)
+if(BUMPKIT_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(BUMPKIT_BUILD_TESTS)
   enable_testing()

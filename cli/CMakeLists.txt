@@ -1,7 +1,9 @@
-add_executable(bumpkit_cli
-  main.cpp
+# Everything but main() is an object library, so the fuzz harnesses can link
+# the real command-line parsing (fuzz/).
+add_library(bumpkit_cli_objects OBJECT
   common.cpp
   guard.cpp
+  manifest.cpp
   parse_chain.cpp
   scene_options.cpp
   chain.cpp
@@ -13,6 +15,10 @@ add_executable(bumpkit_cli
   cmd_shade.cpp
   cmd_synth.cpp
 )
+target_link_libraries(bumpkit_cli_objects PUBLIC bumpkit::bumpkit CLI11::CLI11 bumpkit_warnings)
+target_include_directories(bumpkit_cli_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(bumpkit_cli_objects PUBLIC BUMPKIT_BUILD_TYPE="$<IF:$<CONFIG:>,unknown,$<CONFIG>>")
+
+add_executable(bumpkit_cli main.cpp)
 set_target_properties(bumpkit_cli PROPERTIES OUTPUT_NAME bumpkit)
-target_link_libraries(bumpkit_cli PRIVATE bumpkit::bumpkit CLI11::CLI11 bumpkit_warnings)
-target_compile_definitions(bumpkit_cli PRIVATE BUMPKIT_BUILD_TYPE="$<IF:$<CONFIG:>,unknown,$<CONFIG>>")
+target_link_libraries(bumpkit_cli PRIVATE bumpkit_cli_objects)

@@ -21,3 +21,11 @@ if(BUMPKIT_SANITIZE)
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+if(BUMPKIT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "BUMPKIT_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # Coverage instrumentation everywhere; only the harnesses link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()

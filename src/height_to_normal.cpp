@@ -81,38 +81,49 @@ BUMPKIT_INLINE float scaled(float v) {
         return static_cast<float>(Tap) * v;
 }
 
-template <const std::array<int, 9>& Taps, int R, int Sign, int K, class F>
+// Taps are named by kernel and row (smooth or derive), not by the array
+// itself: clang 14 does not take a member of a reference template argument
+// (K.smooth) as a template argument of its own.
+template <const KernelTaps& Kn, bool Smooth>
+constexpr const std::array<int, 9>& taps_of() {
+    if constexpr (Smooth)
+        return Kn.smooth;
+    else
+        return Kn.derive;
+}
+
+template <const KernelTaps& Kn, bool Smooth, int R, int Sign, int K, class F>
 BUMPKIT_INLINE float pairs_from(float acc, const F& value) {
     if constexpr (K > R) {
         return acc;
     } else {
-        constexpr int t = Taps[R + K];
+        constexpr int t = taps_of<Kn, Smooth>()[R + K];
         if constexpr (t == 0) {
-            return pairs_from<Taps, R, Sign, K + 1>(acc, value);
+            return pairs_from<Kn, Smooth, R, Sign, K + 1>(acc, value);
         } else {
             const float pair = Sign > 0 ? value(R + K) + value(R - K) : value(R + K) - value(R - K);
-            return pairs_from<Taps, R, Sign, K + 1>(acc + scaled<t>(pair), value);
+            return pairs_from<Kn, Smooth, R, Sign, K + 1>(acc + scaled<t>(pair), value);
         }
     }
 }
 
 // Smoothing: s0 v0 + pairs (s0 != 0 is not required: central has s = 0 1 0).
-template <const std::array<int, 9>& Taps, int R, class F>
+template <const KernelTaps& Kn, int R, class F>
 BUMPKIT_INLINE float smooth(const F& value) {
-    static_assert(symmetric(Taps, R, 1), "smoothing taps must be symmetric");
-    constexpr int t0 = Taps[R];
+    static_assert(symmetric(Kn.smooth, R, 1), "smoothing taps must be symmetric");
+    constexpr int t0 = Kn.smooth[R];
     static_assert(t0 != 0, "smoothing needs a centre tap");
-    return pairs_from<Taps, R, 1, 1>(scaled<t0>(value(R)), value);
+    return pairs_from<Kn, true, R, 1, 1>(scaled<t0>(value(R)), value);
 }
 
 // Derivative: pairs only (the centre tap is zero).
-template <const std::array<int, 9>& Taps, int R, class F>
+template <const KernelTaps& Kn, int R, class F>
 BUMPKIT_INLINE float derive(const F& value) {
-    static_assert(symmetric(Taps, R, -1), "derivative taps must be antisymmetric");
-    constexpr int t1 = Taps[R + 1];
+    static_assert(symmetric(Kn.derive, R, -1), "derivative taps must be antisymmetric");
+    constexpr int t1 = Kn.derive[R + 1];
     static_assert(t1 != 0, "derivative needs a first tap");
     const float first = scaled<t1>(value(R + 1) - value(R - 1));
-    return pairs_from<Taps, R, -1, 2>(first, value);
+    return pairs_from<Kn, false, R, -1, 2>(first, value);
 }
 
 // Vertical pass: S[x] = smooth . column, D[x] = derive . column, then padding.
@@ -126,8 +137,8 @@ BUMPKIT_INLINE void vertical(const Plan& p, int y, float* __restrict s, float* _
     const int w = p.height.width;
     for (int x = 0; x < w; ++x) {
         auto column = [&](int j) { return rows[static_cast<std::size_t>(j)][x]; };
-        s[x] = smooth<K.smooth, R>(column);
-        d[x] = derive<K.derive, R>(column);
+        s[x] = smooth<K, R>(column);
+        d[x] = derive<K, R>(column);
     }
     for (int i = 1; i <= R; ++i) {
         s[-i] = s[detail::resolve_edge(-i, w, p.edge)];
@@ -143,7 +154,7 @@ BUMPKIT_INLINE std::pair<float, float> horizontal(const float* s, const float* d
     constexpr int R = K.radius;
     auto sv = [&](int k) { return s[x + k - R]; };
     auto dv = [&](int k) { return d[x + k - R]; };
-    return {derive<K.derive, R>(sv), smooth<K.smooth, R>(dv)};
+    return {derive<K, R>(sv), smooth<K, R>(dv)};
 }
 
 // Stored sample of a signed component (T integer: unorm code; float: as is).

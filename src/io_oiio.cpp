@@ -129,6 +129,30 @@ Status load_stdin() {
 
 std::string lower_extension(const std::string& path);
 
+// The OIIO plugin for a file, from its first bytes (TGA, which has no
+// signature, from its name); "" when it is none bumpkit reads.
+std::string sniff_format(const std::string& path) {
+    unsigned char b[16] = {};
+    std::size_t n = 0;
+    if (std::ifstream f(path, std::ios::binary); f) {
+        f.read(reinterpret_cast<char*>(b), sizeof b);
+        n = static_cast<std::size_t>(f.gcount());
+    }
+    auto starts = [&](std::initializer_list<unsigned char> magic) {
+        return n >= magic.size() && std::equal(magic.begin(), magic.end(), b);
+    };
+    if (detail::is_png_signature(b, n)) return "png";
+    if (starts({0x76, 0x2f, 0x31, 0x01})) return "openexr";
+    if (starts({'I', 'I', 42, 0}) || starts({'M', 'M', 0, 42})) return "tiff";
+    if (starts({0xff, 0xd8, 0xff})) return "jpeg";
+    if (starts({'B', 'M'})) return "bmp";
+    if (starts({'D', 'D', 'S', ' '})) return "dds";
+    if (starts({'#', '?'})) return "hdr";
+    if (n >= 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') return "pnm";
+    if (lower_extension(path) == ".tga") return "targa";
+    return {};
+}
+
 // Refuses files whose container layout a decoder would trust too far (see
 // format_guard.hpp); only PNG needs it with the decoders OIIO 2.4 uses.
 Status check_layout(const std::string& path) {
@@ -183,7 +207,23 @@ ImageInput::unique_ptr open_input(const std::string& path, Status& status) {
             return nullptr;
         }
     } else {
-        in = ImageInput::open(path, &config);
+        const std::string format = sniff_format(path);
+        if (format.empty()) {
+            status = input_error(path,
+                                 "not a readable image: the content is not PNG, OpenEXR, "
+                                 "TIFF, JPEG, BMP, DDS, HDR or PNM (and the name does not "
+                                 "end in .tga)");
+            return nullptr;
+        }
+        // Only the plugin of the recognised format: OIIO's own fallback would
+        // hand an unrecognised file to every plugin it has (GDAL, FFmpeg,
+        // DICOM, ...), each a parser exposed to untrusted bytes.
+        in = ImageInput::create(format, false, &config);
+        ImageSpec spec;
+        if (in && !in->open(path, spec, config)) {
+            status = input_error(path, "not a readable image: " + one_line(in->geterror()));
+            return nullptr;
+        }
     }
     if (!in) status = input_error(path, "not a readable image: " + one_line(OIIO::geterror()));
     return in;
