@@ -19,6 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (bumpkit::detail::is_png_signature(data, size)) {
         (void)bumpkit::detail::png_layout_problem(read, size);
     }
+    const std::string exr = bumpkit::detail::exr_header_problem(read, size);
+    BUMPKIT_FUZZ_CHECK(exr.empty() || exr.rfind("corrupt OpenEXR", 0) == 0);
     const std::string problem = bumpkit::detail::tga_colormap_problem(read, size);
     BUMPKIT_FUZZ_CHECK(problem.empty() || problem.rfind("corrupt TGA", 0) == 0);
     std::string png("\x89PNG\r\n\x1a\n", 8);

@@ -31,8 +31,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         f.write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
     }
     bumpkit::ReadOptions o;
-    o.max_pixels = 1u << 22;  // keep each execution small; the limit itself is under test too
-    o.max_memory = 256u << 20;
+    // Small limits keep each execution fast (a mutated header claiming 2048x2048
+    // would otherwise cost a 64 MB buffer per run); the checks are under test too.
+    o.max_pixels = 1u << 16;
+    o.max_memory = 16u << 20;
     auto img = bumpkit::read_image(path, o);
     if (img.ok()) {
         const auto& v = img.value();

@@ -84,6 +84,57 @@ std::string png_layout_problem(const ReadAt& read, std::uint64_t size) {
     return {};
 }
 
+std::string exr_header_problem(const ReadAt& read, std::uint64_t size) {
+    unsigned char head[8];
+    if (size < 8 || read(0, head, 8) != 8) return {};
+    const bool multipart = (head[5] & 0x10) != 0;                   // version flags, bit 12
+    const std::size_t max_name = (head[5] & 0x04) != 0 ? 256 : 32;  // long-names flag, bit 10
+    std::uint64_t pos = 8;
+    Stream in(read, pos, size);
+    // Reads a NUL-terminated name of at most max_name bytes; false at the end.
+    auto name = [&](std::string& out) {
+        out.clear();
+        for (;;) {
+            const int c = in.next();
+            if (c < 0) return false;
+            ++pos;
+            if (c == 0) return true;
+            if (out.size() >= max_name) return false;
+            out += static_cast<char>(c);
+        }
+    };
+    for (int part = 0;; ++part) {
+        std::string attr, type;
+        int attributes = 0;
+        for (;;) {
+            if (!name(attr)) return {};  // truncated or odd: the decoder says so
+            if (attr.empty()) break;     // end of this header
+            if (!name(type)) return {};
+            unsigned char b[4];
+            for (auto& c : b) {
+                const int v = in.next();
+                if (v < 0) return {};
+                c = static_cast<unsigned char>(v);
+            }
+            pos += 4;
+            const std::int64_t length = static_cast<std::int32_t>(
+                std::uint32_t{b[0]} | (std::uint32_t{b[1]} << 8) | (std::uint32_t{b[2]} << 16) |
+                (std::uint32_t{b[3]} << 24));
+            if (length < 0 || static_cast<std::uint64_t>(length) > size - pos)
+                return "corrupt OpenEXR header: attribute '" + attr + "' (" + type + ") claims " +
+                       std::to_string(length) + " bytes, the file has " +
+                       std::to_string(size - pos) + " left";
+            for (std::int64_t k = 0; k < length; ++k)
+                if (in.next() < 0) return {};
+            pos += static_cast<std::uint64_t>(length);
+            ++attributes;
+        }
+        // A multi-part file ends its list of headers with an empty one.
+        if (!multipart || attributes == 0) break;
+    }
+    return {};
+}
+
 std::string tga_colormap_problem(const ReadAt& read, std::uint64_t size) {
     unsigned char h[18];
     if (size < 18 || read(0, h, 18) != 18) return {};

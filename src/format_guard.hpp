@@ -29,6 +29,13 @@ bool is_png_signature(const unsigned char* bytes, std::size_t n) noexcept;
 /// bytes, the file ends 27 bytes later". Pixel data is not decoded.
 std::string png_layout_problem(const ReadAt& read, std::uint64_t size);
 
+/// "" when every attribute of an OpenEXR header (each header of a multi-part
+/// file) fits in the file of `size` bytes, else the cause. OpenEXR 3.1
+/// allocates what an attribute's size field claims before reading it: a
+/// 781-byte file claiming a 1.9 GB string took 1.9 GB and 6 s (found by
+/// fuzz_image_read).
+std::string exr_header_problem(const ReadAt& read, std::uint64_t size);
+
 /// "" when every colour index of a colour-mapped TGA (types 1 and 9) of
 /// `size` bytes lies inside its colour map, else the cause. Other TGA types
 /// pass; truncation is left to the decoder.

@@ -158,15 +158,18 @@ std::string sniff_format(const std::string& path) {
 Status check_layout(const std::string& path) {
     if (path == "-") {
         const auto& b = stdin_image().bytes;
-        if (!detail::is_png_signature(b.data(), b.size())) return {};
-        const auto problem = detail::png_layout_problem(
-            [&](std::uint64_t off, unsigned char* dst, std::size_t n) -> std::size_t {
-                if (off >= b.size()) return 0;
-                n = std::min<std::size_t>(n, b.size() - off);
-                std::copy_n(b.data() + off, n, dst);
-                return n;
-            },
-            b.size());
+        const detail::ReadAt read = [&](std::uint64_t off, unsigned char* dst,
+                                        std::size_t n) -> std::size_t {
+            if (off >= b.size()) return 0;
+            n = std::min<std::size_t>(n, b.size() - off);
+            std::copy_n(b.data() + off, n, dst);
+            return n;
+        };
+        std::string problem;
+        if (detail::is_png_signature(b.data(), b.size()))
+            problem = detail::png_layout_problem(read, b.size());
+        else if (stdin_image().extension == ".exr")
+            problem = detail::exr_header_problem(read, b.size());
         return problem.empty() ? Status{} : input_error(path, problem);
     }
     std::ifstream f(path, std::ios::binary);
@@ -182,8 +185,11 @@ Status check_layout(const std::string& path) {
     };
     unsigned char sig[8];
     std::string problem;
-    if (read(0, sig, sizeof sig) == sizeof sig && detail::is_png_signature(sig, sizeof sig))
+    const bool whole = read(0, sig, sizeof sig) == sizeof sig;
+    if (whole && detail::is_png_signature(sig, sizeof sig))
         problem = detail::png_layout_problem(read, size);
+    else if (whole && sig[0] == 0x76 && sig[1] == 0x2f && sig[2] == 0x31 && sig[3] == 0x01)
+        problem = detail::exr_header_problem(read, size);
     else if (lower_extension(path) == ".tga")
         problem = detail::tga_colormap_problem(read, size);
     return problem.empty() ? Status{} : input_error(path, problem);

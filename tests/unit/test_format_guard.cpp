@@ -112,3 +112,44 @@ TEST(FormatGuard, ColourIndexOutsideTheMapIsRefused) {
     // A truncated index stream is left to the decoder.
     EXPECT_EQ(tga_problem(tga(1, 4, 4, 0, "\x00\x01")), "");
 }
+
+namespace {
+
+std::string le32(std::int32_t v) {
+    const auto u = static_cast<std::uint32_t>(v);
+    return {static_cast<char>(u), static_cast<char>(u >> 8), static_cast<char>(u >> 16),
+            static_cast<char>(u >> 24)};
+}
+
+std::string exr_attr(const std::string& name, const std::string& type, std::int32_t size,
+                     const std::string& value) {
+    return name + '\0' + type + '\0' + le32(size) + value;
+}
+
+const std::string kExrMagic("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+
+std::string exr_problem(const std::string& f) {
+    return bumpkit::detail::exr_header_problem(reader(f), f.size());
+}
+
+}  // namespace
+
+TEST(FormatGuard, ExrAttributesThatFitPass) {
+    const std::string f = kExrMagic + exr_attr("comment", "string", 5, "hello") +
+                          exr_attr("pixelAspectRatio", "float", 4, "abcd") + '\0' + "offsets...";
+    EXPECT_EQ(exr_problem(f), "");
+    // Truncated inside a name: left to the decoder.
+    EXPECT_EQ(exr_problem(kExrMagic + "comm"), "");
+}
+
+TEST(FormatGuard, ExrAttributeClaimingMoreThanTheFileIsRefused) {
+    // The fuzz finding: a string attribute whose size field claims 1.9 GB.
+    const std::string f =
+        kExrMagic + exr_attr("bumpkit:polar:bits", "string", 1868759040, "mpression...") + '\0';
+    const std::string p = exr_problem(f);
+    EXPECT_NE(p.find("attribute 'bumpkit:polar:bits' (string) claims 1868759040 bytes"),
+              std::string::npos)
+        << p;
+    EXPECT_NE(exr_problem(kExrMagic + exr_attr("x", "int", -4, "") + '\0').find("claims -4"),
+              std::string::npos);
+}
