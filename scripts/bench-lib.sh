@@ -190,8 +190,8 @@ bench_gbench_cmd() {
 # Helpers: env (os.environ), tmp, load_bench(*files) fills `bench` with the
 # Google Benchmark median and cv aggregates keyed by name and args (without
 # the fixed suffixes min_warmup_time, real_time, iterations); get(key),
-# mpix(key), ms(key), cv(key) (of the time, in %), label(key); caution(w)
-# appends the load warning when the machine was busy.
+# mpix(key), ms(key), cv(key) (of the time, in %), label(key); caution(w,
+# cvs) appends a warning when the machine was busy or the timings noisy.
 bench_report() {
   { printf '%s\n' "$_BENCH_PY_HELPERS"; cat; } | BK_NAME=$BENCH_NAME "$PY" - "$TMP" >"$TMP/report.md"
 }
@@ -221,16 +221,32 @@ def ms(key): return get(key)["median"]["real_time"]
 def cv(key): return 100 * get(key)["cv"]["real_time"]
 def label(key): return get(key)["median"].get("label", "")
 
-def caution(w):
+def caution(w, cvs=None):
     # Busy: load before we start above half the cores, or at the end (which
-    # includes this run's own threads) above 1.5 times the cores.
+    # includes this run's own threads) above 1.5 times the cores. Noisy: the
+    # load average is a 1-minute mean and misses short bursts of other work
+    # (a build, a test run), which show as a large cv: above CV_NOISY % in any
+    # of cvs (benchmark -> cv of its time, in %).
     ncpu, l0, l1 = int(env["BK_NPROC"]), float(env["BK_LOAD0"].split()[0]), float(env["BK_LOAD1"])
-    if l0 > ncpu / 2 or l1 > 1.5 * ncpu:
-        w("")
-        w(f"**Caution:** load average {l0:.2f} at start and {l1:.2f} at the end on {ncpu} cores "
-          f"(this run's own threads add up to {ncpu}): other work shared the CPUs and memory, so "
-          f"absolute figures, thread scaling and cv are unreliable; ratios between rows are less "
-          f"affected, but the benchmarks did not run at the same time.")
+    busy = l0 > ncpu / 2 or l1 > 1.5 * ncpu
+    worst = max(cvs.items(), key=lambda kv: kv[1]) if cvs else None
+    noisy = worst is not None and worst[1] > CV_NOISY
+    if not (busy or noisy):
+        return
+    w("")
+    if busy:
+        why = (f"load average {l0:.2f} at start and {l1:.2f} at the end on {ncpu} cores "
+               f"(this run's own threads add up to {ncpu})")
+        if noisy:
+            why += f", and the largest cv is {worst[1]:.1f}% (`{worst[0]}`)"
+    else:
+        why = (f"the largest cv is {worst[1]:.1f}% (`{worst[0]}`) although the load average looked "
+               f"quiet ({l0:.2f} at start and {l1:.2f} at the end on {ncpu} cores; it is a 1-minute "
+               f"mean and misses short bursts)")
+    w(f"**Caution:** {why}: other work shared the CPUs and memory, so absolute figures, thread "
+      f"scaling and cv are unreliable; ratios between rows are less affected, but the benchmarks "
+      f"did not run at the same time.")
+CV_NOISY = 10.0
 PYEOF
 
 # bench_write_doc SECTION: prints $TMP/report.md and, unless --no-doc, puts it

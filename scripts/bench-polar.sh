@@ -105,7 +105,7 @@ w(f"Derived: the 16-bit conversion {speed}; it is **{p1 / libm:.1f}x faster than
   f"{mpix(polar(2, 1, KF)) / p2:.2f}x the 16-bit speed (every layout stores 8 B/texel in "
   f"memory: codes are held as floats). The table decode runs at {inv:.0f} Mpix/s = "
   f"{inv / mem:.2f}x memcpy and {inv / p2:.2f}x the forward conversion.")
-caution(w)
+caution(w, {key: cv(key) for key, _ in rows})
 print("\n".join(out))
 PYEOF
 bench_write_doc polar

@@ -217,7 +217,8 @@ w(f"Derived: fastest per scene: {'; '.join(parts)}. Memory traffic on plane-dir 
   f"{gbs(POLAR, 8):.1f} GB/s and polar-lut {gbs(LUT, 8):.1f} GB/s (8 B in), against "
   f"{mem_gbs:.1f} GB/s for memcpy (`{mem_key}`, {mpix(mem_key):.0f} Mpix/s of 20 B, cv "
   f"{cv(mem_key):.1f}%) right after: tbn reaches {100 * gbs(TBN, 12) / mem_gbs:.0f}% of it.")
-caution(w)
+# Every timing but the float64 reference's (1 iteration per repetition).
+caution(w, {k: cv(k) for k in bench if k != shade(size, 0, REF)})
 print("\n".join(out))
 PYEOF
 bench_write_doc shade
