@@ -38,7 +38,8 @@ public:
     const std::string& file() const noexcept { return file_; }
     const std::string& cause() const noexcept { return cause_; }
 
-    /// One line: "<what>: <file>: <cause>", without the empty parts.
+    /// One line: "<what>: <file>: <cause>", without the empty parts; control
+    /// characters (a newline in a file name) are written as \xNN.
     std::string message() const;
 
     /// Same error with a different `what` (the stage that reports it).

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <string>
 
+#include "bumpkit/status.hpp"
 #include "format_guard.hpp"
 
 namespace {
@@ -152,4 +153,12 @@ TEST(FormatGuard, ExrAttributeClaimingMoreThanTheFileIsRefused) {
         << p;
     EXPECT_NE(exr_problem(kExrMagic + exr_attr("x", "int", -4, "") + '\0').find("claims -4"),
               std::string::npos);
+}
+
+// A cause quoting a corrupt file's bytes (found by fuzz_image_read: an EXR
+// attribute name holding a newline) still makes a one-line message.
+TEST(FormatGuard, MessagesStayOneLine) {
+    const auto s = bumpkit::Status::error(bumpkit::ErrorCode::input, "read", "a\nb.exr",
+                                          "attribute 'x\ry' claims 5 bytes");
+    EXPECT_EQ(s.message(), "read: a\\x0ab.exr: attribute 'x\\x0dy' claims 5 bytes");
 }
