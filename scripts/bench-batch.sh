@@ -46,7 +46,10 @@ t4=$(now)
 same=yes
 for f in "$work"/in/*.png; do
   b="$(basename "$f")"
-  cmp -s "$work/batch/$b" "$work/xargs_$b" && cmp -s "$work/batch/$b" "$work/seq_$b" || { same=no; break; }
+  if ! cmp -s "$work/batch/$b" "$work/xargs_$b" || ! cmp -s "$work/batch/$b" "$work/seq_$b"; then
+    same=no
+    break
+  fi
 done
 
 seq_s=$(elapsed "$t0" "$t1"); xargs_s=$(elapsed "$t1" "$t2"); batch_s=$(elapsed "$t2" "$t3"); again_s=$(elapsed "$t3" "$t4")

@@ -22,7 +22,7 @@ set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BENCH_NAME=bench-from-height
-# shellcheck source=bench-lib.sh
+# shellcheck source=SCRIPTDIR/bench-lib.sh
 source "$ROOT/scripts/bench-lib.sh"
 RUNS=${RUNS:-5}
 OCV_REPS=${OCV_REPS:-9}

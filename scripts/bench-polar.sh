@@ -23,7 +23,7 @@ set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BENCH_NAME=bench-polar
-# shellcheck source=bench-lib.sh
+# shellcheck source=SCRIPTDIR/bench-lib.sh
 source "$ROOT/scripts/bench-lib.sh"
 REPS=${REPS:-5}
 

@@ -31,7 +31,7 @@ set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BENCH_NAME=bench-shade
-# shellcheck source=bench-lib.sh
+# shellcheck source=SCRIPTDIR/bench-lib.sh
 source "$ROOT/scripts/bench-lib.sh"
 REPS=${REPS:-3}
 NP_REPS=${NP_REPS:-7}
