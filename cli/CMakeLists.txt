@@ -9,6 +9,7 @@ add_library(bumpkit_cli_objects OBJECT
   chain.cpp
   cmd_batch.cpp
   cmd_bench.cpp
+  cmd_compare.cpp
   cmd_from_height.cpp
   cmd_lut.cpp
   cmd_polar.cpp

@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks
   clang-format         # formatting check run by the test suite
+  clang-14 libclang-rt-14-dev  # sanitizer + libFuzzer stage of scripts/test.sh
 )
 if [[ "${1:-}" == "--bench" ]]; then
   # Baselines for docs/performance.md: oiiotool (decode+encode cost),

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Quick start, part 2: install the Debian packages, build everything with
 # warnings as errors, and run the whole test suite (unit, golden, CLI,
-# formatting). This is what CI runs (.ci/run).
+# formatting). Then the same suite again under ASan + UBSan (clang 14), and
+# each libFuzzer harness for a short fixed budget. This is what CI runs
+# (.ci/run). BUMPKIT_SKIP_SANITIZERS=1 runs only the first stage.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -9,3 +11,19 @@ bash scripts/install-deps.sh
 cmake -S . -B build-ci -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUMPKIT_WERROR=ON
 cmake --build build-ci
 ctest --test-dir build-ci --output-on-failure -j "$(nproc)"
+
+[[ "${BUMPKIT_SKIP_SANITIZERS:-0}" == 1 ]] && exit 0
+
+# Stage 2: the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer
+# (any report fails the test: UBSan does not recover, ASan aborts), built with
+# clang so the same build also carries the libFuzzer harnesses (fuzz/).
+CXX=clang++-14 cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DBUMPKIT_SANITIZE=ON -DBUMPKIT_FUZZ=ON -DBUMPKIT_BUILD_BENCH=OFF \
+  -DBUMPKIT_FUZZ_SECONDS="${BUMPKIT_FUZZ_SECONDS:-15}"
+cmake --build build-sanitize
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
+# clang_format ran in stage 1; the fuzz harnesses run one after another.
+ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -LE fuzz -E '^clang_format$'
+ctest --test-dir build-sanitize --output-on-failure -L fuzz

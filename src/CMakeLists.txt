@@ -4,6 +4,7 @@ add_library(bumpkit STATIC
   bench_extremes.cpp
   bench_report.cpp
   color_ocio.cpp
+  compare.cpp
   atomic_file.cpp
   format_guard.cpp
   conventions.cpp

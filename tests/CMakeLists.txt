@@ -13,6 +13,7 @@ target_link_libraries(bumpkit_test_support PUBLIC bumpkit::bumpkit GTest::gtest 
 # Tier 1: analytic unit tests of the library.
 add_executable(bumpkit_unit_tests
   unit/test_bench.cpp
+  unit/test_compare.cpp
   unit/test_conventions.cpp
   unit/test_format_guard.cpp
   unit/test_height_to_normal.cpp
@@ -38,7 +39,7 @@ gtest_discover_tests(bumpkit_golden_tests DISCOVERY_TIMEOUT 60)
 add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_input.cpp
   cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp cli/test_cli_bench.cpp
   cli/test_cli_chain.cpp cli/test_cli_batch.cpp
-  cli/test_cli_hostile.cpp)
+  cli/test_cli_hostile.cpp cli/test_cli_compare.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)

@@ -3,6 +3,7 @@
 
 #include "bumpkit/bench.hpp"
 #include "bumpkit/color.hpp"
+#include "bumpkit/compare.hpp"
 #include "bumpkit/conventions.hpp"
 #include "bumpkit/enum_names.hpp"
 #include "bumpkit/execution.hpp"

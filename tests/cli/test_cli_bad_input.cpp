@@ -273,8 +273,10 @@ TEST(CliBadInput, HugeHeaderIsRefusedFromTheHeaderQuickly) {
     std::vector<RunResult> r;
     const auto start = std::chrono::steady_clock::now();
     {
-        ScopedLimit as(RLIMIT_AS, rlim_t{4} << 30);
-        ASSERT_TRUE(as.ok());
+        // Under ASan the shadow memory alone exceeds any address-space limit.
+        const bool limit = !under_address_sanitizer();
+        ScopedLimit as(RLIMIT_AS, limit ? rlim_t{4} << 30 : RLIM_INFINITY);
+        ASSERT_TRUE(!limit || as.ok());
         r = run_all({{"from-height", in, "-o", d1.out},
                      {"from-height", in, "-o", d2.out, "--max-pixels", "1099511627776"}});
     }

@@ -130,8 +130,14 @@ ScopedLimit::~ScopedLimit() {
 }
 
 bool under_address_sanitizer() {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__)  // GCC
     return true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)  // clang
+    return true;
+#else
+    return false;
+#endif
 #else
     return false;
 #endif

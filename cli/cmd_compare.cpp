@@ -1,0 +1,147 @@
+// bumpkit compare A B: angular error between normal maps, or per-channel error
+// in levels between images; exit 1 when outside --tolerance (for scripts and
+// CI), --heatmap OUT of the per-texel error.
+#include "common.hpp"
+
+namespace bumpkit::cli {
+namespace {
+
+constexpr int kCheckFailed = 1;  // README: "a check ran and failed"
+
+struct CompareArgs {
+    std::string a, b, heatmap, json;
+    CompareAs as = CompareAs::automatic;
+    YConvention y = YConvention::up;
+    std::optional<YConvention> y_b;
+    bool reconstruct_z = false;
+    std::optional<double> tolerance;
+    std::optional<double> heatmap_scale;
+    CommonOptions common;
+};
+
+std::string report_json(const CompareArgs& a, const CompareResult& r, bool pass) {
+    std::string s = "{\"a\": " + json_string(a.a) + ", \"b\": " + json_string(a.b) +
+                    ", \"as\": " + json_string(std::string(to_string(r.as)));
+    if (r.as == CompareAs::normals) {
+        const AngularError& e = r.angular;
+        s += ", \"texels\": " + std::to_string(e.texels) +
+             ", \"skipped\": " + std::to_string(e.skipped) + ", \"max_deg\": " + number(e.max_deg) +
+             ", \"mean_deg\": " + number(e.mean_deg) + ", \"rms_deg\": " + number(e.rms_deg) +
+             ", \"p99_deg\": " + number(e.p99_deg);
+    } else {
+        s += ", \"max_levels\": " + number(r.max_levels) + ", \"channels\": [";
+        for (std::size_t k = 0; k < r.channels.size(); ++k)
+            s += std::string(k ? ", " : "") +
+                 "{\"max_levels\": " + number(r.channels[k].max_levels) +
+                 ", \"mean_levels\": " + number(r.channels[k].mean_levels) +
+                 ", \"rms_levels\": " + number(r.channels[k].rms_levels) + "}";
+        s += "]";
+    }
+    if (a.tolerance) s += ", \"tolerance\": " + number(*a.tolerance);
+    s += std::string(", \"pass\": ") + (pass ? "true" : "false") + "}\n";
+    return s;
+}
+
+// The heatmap: float EXR of the values themselves, else 8-bit grey with 255
+// at the scale (--heatmap-scale, else the tolerance, else the maximum).
+Status write_heatmap(const CompareArgs& a, const CompareResult& r) {
+    const ConstImageView h = r.heatmap.view();
+    const bool exr = a.heatmap.size() >= 4 && a.heatmap.substr(a.heatmap.size() - 4) == ".exr";
+    WriteOptions w;
+    w.protected_paths = {a.a, a.b};
+    w.metadata = provenance("compare", std::string("as=") + std::string(to_string(r.as)));
+    if (exr) {
+        PixelBuffer px(PixelType::f32, h.width, h.height, 1);
+        for (int y = 0; y < h.height; ++y)
+            std::copy_n(h.row(y), h.width, px.row<float>(y));
+        w.type = PixelType::f32;
+        return write_image(a.heatmap, px, w);
+    }
+    const double worst = r.as == CompareAs::normals ? r.angular.max_deg : r.max_levels;
+    const double scale = a.heatmap_scale ? *a.heatmap_scale : a.tolerance ? *a.tolerance : worst;
+    PixelBuffer px(PixelType::u8, h.width, h.height, 1);
+    for (int y = 0; y < h.height; ++y)
+        for (int x = 0; x < h.width; ++x) {
+            const double e = h.row(y)[x];
+            const double v = scale > 0 ? e / scale : (e > 0 ? 1.0 : 0.0);
+            px.row<std::uint8_t>(y)[x] =
+                static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 1.0) * 255.0));
+        }
+    w.type = PixelType::u8;
+    return write_image(a.heatmap, px, w);
+}
+
+int run_compare(CompareArgs& a) {
+    std::vector<std::string> inputs{a.a, a.b};
+    if (Status s = check_report_path(a.json, a.heatmap, inputs); !s) return report(s);
+    auto ia = read_image(a.a, a.common.read);
+    if (!ia) return report(ia.status());
+    auto ib = read_image(a.b, a.common.read);
+    if (!ib) return report(ib.status());
+    CompareInput ca{ia.value().pixels.view(), ia.value().info.type, {a.y, a.reconstruct_z}};
+    CompareInput cb{
+        ib.value().pixels.view(), ib.value().info.type, {a.y_b.value_or(a.y), a.reconstruct_z}};
+    auto r = compare_images(ca, cb, a.as);
+    if (!r)
+        return report(
+            Status::error(r.status().code(), "compare", a.a + " and " + a.b, r.status().cause()));
+    const CompareResult& res = r.value();
+    const double worst = res.as == CompareAs::normals ? res.angular.max_deg : res.max_levels;
+    const bool pass = !a.tolerance || worst <= *a.tolerance;
+    if (!a.heatmap.empty())
+        if (Status s = write_heatmap(a, res); !s) return report(s);
+    if (!a.json.empty())
+        if (Status s = write_report(a.json, report_json(a, res, pass), a.heatmap, inputs); !s)
+            return report(s);
+    std::string line =
+        "bumpkit: compare: " + a.a + " vs " + a.b + " (" + std::string(to_string(res.as)) + "): ";
+    if (res.as == CompareAs::normals)
+        line += "max " + number(res.angular.max_deg) + " deg, mean " +
+                number(res.angular.mean_deg) + ", rms " + number(res.angular.rms_deg) + ", p99 " +
+                number(res.angular.p99_deg) + " over " + std::to_string(res.angular.texels) +
+                " texels" +
+                (res.angular.skipped
+                     ? ", " + std::to_string(res.angular.skipped) + " zero or non-finite skipped"
+                     : std::string());
+    else
+        line += "max " + number(res.max_levels) + " 8-bit levels (" +
+                number(res.max_levels * 257.0) + " 16-bit)";
+    if (a.tolerance)
+        line += (pass ? "; within --tolerance " : "; OUTSIDE --tolerance ") + number(*a.tolerance);
+    inform(a.common.quiet && pass, line);
+    return pass ? 0 : kCheckFailed;
+}
+
+}  // namespace
+
+void add_compare(Registry& r) {
+    auto args = std::make_shared<CompareArgs>();
+    CLI::App* sub = r.app.add_subcommand(
+        "compare",
+        "Compare two normal maps (angular error) or images (levels); exit 1 outside "
+        "--tolerance");
+    sub->add_option("a", args->a, "First image")->required();
+    sub->add_option("b", args->b, "Second image")->required();
+    add_enum(sub, "--as", args->as, "What to compare");
+    add_enum(sub, "--y", args->y, "Green convention of the normal maps");
+    sub->add_option_function<std::string>(
+           "--y-b", [args](const std::string& s) { args->y_b = parse_enum<YConvention>(s); },
+           "Green convention of B when it differs from A's (up|down)")
+        ->check(CLI::IsMember({"up", "down"}));
+    sub->add_flag("--reconstruct-z", args->reconstruct_z, "Rebuild Z of two-channel maps");
+    sub->add_option_function<double>(
+           "--tolerance", [args](double v) { args->tolerance = v; },
+           "Largest error that passes: degrees (normals) or 8-bit levels (image)")
+        ->check(CLI::Range(0.0, 1e9));
+    sub->add_option("--heatmap", args->heatmap,
+                    "Per-texel error image (.exr: the values; else 8-bit, 255 at the scale)");
+    sub->add_option_function<double>(
+           "--heatmap-scale", [args](double v) { args->heatmap_scale = v; },
+           "Error drawn white in an 8-bit heatmap (default: the tolerance, else the maximum)")
+        ->check(CLI::Range(0.0, 1e9));
+    sub->add_option("--json", args->json, "Write the statistics as JSON");
+    add_common_options(sub, args->common);
+    sub->callback([args, &r] { r.action = [args] { return run_compare(*args); }; });
+}
+
+}  // namespace bumpkit::cli
