@@ -35,6 +35,7 @@ void add_polar(Registry& r);
 void add_shade(Registry& r);
 void add_lut(Registry& r);
 void add_compare(Registry& r);
+void add_validate(Registry& r);
 void add_synth(Registry& r);
 
 /// bumpkit batch (parses its own arguments: INPUTS... [options] -- CHAIN).

@@ -25,6 +25,7 @@ int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<S
     add_from_height(registry);
     add_polar(registry);
     add_compare(registry);
+    add_validate(registry);
     add_shade(registry);
     add_synth(registry);
     add_lut(registry);

@@ -24,6 +24,7 @@ add_library(bumpkit STATIC
   shade_reference.cpp
   status.cpp
   synth.cpp
+  validate.cpp
 )
 add_library(bumpkit::bumpkit ALIAS bumpkit)
 target_include_directories(bumpkit

@@ -22,6 +22,7 @@ add_executable(bumpkit_unit_tests
   unit/test_polar.cpp
   unit/test_shade.cpp
   unit/test_synth.cpp
+  unit/test_validate.cpp
 )
 target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 # White-box tests of internal pieces (format_guard.hpp).
@@ -39,7 +40,8 @@ gtest_discover_tests(bumpkit_golden_tests DISCOVERY_TIMEOUT 60)
 add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_input.cpp
   cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp cli/test_cli_bench.cpp
   cli/test_cli_chain.cpp cli/test_cli_batch.cpp
-  cli/test_cli_hostile.cpp cli/test_cli_compare.cpp)
+  cli/test_cli_hostile.cpp cli/test_cli_compare.cpp
+  cli/test_cli_validate.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)

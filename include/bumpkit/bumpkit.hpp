@@ -18,4 +18,5 @@
 #include "bumpkit/shade.hpp"
 #include "bumpkit/status.hpp"
 #include "bumpkit/synth.hpp"
+#include "bumpkit/validate.hpp"
 #include "bumpkit/version.hpp"

@@ -84,15 +84,29 @@ const std::vector<Command>& commands() {
                      "--bits", "8", "--json",        d + "/o.json"};
          },
          true},
+        {"validate",
+         [](const std::string& in, const std::string& d) -> Args {
+             return {"validate", in, "--json", d + "/o.json"};
+         },
+         false},
+        {"compare",
+         [](const std::string& in, const std::string& d) -> Args {
+             return {"compare", in, in, "--heatmap", d + "/o.png"};
+         },
+         false},
     };
     return list;
 }
 
 }  // namespace
 
-TEST(CliHostile, EverySubcommandOnEveryCorpusFile) {
+// One test per subcommand, so ctest spreads them over the cores.
+class CliHostileCorpus : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(CliHostileCorpus, EveryFile) {
     const auto names = corpus_images();
     ASSERT_GE(names.size(), 60u) << "the corpus in testdata/bad/ is incomplete";
+    const Command& c = commands()[GetParam()];
     struct Run {
         std::string file, label, dir;
         bool reads_polar;
@@ -100,17 +114,16 @@ TEST(CliHostile, EverySubcommandOnEveryCorpusFile) {
     };
     std::vector<Run> runs;
     std::vector<Args> argv;
-    for (const auto& name : names)
-        for (const auto& c : commands()) {
-            Run r{name,
-                  c.label,
-                  temp_dir("hostile_" + name + "_" + std::to_string(runs.size())),
-                  c.reads_polar,
-                  {}};
-            r.before = snapshot(r.dir);
-            argv.push_back(c.make(testdata("bad/" + name), r.dir));
-            runs.push_back(std::move(r));
-        }
+    for (const auto& name : names) {
+        Run r{name,
+              c.label,
+              temp_dir("hostile_" + std::to_string(GetParam()) + "_" + name),
+              c.reads_polar,
+              {}};
+        r.before = snapshot(r.dir);
+        argv.push_back(c.make(testdata("bad/" + name), r.dir));
+        runs.push_back(std::move(r));
+    }
     std::vector<RunResult> results;
     {
         const bool limit = !under_address_sanitizer();
@@ -152,9 +165,19 @@ TEST(CliHostile, EverySubcommandOnEveryCorpusFile) {
         }
     }
     // Both outcomes happen, so neither branch above passes vacuously.
-    EXPECT_GT(failures, 250);
-    EXPECT_GT(successes, 10);
+    EXPECT_GE(failures, 40);
+    EXPECT_GE(successes, 2);
 }
+
+INSTANTIATE_TEST_SUITE_P(Subcommands, CliHostileCorpus,
+                         ::testing::Range(std::size_t{0}, std::size_t{7}),
+                         [](const ::testing::TestParamInfo<std::size_t>& p) {
+                             std::string name = commands()[p.param].label;
+                             std::replace(name.begin(), name.end(), ' ', '_');
+                             name.erase(std::unique(name.begin(), name.end()), name.end());
+                             std::replace(name.begin(), name.end(), '-', '_');
+                             return name;
+                         });
 
 // Manifests with absurd contents: refused with the manifest and line named,
 // nothing written.

@@ -1,0 +1,106 @@
+// Tier 1: bumpkit::validate_normal_map on maps with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "bumpkit/bumpkit.hpp"
+
+using namespace bumpkit;
+
+namespace {
+
+// Normals of h = 3 sin(2 pi x / 32) sin(2 pi row / 24) (texel units), in the
+// Y-up frame (y = -row), stored for convention `y` (down negates green).
+Image analytic_normals(int w, int h, YConvention y) {
+    const double kPi = 3.14159265358979323846, a = 2 * kPi / 32, b = 2 * kPi / 24;
+    Image img(w, h, 3);
+    for (int row = 0; row < h; ++row)
+        for (int x = 0; x < w; ++x) {
+            const double hx = 3 * a * std::cos(a * x) * std::sin(b * row);
+            const double hrow = 3 * b * std::sin(a * x) * std::cos(b * row);
+            const double hy_up = -hrow;
+            double n[3] = {-hx, -hy_up, 1.0};
+            const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            float* p = img.view().row(row) + 3 * x;
+            p[0] = static_cast<float>(n[0] / len);
+            p[1] = static_cast<float>((y == YConvention::up ? 1 : -1) * n[1] / len);
+            p[2] = static_cast<float>(n[2] / len);
+        }
+    return img;
+}
+
+}  // namespace
+
+TEST(Validate, GuessesTheConventionOfAHeightDerivedMap) {
+    for (const YConvention y : {YConvention::up, YConvention::down}) {
+        const Image n = analytic_normals(96, 72, y);
+        auto r = validate_normal_map(n.view(), PixelType::f32);
+        ASSERT_TRUE(r.ok()) << r.status().message();
+        EXPECT_EQ(r.value().kind, MapKind::unit_normals);
+        EXPECT_EQ(r.value().y_guess, y);
+        EXPECT_GT(r.value().y_confidence, 0.9)
+            << "curl up " << r.value().curl_up << ", down " << r.value().curl_down;
+        EXPECT_EQ(r.value().problems(), 0);
+    }
+}
+
+TEST(Validate, FlatMapGivesNoConfidence) {
+    const Image flat(16, 16, 3, 0.0f);
+    Image n = flat;
+    for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x)
+            n.view().row(y)[3 * x + 2] = 1.0f;
+    auto r = validate_normal_map(n.view(), PixelType::f32);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r.value().y_confidence, 0.0);
+}
+
+TEST(Validate, CountsEveryKindOfBadTexel) {
+    Image n = analytic_normals(8, 8, YConvention::up);
+    auto set = [&](int x, int y, float a, float b, float c) {
+        float* p = n.view().row(y) + 3 * x;
+        p[0] = a, p[1] = b, p[2] = c;
+    };
+    set(0, 0, 0, 0, 0);                                        // zero
+    set(1, 0, std::numeric_limits<float>::quiet_NaN(), 0, 1);  // non-finite
+    set(2, 0, 0, 0.6f, -0.8f);                                 // Z < 0 (unit)
+    set(3, 0, 0, 0, 0.5f);                                     // non-unit
+    set(4, 0, 0, 0, -2.0f);                                    // Z < 0 and non-unit
+    auto r = validate_normal_map(n.view(), PixelType::f32);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r.value().zero, 1);
+    EXPECT_EQ(r.value().nonfinite, 1);
+    EXPECT_EQ(r.value().negative_z, 2);
+    EXPECT_EQ(r.value().non_unit, 2);
+    const ConstImageView f = r.value().findings.view();
+    EXPECT_EQ(f.row(0)[0], 1.0f);
+    EXPECT_EQ(f.row(0)[1], 2.0f);
+    EXPECT_EQ(f.row(0)[2], 4.0f);
+    EXPECT_EQ(f.row(0)[3], 8.0f);
+    EXPECT_EQ(f.row(0)[4], 12.0f);
+    EXPECT_EQ(f.row(0)[5], 0.0f);
+}
+
+TEST(Validate, ClassifiesTheKindOfMap) {
+    const Image grey(8, 8, 3, 0.4f), one(8, 8, 1, 0.4f);
+    EXPECT_EQ(validate_normal_map(grey.view(), PixelType::u8).value().kind, MapKind::height_map);
+    EXPECT_EQ(validate_normal_map(one.view(), PixelType::u16).value().kind, MapKind::height_map);
+    Image half = analytic_normals(8, 8, YConvention::up);
+    for (int y = 0; y < 8; ++y)
+        for (int k = 0; k < 24; ++k)
+            half.view().row(y)[k] *= 0.5f;
+    EXPECT_EQ(validate_normal_map(half.view(), PixelType::f32).value().kind, MapKind::unnormalized);
+    // Two channels (X, Y stored as unorm: 0.5 is 0): Z is reconstructed.
+    const Image xy(8, 8, 2, 0.5f);
+    auto r = validate_normal_map(xy.view(), PixelType::u8);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r.value().kind, MapKind::two_channel);
+    EXPECT_EQ(r.value().problems(), 0);
+}
+
+TEST(Validate, UnitToleranceFollowsTheStorage) {
+    const Image n = analytic_normals(4, 4, YConvention::up);
+    EXPECT_GT(validate_normal_map(n.view(), PixelType::u8).value().unit_tolerance,
+              validate_normal_map(n.view(), PixelType::u16).value().unit_tolerance);
+}
