@@ -34,13 +34,14 @@ configure_file(cmake/version.hpp.in
 
 add_subdirectory(src)
 add_subdirectory(cli)
-if(BUMPKIT_FUZZ)
-  add_subdirectory(fuzz)
-endif()
 
 if(BUMPKIT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(BUMPKIT_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()
 
 # --- install + package config ------------------------------------------------

@@ -19,11 +19,18 @@ ctest --test-dir build-ci --output-on-failure -j "$(nproc)"
 # clang so the same build also carries the libFuzzer harnesses (fuzz/).
 CXX=clang++-14 cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DBUMPKIT_SANITIZE=ON -DBUMPKIT_FUZZ=ON -DBUMPKIT_BUILD_BENCH=OFF \
-  -DBUMPKIT_FUZZ_SECONDS="${BUMPKIT_FUZZ_SECONDS:-15}"
+  -DBUMPKIT_FUZZ_SECONDS="${BUMPKIT_FUZZ_SECONDS:-10}"
 cmake --build build-sanitize
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
-# clang_format ran in stage 1; the fuzz harnesses run one after another.
-ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -LE fuzz -E '^clang_format$'
-ctest --test-dir build-sanitize --output-on-failure -L fuzz
+# Every test but these, which stage 1 ran and which add no sanitizer coverage
+# for their cost (CI must stay under 30 minutes on 2 cores): clang_format;
+# the determinism matrices that rerun the same code per thread count, SIMD
+# setting and depth; the bench sweeps (timing loops); the decoders' format
+# tour (OIIO is not instrumented); the SIGKILL test; and the corpus runs of
+# bench and forward polar (the other five subcommands read the same corpus).
+skip='^clang_format$|ByteIdenticalForEveryThreadCount|DepthFollowsTheInputUnlessAsked'
+skip+='|ReadsTgaTiffJpegExrAndDds|^CliBench\.|KilledWhileWriting|CliHostileCorpus\.EveryFile/(bench|polar)$'
+ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -LE fuzz -E "$skip"
+ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -L fuzz

@@ -87,8 +87,12 @@ std::string png_layout_problem(const ReadAt& read, std::uint64_t size) {
 std::string exr_header_problem(const ReadAt& read, std::uint64_t size) {
     unsigned char head[8];
     if (size < 8 || read(0, head, 8) != 8) return {};
-    const bool multipart = (head[5] & 0x10) != 0;                   // version flags, bit 12
-    const std::size_t max_name = (head[5] & 0x04) != 0 ? 256 : 32;  // long-names flag, bit 10
+    const bool multipart = (head[5] & 0x10) != 0;  // version flags, bit 12
+    // Names are at most 31 bytes, or 255 with the long-names flag; OpenEXR
+    // 3.1 reads up to 255 either way, so that is the limit walked here (a
+    // 37-byte name in a short-names file still reached the decoder, found by
+    // fuzz_image_read).
+    constexpr std::size_t max_name = 255;
     std::uint64_t pos = 8;
     Stream in(read, pos, size);
     // Reads a NUL-terminated name of at most max_name bytes; false at the end.
@@ -107,9 +111,16 @@ std::string exr_header_problem(const ReadAt& read, std::uint64_t size) {
         std::string attr, type;
         int attributes = 0;
         for (;;) {
-            if (!name(attr)) return {};  // truncated or odd: the decoder says so
-            if (attr.empty()) break;     // end of this header
-            if (!name(type)) return {};
+            if (!name(attr)) {
+                if (attr.size() < max_name) return {};  // truncated: the decoder says so
+                return "corrupt OpenEXR header: an attribute name longer than 255 bytes";
+            }
+            if (attr.empty()) break;  // end of this header
+            if (!name(type)) {
+                if (type.size() < max_name) return {};
+                return "corrupt OpenEXR header: attribute '" + attr +
+                       "' has a type name longer than 255 bytes";
+            }
             unsigned char b[4];
             for (auto& c : b) {
                 const int v = in.next();

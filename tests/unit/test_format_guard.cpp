@@ -162,3 +162,13 @@ TEST(FormatGuard, MessagesStayOneLine) {
                                           "attribute 'x\ry' claims 5 bytes");
     EXPECT_EQ(s.message(), "read: a\\x0ab.exr: attribute 'x\\x0dy' claims 5 bytes");
 }
+
+// Fuzz finding: a 37-byte name in a file without the long-names flag still
+// reached OpenEXR, which then allocated a later attribute's claimed 1.7 GB.
+TEST(FormatGuard, ExrLongNamesAreWalkedToo) {
+    const std::string name(37, 'n');
+    const std::string f = kExrMagic + exr_attr(name, "string", 1769234796, "x") + '\0';
+    EXPECT_NE(exr_problem(f).find("claims 1769234796 bytes"), std::string::npos) << exr_problem(f);
+    EXPECT_NE(exr_problem(kExrMagic + std::string(300, 'n') + '\0').find("longer than 255"),
+              std::string::npos);
+}
