@@ -2,7 +2,9 @@
 # Configure with clang: -DCMAKE_CXX_COMPILER=clang++-14 -DBUMPKIT_FUZZ=ON
 # (BUMPKIT_SANITIZE=ON too, for ASan + UBSan). Every target is also a ctest
 # test, label "fuzz", that runs the harness for a short fixed budget on its
-# seed corpus in testdata/fuzz/<name>/.
+# seed corpus in testdata/fuzz/<name>/, with a fixed libFuzzer seed so that CI
+# replays the same mutations every time (new findings come from longer local
+# runs, then join the seeds as regression inputs).
 set(BUMPKIT_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz harness runs under ctest")
 
 set(harnesses image_read format_guard polar_metadata lut_bin options manifest chain)
@@ -15,7 +17,7 @@ foreach(name IN LISTS harnesses)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${name})
   file(MAKE_DIRECTORY ${work})
   add_test(NAME fuzz_${name}
-           COMMAND fuzz_${name} -max_total_time=${BUMPKIT_FUZZ_SECONDS} -rss_limit_mb=2048
+           COMMAND fuzz_${name} -seed=1 -max_total_time=${BUMPKIT_FUZZ_SECONDS} -rss_limit_mb=2048
                    -timeout=10 -print_final_stats=1 ${work}
                    ${PROJECT_SOURCE_DIR}/testdata/fuzz/${name})
   set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT 600)
