@@ -64,6 +64,14 @@ int run_validate(ValidateArgs& a) {
     if (Status s = check_report_path(a.json, a.heatmap, {a.input}); !s) return report(s);
     auto img = read_image(a.input, a.common.read);
     if (!img) return report(img.status());
+    if (!img.value().info.attribute("bumpkit:polar:version").empty()) {
+        // Angles, not vectors: nothing here applies until they are decoded.
+        inform(a.common.quiet && !a.strict,
+               "bumpkit: validate: " + a.input +
+                   ": a bumpkit polar map (angles, not vectors): check the normals with "
+                   "bumpkit polar --inverse first");
+        return a.strict ? kCheckFailed : 0;
+    }
     auto v = validate_normal_map(img.value().pixels.view(), img.value().info.type);
     if (!v)
         return report(Status::error(v.status().code(), "validate", a.input, v.status().cause()));

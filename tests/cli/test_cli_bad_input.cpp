@@ -567,3 +567,39 @@ TEST(CliBadInput, AlphaOptionsOnImageWithoutAlphaAreUsageErrors) {
     expect_clean_failure(r[1], {{2}, {in, "--keep-alpha", "alpha"}, {}});
     d.expect_unchanged();
 }
+
+// Denormal heights (and normals) are finite data: converted, never NaN,
+// and every subcommand that reads them either succeeds or refuses cleanly.
+TEST(CliBadInput, DenormalExrDataIsFiniteData) {
+    using namespace bumpkit;
+    const std::string dir = bumpkit::test::temp_dir("bad_denormal");
+    PixelBuffer h(PixelType::f32, 8, 8, 1), n(PixelType::f32, 8, 8, 3);
+    const float tiny = std::numeric_limits<float>::denorm_min();
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x) {
+            h.row<float>(y)[x] = tiny * static_cast<float>(x * 8 + y);
+            float* p = n.row<float>(y) + 3 * x;
+            p[0] = tiny * static_cast<float>(x);
+            p[1] = -tiny;
+            p[2] = (x + y) % 2 ? tiny : 1.0f;  // some normals are denormal-length
+        }
+    WriteOptions w;
+    w.type = PixelType::f32;
+    ASSERT_TRUE(write_image(dir + "/h.exr", h, w).ok());
+    ASSERT_TRUE(write_image(dir + "/n.exr", n, w).ok());
+    const auto r = run_all({{"from-height", dir + "/h.exr", "-o", dir + "/a.exr"},
+                            {"shade", dir + "/n.exr", "-o", dir + "/b.exr", "--depth", "float"},
+                            {"polar", dir + "/n.exr", "--bits", "float", "-o", dir + "/c.exr"},
+                            {"validate", dir + "/n.exr"}});
+    for (std::size_t i = 0; i < 3; ++i) {
+        ASSERT_EQ(r[i].exit_code, 0) << r[i].err;
+        auto img = read_image(dir + "/" + std::string(1, static_cast<char>('a' + i)) + ".exr");
+        ASSERT_TRUE(img.ok()) << img.status().message();
+        const Image& px = img.value().pixels;
+        for (std::size_t k = 0; k < px.sample_count(); ++k)
+            ASSERT_TRUE(std::isfinite(px.data()[k])) << "output " << i << " sample " << k;
+    }
+    EXPECT_EQ(r[3].exit_code, 0) << r[3].err;
+    // Denormal-length normals are zero for validate (below 1e-6): half of them.
+    EXPECT_NE(r[3].out.find("32 zero"), std::string::npos) << r[3].out;
+}

@@ -53,6 +53,14 @@ TEST(CliValidate, StrictFailsOnFindingsAndTheHeatmapShowsThem) {
     EXPECT_GT(yellow, 1000) << "non-unit texels are drawn yellow";
 }
 
+TEST(CliValidate, PolarMapsAreNamedNotChecked) {
+    const std::string polar = testdata("bad/valid_polar16.png");
+    const auto r = run_all({{"validate", polar}, {"validate", polar, "--strict"}});
+    EXPECT_EQ(r[0].exit_code, 0) << r[0].err;
+    EXPECT_NE(r[0].out.find("a bumpkit polar map"), std::string::npos) << r[0].out;
+    EXPECT_EQ(r[1].exit_code, 1);
+}
+
 TEST(CliValidate, BadInputsAreRefused) {
     const std::string nm = testdata("wooden_planks_nm.png");
     const auto r = run_all({{"validate", testdata("bad/truncated.png")},
