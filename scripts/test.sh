@@ -31,6 +31,6 @@ export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressi
 # tour (OIIO is not instrumented); the SIGKILL test; and the corpus runs of
 # bench and forward polar (the other five subcommands read the same corpus).
 skip='^clang_format$|ByteIdenticalForEveryThreadCount|DepthFollowsTheInputUnlessAsked'
-skip+='|ReadsTgaTiffJpegExrAndDds|^CliBench\.|KilledWhileWriting|CliHostileCorpus\.EveryFile/(bench|polar)$'
+skip+='|ReadsTgaTiffJpegExrAndDds|^CliBench\.|KilledWhileWriting|CliHostileCorpus\.EveryFile/(bench|polar)( |$)'
 ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -LE fuzz -E "$skip"
 ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -L fuzz
