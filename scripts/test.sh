@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build-ci -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUMPKIT_WERROR=ON
 cmake --build build-ci
-ctest --test-dir build-ci --output-on-failure -j "$(nproc)"
+ctest --test-dir build-ci --output-on-failure --timeout 900 -j "$(nproc)"
 
 [[ "${BUMPKIT_SKIP_SANITIZERS:-0}" == 1 ]] && exit 0
 
@@ -32,5 +32,5 @@ export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressi
 # bench and forward polar (the other five subcommands read the same corpus).
 skip='^clang_format$|ByteIdenticalForEveryThreadCount|DepthFollowsTheInputUnlessAsked'
 skip+='|ReadsTgaTiffJpegExrAndDds|^CliBench\.|KilledWhileWriting|CliHostileCorpus\.EveryFile/(bench|polar)( |$)'
-ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -LE fuzz -E "$skip"
+ctest --test-dir build-sanitize --output-on-failure --timeout 900 -j "$(nproc)" -LE fuzz -E "$skip"
 ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -L fuzz

@@ -356,3 +356,17 @@ TEST(CliHostile, KilledWhileWritingLeavesThePreviousOutputIntact) {
     EXPECT_EQ(read_bytes(out), previous) << "deterministic: the same bytes again";
     EXPECT_EQ(temp_files(dir), leftovers);
 }
+
+// The harness itself: a run past its deadline is killed and named, so a hang
+// fails one test with its command line instead of stalling the suite.
+TEST(CliHostile, HarnessKillsARunPastItsDeadline) {
+    const std::string dir = temp_dir("hostile_deadline");
+    ::setenv("BUMPKIT_TEST_RUN_TIMEOUT", "1", 1);
+    const auto r = run_bumpkit({"synth", "--size", "4096", "--depth", "float", "--pattern", "noise",
+                                "-o", dir + "/n.exr"});
+    ::unsetenv("BUMPKIT_TEST_RUN_TIMEOUT");
+    EXPECT_EQ(r.exit_code, 128 + SIGKILL) << r.err;
+    EXPECT_NE(r.err.find("killed after 1 s: bumpkit synth --size 4096"), std::string::npos)
+        << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/n.exr"));
+}

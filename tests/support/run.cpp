@@ -2,11 +2,16 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -22,8 +27,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A run that takes longer than this is killed and reported, so a hang fails
+// its test with the command line instead of stalling the whole suite.
+// BUMPKIT_TEST_RUN_TIMEOUT (seconds) overrides it.
+int run_timeout_ms() {
+    if (const char* s = std::getenv("BUMPKIT_TEST_RUN_TIMEOUT")) {
+        const int v = std::atoi(s);
+        if (v > 0) return v * 1000;
+    }
+    return 300 * 1000;
+}
+
 // Reads both pipes until EOF while feeding stdin, so no pipe fills up.
-void pump(int in_fd, const std::string& input, int out_fd, int err_fd, RunResult& r) {
+// Returns false when the deadline passed first.
+bool pump(int in_fd, const std::string& input, int out_fd, int err_fd, RunResult& r) {
+    using clock = std::chrono::steady_clock;
+    const auto deadline = clock::now() + std::chrono::milliseconds(run_timeout_ms());
     std::size_t written = 0;
     if (input.empty()) {
         ::close(in_fd);
@@ -31,12 +50,20 @@ void pump(int in_fd, const std::string& input, int out_fd, int err_fd, RunResult
     }
     char buf[65536];
     while (out_fd >= 0 || err_fd >= 0 || in_fd >= 0) {
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - clock::now()).count();
+        if (left <= 0) {
+            for (int fd : {in_fd, out_fd, err_fd})
+                if (fd >= 0) ::close(fd);
+            return false;
+        }
         pollfd fds[3];
         int n = 0;
         if (out_fd >= 0) fds[n++] = {out_fd, POLLIN, 0};
         if (err_fd >= 0) fds[n++] = {err_fd, POLLIN, 0};
         if (in_fd >= 0) fds[n++] = {in_fd, POLLOUT, 0};
-        if (::poll(fds, static_cast<nfds_t>(n), -1) < 0) {
+        if (::poll(fds, static_cast<nfds_t>(n), static_cast<int>(std::min<long long>(left, 1000))) <
+            0) {
             if (errno == EINTR) continue;
             break;
         }
@@ -61,36 +88,55 @@ void pump(int in_fd, const std::string& input, int out_fd, int err_fd, RunResult
             }
         }
     }
+    return true;
 }
 
 }  // namespace
 
+// posix_spawn, not fork: tests call this from several threads at once, and a
+// forked child of a multi-threaded process that allocates before exec can
+// inherit a malloc lock another thread held and hang forever (seen under ASan
+// in CI). The pipes are close-on-exec, so one child never holds another's
+// pipe open; the dup2 file actions clear the flag on the child's 0, 1, 2.
 RunResult run_bumpkit(const std::vector<std::string>& args, const std::string& stdin_data) {
+    std::string exe = BUMPKIT_EXE;
+    std::vector<std::string> copy = args;
+    std::vector<char*> argv;
+    argv.push_back(exe.data());
+    for (auto& a : copy)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+
     int in[2], out[2], err[2];
-    if (::pipe(in) != 0 || ::pipe(out) != 0 || ::pipe(err) != 0) throw std::runtime_error("pipe");
-    const pid_t pid = ::fork();
-    if (pid < 0) throw std::runtime_error("fork");
-    if (pid == 0) {
-        ::dup2(in[0], 0);
-        ::dup2(out[1], 1);
-        ::dup2(err[1], 2);
-        for (int fd : {in[0], in[1], out[0], out[1], err[0], err[1]})
-            ::close(fd);
-        std::vector<char*> argv;
-        std::string exe = BUMPKIT_EXE;
-        argv.push_back(exe.data());
-        std::vector<std::string> copy = args;
-        for (auto& a : copy)
-            argv.push_back(a.data());
-        argv.push_back(nullptr);
-        ::execv(exe.c_str(), argv.data());
-        ::_exit(127);
-    }
+    if (::pipe2(in, O_CLOEXEC) != 0 || ::pipe2(out, O_CLOEXEC) != 0 || ::pipe2(err, O_CLOEXEC) != 0)
+        throw std::runtime_error("pipe");
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, in[0], 0);
+    posix_spawn_file_actions_adddup2(&actions, out[1], 1);
+    posix_spawn_file_actions_adddup2(&actions, err[1], 2);
+    pid_t pid = -1;
+    const int rc = ::posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
     ::close(in[0]);
     ::close(out[1]);
     ::close(err[1]);
+    if (rc != 0) {
+        ::close(in[1]);
+        ::close(out[0]);
+        ::close(err[0]);
+        throw std::runtime_error("posix_spawn " + exe + ": " + std::strerror(rc));
+    }
     RunResult r;
-    pump(in[1], stdin_data, out[0], err[0], r);
+    const bool finished = pump(in[1], stdin_data, out[0], err[0], r);
+    if (!finished) {
+        ::kill(pid, SIGKILL);
+        std::string line = "bumpkit";
+        for (const auto& a : args)
+            line += " " + a;
+        r.err += "[test harness: killed after " + std::to_string(run_timeout_ms() / 1000) +
+                 " s: " + line + "]\n";
+    }
     int status = 0;
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
