@@ -9,7 +9,9 @@ add_library(bumpkit_cli_objects OBJECT
   chain.cpp
   cmd_batch.cpp
   cmd_bench.cpp
+  cmd_blend.cpp
   cmd_compare.cpp
+  cmd_convert.cpp
   cmd_from_height.cpp
   cmd_lut.cpp
   cmd_polar.cpp

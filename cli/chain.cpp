@@ -27,6 +27,17 @@ Status Stage::load(StageData& d) {
     return {};
 }
 
+Image alpha_of(const StageData& d) {
+    if (d.kind != StageData::Kind::image || d.image.channels() != 4 ||
+        !d.info.attribute("bumpkit:polar:version").empty())
+        return {};
+    Image alpha = Image::uninitialized(d.image.width(), d.image.height(), 1);
+    for (int y = 0; y < d.image.height(); ++y)
+        for (int x = 0; x < d.image.width(); ++x)
+            alpha.view().row(y)[x] = d.image.view().row(y)[4 * x + 3];
+    return alpha;
+}
+
 std::string output_format_path(const std::string& output, const std::string& format) {
     return output == "-" ? "stdout." + (format.empty() ? std::string("png") : format) : output;
 }

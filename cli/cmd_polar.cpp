@@ -20,6 +20,51 @@ Status check_polar_output(const std::string& path, PolarBits bits) {
     return {};
 }
 
+}  // namespace
+
+Status write_polar_map(const Stage& stage, const StageData& d) {
+    const std::string target =
+        output_format_path(stage.output, stage.common.format.empty() ? "png" : stage.common.format);
+    if (Status s = check_polar_output(target, d.polar.layout.bits); !s) return s;
+    WriteOptions w = stage_write_options(stage, d, d.polar.layout.storage());
+    for (auto& kv : d.polar.layout.metadata())
+        w.metadata.push_back(kv);
+    w.channel_names = polar_channel_names();
+    w.format = target.substr(target.size() - 3);
+    return write_image(stage.output, polar_storage(d.polar), w);
+}
+
+Status to_normals(StageData& d, const NormalDecodeOptions& decode, const Execution& exec,
+                  const char* stage) {
+    if (d.kind == StageData::Kind::image && !d.info.attribute("bumpkit:polar:version").empty()) {
+        auto p = polar_from_stored(d.image, d.info.type, d.info.attributes, d.info.channel_names);
+        if (!p) return Status::error(p.status().code(), stage, d.origin, p.status().cause());
+        d.polar = std::move(p).value();
+        d.kind = StageData::Kind::polar;
+    }
+    if (d.kind == StageData::Kind::polar) {
+        Image normals;
+        if (Status s = polar_to_normals(d.polar, exec, normals); !s)
+            return Status::error(s.code(), stage, d.origin, s.cause());
+        d.y = d.polar.layout.source_y;
+        d.image = std::move(normals);
+        d.kind = StageData::Kind::normals;
+    } else if (d.kind == StageData::Kind::image) {
+        Image normals;
+        if (Status s = decode_normals(d.image.view(), d.info.type, decode, normals); !s)
+            return Status::error(s.code(), stage, d.origin, s.cause());
+        d.image = std::move(normals);
+        d.kind = StageData::Kind::normals;
+        d.y = decode.y;
+    }
+    if (d.kind != StageData::Kind::normals)
+        return Status::error(ErrorCode::usage, stage, "",
+                             std::string("needs a normal map, not ") + kind_name(d.kind));
+    return {};
+}
+
+namespace {
+
 class PolarStage final : public Stage {
 public:
     std::string json;
@@ -113,15 +158,7 @@ public:
     }
 
     Result<std::string> write_forward(const StageData& d) {
-        const std::string target =
-            output_format_path(output, common.format.empty() ? "png" : common.format);
-        if (Status s = check_polar_output(target, options.bits); !s) return s;
-        WriteOptions w = stage_write_options(*this, d, d.polar.layout.storage());
-        for (auto& kv : d.polar.layout.metadata())
-            w.metadata.push_back(kv);
-        w.channel_names = polar_channel_names();
-        w.format = target.substr(target.size() - 3);
-        if (Status s = write_image(output, polar_storage(d.polar), w); !s) return s;
+        if (Status s = write_polar_map(*this, d); !s) return s;
         if (Status s = write_report(json, report_json(d), output, {d.origin}); !s) return s;
         const PolarReport& r = report_;
         return "bumpkit: polar: wrote " + output + " (" + std::to_string(d.polar.angles.width()) +
@@ -176,18 +213,10 @@ void add_polar(Registry& r) {
                   "Input has X and Y only: z = sqrt(1 - x^2 - y^2)");
     sub->add_option("--json", stage->json, "Also write the storage-error report as JSON");
     sub->add_flag("--inverse", stage->inverse, "Turn a polar map back into a normal map");
-    sub->add_option_function<std::string>(
-           "--depth", [stage](const std::string& s) { stage->depth = parse_enum<PixelType>(s); },
-           "With --inverse: output samples " + enum_choices<PixelType>() +
-               " (default from the polar map)")
-        ->type_name("DEPTH")
-        ->check(CLI::IsMember({"8", "16", "half", "float"}));
-    sub->add_option_function<std::string>(
-           "--output-y",
-           [stage](const std::string& s) { stage->out_y = parse_enum<YConvention>(s); },
-           "With --inverse: green convention of the output (default: the source map's)")
-        ->type_name("up|down")
-        ->check(CLI::IsMember({"up", "down"}));
+    add_optional_enum(sub, "--depth", stage->depth,
+                      "With --inverse: output samples; default from the polar map");
+    add_optional_enum(sub, "--output-y", stage->out_y,
+                      "With --inverse: green convention of the output (default: the source map's)");
     sub->callback([stage, &r] { r.stage = std::make_unique<PolarStage>(*stage); });
 }
 

@@ -36,6 +36,8 @@ void add_shade(Registry& r);
 void add_lut(Registry& r);
 void add_compare(Registry& r);
 void add_validate(Registry& r);
+void add_convert(Registry& r);
+void add_blend(Registry& r);
 void add_synth(Registry& r);
 
 /// bumpkit batch (parses its own arguments: INPUTS... [options] -- CHAIN).
@@ -58,6 +60,23 @@ CLI::Option* add_enum(CLI::App* app, const std::string& name, E& value, const st
         name, [&value](const std::string& s) { value = *parse_enum<E>(s); },
         help + " (" + choices + "; default " + std::string(to_string(value)) + ")");
     opt->type_name("NAME");
+    opt->check(CLI::Validator(
+        [choices](std::string& s) -> std::string {
+            return parse_enum<E>(s) ? std::string() : "'" + s + "' is not one of " + choices;
+        },
+        ""));
+    return opt;
+}
+
+/// An enum option that stays unset unless given (--depth, --output-y):
+/// `help` names what the default is.
+template <class E>
+CLI::Option* add_optional_enum(CLI::App* app, const std::string& name, std::optional<E>& value,
+                               const std::string& help) {
+    const std::string choices = enum_choices<E>();
+    auto* opt = app->add_option_function<std::string>(
+        name, [&value](const std::string& s) { value = parse_enum<E>(s); }, help);
+    opt->type_name(choices);
     opt->check(CLI::Validator(
         [choices](std::string& s) -> std::string {
             return parse_enum<E>(s) ? std::string() : "'" + s + "' is not one of " + choices;

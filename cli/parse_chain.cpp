@@ -24,6 +24,8 @@ int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<S
     Registry registry{app, action, stage};
     add_from_height(registry);
     add_polar(registry);
+    add_convert(registry);
+    add_blend(registry);
     add_compare(registry);
     add_validate(registry);
     add_shade(registry);

@@ -78,6 +78,21 @@ std::string stored_hash(const ImageInfo& info);
 /// The path whose extension picks the output format ("-" is "stdout.<format>").
 std::string output_format_path(const std::string& output, const std::string& format);
 
+/// Turns the data into normals (Kind::normals, Y-up, d.y set): a file's
+/// samples are decoded with `decode` (a polar map, known by its metadata,
+/// through its angles), a polar map through its angles; a shaded image is a
+/// usage error. Errors name `stage` and the chain's input.
+Status to_normals(StageData& d, const NormalDecodeOptions& decode, const Execution& exec,
+                  const char* stage);
+
+/// The alpha (fourth) channel of a file's samples not yet decoded, or an
+/// empty image (no alpha, a polar map, or data a stage already made).
+Image alpha_of(const StageData& d);
+
+/// Writes d.polar to stage.output (PNG for quantized angles, EXR for float,
+/// with the layout metadata).
+Status write_polar_map(const Stage& stage, const StageData& d);
+
 /// WriteOptions with provenance for a stage's output.
 WriteOptions stage_write_options(const Stage& stage, const StageData& d, PixelType type);
 

@@ -3,8 +3,10 @@ add_library(bumpkit STATIC
   bench.cpp
   bench_extremes.cpp
   bench_report.cpp
+  blend.cpp
   color_ocio.cpp
   compare.cpp
+  convert.cpp
   atomic_file.cpp
   format_guard.cpp
   conventions.cpp

@@ -13,8 +13,10 @@ target_link_libraries(bumpkit_test_support PUBLIC bumpkit::bumpkit GTest::gtest 
 # Tier 1: analytic unit tests of the library.
 add_executable(bumpkit_unit_tests
   unit/test_bench.cpp
+  unit/test_blend.cpp
   unit/test_compare.cpp
   unit/test_conventions.cpp
+  unit/test_convert.cpp
   unit/test_format_guard.cpp
   unit/test_height_to_normal.cpp
   unit/test_io.cpp

@@ -2,9 +2,11 @@
 #pragma once
 
 #include "bumpkit/bench.hpp"
+#include "bumpkit/blend.hpp"
 #include "bumpkit/color.hpp"
 #include "bumpkit/compare.hpp"
 #include "bumpkit/conventions.hpp"
+#include "bumpkit/convert.hpp"
 #include "bumpkit/enum_names.hpp"
 #include "bumpkit/execution.hpp"
 #include "bumpkit/height_to_normal.hpp"

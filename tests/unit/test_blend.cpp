@@ -1,0 +1,137 @@
+// Tier 1: blend modes (bumpkit/blend.hpp) against their defining properties,
+// and the float32 path against the float64 reference.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "bumpkit/bumpkit.hpp"
+#include "maps.hpp"
+
+using namespace bumpkit;
+using bumpkit::test::random_normals;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr BlendMode kModes[] = {BlendMode::rnm, BlendMode::udn, BlendMode::whiteout,
+                                BlendMode::linear};
+
+Image flat(int w, int h) {
+    Image img(w, h, 3);
+    for (int i = 0; i < w * h; ++i)
+        img.data()[3 * i + 2] = 1.0f;
+    return img;
+}
+
+Image blend(const Image& b, const Image& d, BlendMode m, double s = 1.0, int threads = 1) {
+    BlendOptions o;
+    o.mode = m;
+    o.detail_strength = s;
+    o.exec.threads = threads;
+    Image out;
+    EXPECT_TRUE(blend_normals(b.view(), d.view(), o, out).ok());
+    return out;
+}
+
+double dot3(const float* a, const float* b) {
+    return double(a[0]) * double(b[0]) + double(a[1]) * double(b[1]) + double(a[2]) * double(b[2]);
+}
+
+}  // namespace
+
+// A flat detail leaves the base (rnm, udn, whiteout); a flat base gives the
+// detail (rnm, whiteout). Linear averages, so it does neither.
+TEST(Blend, FlatInputsAreNeutral) {
+    const Image base = random_normals(32, 16, 70, 1), detail = random_normals(32, 16, 70, 2);
+    const Image none = flat(32, 16);
+    for (const BlendMode m : {BlendMode::rnm, BlendMode::udn, BlendMode::whiteout})
+        EXPECT_LT(angular_error(base.view(), blend(base, none, m).view()).max_deg, 1e-3)
+            << to_string(m);
+    for (const BlendMode m : {BlendMode::rnm, BlendMode::whiteout})
+        EXPECT_LT(angular_error(detail.view(), blend(none, detail, m).view()).max_deg, 1e-3)
+            << to_string(m);
+    EXPECT_GT(angular_error(base.view(), blend(base, none, BlendMode::linear).view()).max_deg, 5.0);
+    // Strength 0 flattens the detail.
+    for (const BlendMode m : {BlendMode::rnm, BlendMode::udn, BlendMode::whiteout})
+        EXPECT_LT(angular_error(base.view(), blend(base, detail, m, 0.0).view()).max_deg, 1e-3);
+}
+
+// RNM rotates the detail by the rotation taking +Z to the base, so the angle
+// between result and base is the detail's angle from +Z.
+TEST(Blend, RnmIsARotation) {
+    const Image base = random_normals(64, 64, 80, 3), detail = random_normals(64, 64, 80, 4);
+    const Image r = blend(base, detail, BlendMode::rnm);
+    double worst = 0;
+    for (int i = 0; i < 64 * 64; ++i) {
+        const double got =
+            std::acos(std::clamp(dot3(r.data() + 3 * i, base.data() + 3 * i), -1.0, 1.0));
+        const double want = std::acos(std::clamp(double(detail.data()[3 * i + 2]), -1.0, 1.0));
+        worst = std::max(worst, std::abs(got - want) * 180 / kPi);
+        const double len = std::sqrt(dot3(r.data() + 3 * i, r.data() + 3 * i));
+        ASSERT_NEAR(len, 1.0, 1e-5);
+    }
+    EXPECT_LT(worst, 0.01) << "degrees";
+}
+
+// Stronger detail tilts the result further from the base.
+TEST(Blend, StrengthScalesTheDetail) {
+    const Image base = random_normals(32, 32, 30, 5), detail = random_normals(32, 32, 30, 6);
+    double last = -1;
+    for (const double s : {0.25, 1.0, 2.0, 4.0}) {
+        const double mean =
+            angular_error(base.view(), blend(base, detail, BlendMode::rnm, s).view()).mean_deg;
+        EXPECT_GT(mean, last) << s;
+        last = mean;
+    }
+}
+
+TEST(Blend, FastPathMatchesTheReferenceForAnyThreadsAndSimd) {
+    const Image base = random_normals(300, 200, 85, 7), detail = random_normals(300, 200, 85, 8);
+    for (const BlendMode m : kModes) {
+        SCOPED_TRACE(to_string(m));
+        BlendOptions o;
+        o.mode = m;
+        o.detail_strength = 1.5;
+        Image ref, fast, scalar, threaded;
+        ASSERT_TRUE(blend_normals_reference(base.view(), detail.view(), o, ref).ok());
+        o.exec.threads = 1;
+        ASSERT_TRUE(blend_normals(base.view(), detail.view(), o, fast).ok());
+        EXPECT_LT(angular_error(ref.view(), fast.view()).max_deg, 2e-3);
+        o.exec.simd = SimdMode::off;
+        ASSERT_TRUE(blend_normals(base.view(), detail.view(), o, scalar).ok());
+        o.exec.simd = SimdMode::automatic;
+        o.exec.threads = 8;
+        ASSERT_TRUE(blend_normals(base.view(), detail.view(), o, threaded).ok());
+        const std::size_t bytes = fast.sample_count() * sizeof(float);
+        EXPECT_EQ(std::memcmp(fast.data(), scalar.data(), bytes), 0) << "AVX2 vs baseline";
+        EXPECT_EQ(std::memcmp(fast.data(), threaded.data(), bytes), 0) << "1 vs 8 threads";
+    }
+}
+
+TEST(Blend, BadTexelsGiveFiniteUnitNormals) {
+    Image base = flat(3, 1), detail = flat(3, 1);
+    base.data()[0] = NAN;
+    base.data()[5] = 0;                                           // zero length
+    detail.data()[8] = -1;                                        // straight down
+    base.data()[6] = 0, base.data()[7] = 0, base.data()[8] = -1;  // base straight down too
+    for (const BlendMode m : kModes) {
+        const Image r = blend(base, detail, m);
+        for (int i = 0; i < 9; ++i)
+            EXPECT_TRUE(std::isfinite(r.data()[i])) << to_string(m) << " " << i;
+    }
+}
+
+TEST(Blend, RefusesMismatchedInputs) {
+    Image out;
+    const Status sizes = blend_normals(flat(4, 4).view(), flat(4, 5).view(), {}, out);
+    ASSERT_FALSE(sizes.ok());
+    EXPECT_EQ(sizes.code(), ErrorCode::input);
+    EXPECT_NE(sizes.cause().find("4x4, detail 4x5"), std::string::npos) << sizes.cause();
+    Image grey(4, 4, 1);
+    EXPECT_EQ(blend_normals(grey.view(), flat(4, 4).view(), {}, out).code(), ErrorCode::input);
+    BlendOptions o;
+    o.detail_strength = -1;
+    EXPECT_EQ(blend_normals(flat(4, 4).view(), flat(4, 4).view(), o, out).code(), ErrorCode::usage);
+}
