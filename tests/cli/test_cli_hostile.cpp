@@ -94,6 +94,16 @@ const std::vector<Command>& commands() {
              return {"compare", in, in, "--heatmap", d + "/o.png"};
          },
          false},
+        {"convert",
+         [](const std::string& in, const std::string& d) -> Args {
+             return {"convert", in, "-o", d + "/o.png", "--to", "rg"};
+         },
+         true},
+        {"blend",
+         [](const std::string& in, const std::string& d) -> Args {
+             return {"blend", in, in, "-o", d + "/o.png"};
+         },
+         true},
     };
     return list;
 }
@@ -170,7 +180,7 @@ TEST_P(CliHostileCorpus, EveryFile) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Subcommands, CliHostileCorpus,
-                         ::testing::Range(std::size_t{0}, std::size_t{7}),
+                         ::testing::Range(std::size_t{0}, commands().size()),
                          [](const ::testing::TestParamInfo<std::size_t>& p) {
                              std::string name = commands()[p.param].label;
                              std::replace(name.begin(), name.end(), ' ', '_');
