@@ -34,35 +34,6 @@ Status write_polar_map(const Stage& stage, const StageData& d) {
     return write_image(stage.output, polar_storage(d.polar), w);
 }
 
-Status to_normals(StageData& d, const NormalDecodeOptions& decode, const Execution& exec,
-                  const char* stage) {
-    if (d.kind == StageData::Kind::image && !d.info.attribute("bumpkit:polar:version").empty()) {
-        auto p = polar_from_stored(d.image, d.info.type, d.info.attributes, d.info.channel_names);
-        if (!p) return Status::error(p.status().code(), stage, d.origin, p.status().cause());
-        d.polar = std::move(p).value();
-        d.kind = StageData::Kind::polar;
-    }
-    if (d.kind == StageData::Kind::polar) {
-        Image normals;
-        if (Status s = polar_to_normals(d.polar, exec, normals); !s)
-            return Status::error(s.code(), stage, d.origin, s.cause());
-        d.y = d.polar.layout.source_y;
-        d.image = std::move(normals);
-        d.kind = StageData::Kind::normals;
-    } else if (d.kind == StageData::Kind::image) {
-        Image normals;
-        if (Status s = decode_normals(d.image.view(), d.info.type, decode, normals); !s)
-            return Status::error(s.code(), stage, d.origin, s.cause());
-        d.image = std::move(normals);
-        d.kind = StageData::Kind::normals;
-        d.y = decode.y;
-    }
-    if (d.kind != StageData::Kind::normals)
-        return Status::error(ErrorCode::usage, stage, "",
-                             std::string("needs a normal map, not ") + kind_name(d.kind));
-    return {};
-}
-
 namespace {
 
 class PolarStage final : public Stage {
