@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "bench_maps.hpp"
 #include "bumpkit/bumpkit.hpp"
 
 namespace {
@@ -17,10 +18,7 @@ const Image& stored_normals(int size, double strength) {
     static std::vector<std::pair<std::pair<int, double>, Image>> cache;
     for (auto& [k, img] : cache)
         if (k.first == size && k.second == strength) return img;
-    SynthOptions s;
-    s.pattern = HeightPattern::noise;
-    s.width = s.height = size;
-    const Image h = synth_height(s);
+    const Image& h = bench::noise_heights(size);
     HeightToNormalOptions o;
     o.strength = strength;
     PixelBuffer px;

@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "bench_maps.hpp"
 #include "bumpkit/bumpkit.hpp"
 
 namespace {
@@ -17,13 +18,10 @@ const Image& normals(int size, double strength) {
     static std::vector<std::pair<std::pair<int, double>, Image>> cache;
     for (auto& [k, img] : cache)
         if (k.first == size && k.second == strength) return img;
-    SynthOptions s;
-    s.pattern = HeightPattern::noise;
-    s.width = s.height = size;
     HeightToNormalOptions o;
     o.strength = strength;
     Image n;
-    if (!height_to_normal(synth_height(s).view(), o, n)) n = Image(size, size, 3);
+    if (!height_to_normal(bench::noise_heights(size).view(), o, n)) n = Image(size, size, 3);
     cache.emplace_back(std::make_pair(size, strength), std::move(n));
     return cache.back().second;
 }

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <vector>
 
+#include "bench_maps.hpp"
 #include "bumpkit/bumpkit.hpp"
 
 namespace {
@@ -13,14 +14,7 @@ namespace {
 using namespace bumpkit;
 
 const Image& heights(int size) {
-    static std::vector<std::pair<int, Image>> cache;
-    for (auto& [s, img] : cache)
-        if (s == size) return img;
-    SynthOptions o;
-    o.pattern = HeightPattern::noise;
-    o.width = o.height = size;
-    cache.emplace_back(size, synth_height(o));
-    return cache.back().second;
+    return bench::noise_heights(size);
 }
 
 // Args: size, threads, simd (1 = auto, 0 = off), output type, kernel.
