@@ -100,9 +100,13 @@ void add_stage_io(CLI::App* sub, Stage& stage, const std::string& output_help) {
 
 Status check_chain(const std::vector<std::unique_ptr<Stage>>& stages) {
     const Stage& last = *stages.back();
-    if (last.output.empty())
+    if (last.output.empty() && last.writes_output())
         return Status::error(ErrorCode::usage, last.name(), "",
                              "--output (-o) is required on the last stage");
+    for (std::size_t k = 0; k + 1 < stages.size(); ++k)
+        if (!stages[k]->writes_output())
+            return Status::error(ErrorCode::usage, stages[k]->name(), "",
+                                 "a check ends a chain: nothing can follow it");
     std::vector<std::string> inputs{stages.front()->input};
     for (const auto& s : stages)
         for (const std::string& p : s->extra_inputs())
@@ -155,7 +159,11 @@ int run_chain(std::vector<std::unique_ptr<Stage>>& stages) {
     const bool quiet = stages.back()->common.quiet;
     for (const std::string& line : summaries)
         inform(quiet, line);
-    return s ? 0 : report(s);
+    if (!s) return report(s);
+    int verdict = 0;
+    for (const auto& stage : stages)
+        verdict = std::max(verdict, stage->verdict);
+    return verdict;
 }
 
 std::string chain_hash(const std::vector<std::unique_ptr<Stage>>& stages) {

@@ -329,6 +329,12 @@ int run(BatchArgs& a, const std::vector<std::vector<std::string>>& segments) {
         return report(batch_error(
             "", "give the chain after --, e.g. -- from-height --strength 0.05 then shade"));
     // The chain itself must parse (once, with placeholders) before any work.
+    for (const char* check : {"compare", "validate"})
+        if (segments.back().front() == check)
+            return report(batch_error(
+                "", std::string(check) +
+                        " cannot end a batch chain: a batch writes one output per input (run "
+                        "the check per file, e.g. with xargs)"));
     std::vector<std::string> stage_names;
     {
         std::vector<std::vector<std::string>> seg = segments;

@@ -1,7 +1,8 @@
 // bumpkit compare A B: angular error between normal maps, or per-channel error
 // in levels between images; exit 1 when outside --tolerance (for scripts and
-// CI), --heatmap OUT of the per-texel error.
-#include "common.hpp"
+// CI), --heatmap OUT of the per-texel error. A check stage: in a chain the
+// previous stage's result is A (`from-height h.png then compare golden.png`).
+#include "stage.hpp"
 
 namespace bumpkit::cli {
 namespace {
@@ -17,6 +18,7 @@ struct CompareArgs {
     std::optional<double> tolerance;
     std::optional<double> heatmap_scale;
     CommonOptions common;
+    std::vector<std::string> protect;  ///< files the reports must not replace
 };
 
 std::string report_json(const CompareArgs& a, const CompareResult& r, bool pass) {
@@ -48,7 +50,7 @@ Status write_heatmap(const CompareArgs& a, const CompareResult& r) {
     const ConstImageView h = r.heatmap.view();
     const bool exr = a.heatmap.size() >= 4 && a.heatmap.substr(a.heatmap.size() - 4) == ".exr";
     WriteOptions w;
-    w.protected_paths = {a.a, a.b};
+    w.protected_paths = a.protect;
     w.metadata = provenance("compare", std::string("as=") + std::string(to_string(r.as)));
     if (exr) {
         PixelBuffer px(PixelType::f32, h.width, h.height, 1);
@@ -71,28 +73,24 @@ Status write_heatmap(const CompareArgs& a, const CompareResult& r) {
     return write_image(a.heatmap, px, w);
 }
 
-int run_compare(CompareArgs& a) {
-    std::vector<std::string> inputs{a.a, a.b};
-    if (Status s = check_report_path(a.json, a.heatmap, inputs); !s) return report(s);
-    auto ia = read_image(a.a, a.common.read);
-    if (!ia) return report(ia.status());
+// Compares A (samples as read, or a chain's normals) with the file B; returns
+// the verdict, or an error.
+Result<int> check(const CompareArgs& a, const CompareInput& ca) {
     auto ib = read_image(a.b, a.common.read);
-    if (!ib) return report(ib.status());
-    CompareInput ca{ia.value().pixels.view(), ia.value().info.type, {a.y, a.reconstruct_z}};
+    if (!ib) return ib.status();
     CompareInput cb{
         ib.value().pixels.view(), ib.value().info.type, {a.y_b.value_or(a.y), a.reconstruct_z}};
     auto r = compare_images(ca, cb, a.as);
     if (!r)
-        return report(
-            Status::error(r.status().code(), "compare", a.a + " and " + a.b, r.status().cause()));
+        return Status::error(r.status().code(), "compare", a.a + " and " + a.b, r.status().cause());
     const CompareResult& res = r.value();
     const double worst = res.as == CompareAs::normals ? res.angular.max_deg : res.max_levels;
     const bool pass = !a.tolerance || worst <= *a.tolerance;
     if (!a.heatmap.empty())
-        if (Status s = write_heatmap(a, res); !s) return report(s);
+        if (Status s = write_heatmap(a, res); !s) return s;
     if (!a.json.empty())
-        if (Status s = write_report(a.json, report_json(a, res, pass), a.heatmap, inputs); !s)
-            return report(s);
+        if (Status s = write_report(a.json, report_json(a, res, pass), a.heatmap, a.protect); !s)
+            return s;
     std::string line =
         "bumpkit: compare: " + a.a + " vs " + a.b + " (" + std::string(to_string(res.as)) + "): ";
     if (res.as == CompareAs::normals)
@@ -112,22 +110,58 @@ int run_compare(CompareArgs& a) {
     return pass ? 0 : kCheckFailed;
 }
 
+class CompareStage final : public Stage {
+public:
+    CompareArgs args;
+
+    const char* name() const override { return "compare"; }
+    std::string parameters() const override { return "as=" + std::string(to_string(args.as)); }
+    bool writes_output() const override { return false; }
+    std::vector<std::string> extra_inputs() const override { return {args.b}; }
+    Result<std::string> write(const StageData&) override { return std::string(); }
+
+    Status run(StageData& d) override {
+        CompareArgs a = args;
+        a.common = common;
+        a.protect = {d.origin, a.b};
+        if (Status s = check_report_path(a.json, a.heatmap, a.protect); !s) return s;
+        Result<int> v = kCheckFailed;
+        if (d.kind == StageData::Kind::image) {
+            a.a = d.origin;
+            v = check(a, {d.image.view(), d.info.type, {a.y, a.reconstruct_z}});
+        } else {
+            if (d.kind == StageData::Kind::shaded)
+                return Status::error(ErrorCode::usage, name(), "",
+                                     "compares normal maps in a chain; compare a preview "
+                                     "through the file shade writes");
+            if (Status s = to_normals(d, {}, common.exec, name()); !s) return s;
+            // The chain's normals are in the Y-up frame; B is in the chain's
+            // convention unless --y-b says otherwise.
+            a.a = d.origin + " (after the chain)";
+            a.y = YConvention::up;
+            if (!a.y_b) a.y_b = d.y;
+            v = check(a, {d.image.view(), PixelType::f32, {YConvention::up, false}});
+        }
+        if (!v) return v.status();
+        verdict = v.value();
+        return {};
+    }
+};
+
 }  // namespace
 
 void add_compare(Registry& r) {
-    auto args = std::make_shared<CompareArgs>();
+    auto stage = std::make_shared<CompareStage>();
+    CompareArgs* args = &stage->args;
     CLI::App* sub = r.app.add_subcommand(
         "compare",
         "Compare two normal maps (angular error) or images (levels); exit 1 outside "
         "--tolerance");
-    sub->add_option("a", args->a, "First image")->required();
+    sub->add_option("a", stage->input, "First image ('-' for stdin)")->required();
     sub->add_option("b", args->b, "Second image")->required();
     add_enum(sub, "--as", args->as, "What to compare");
     add_enum(sub, "--y", args->y, "Green convention of the normal maps");
-    sub->add_option_function<std::string>(
-           "--y-b", [args](const std::string& s) { args->y_b = parse_enum<YConvention>(s); },
-           "Green convention of B when it differs from A's (up|down)")
-        ->check(CLI::IsMember({"up", "down"}));
+    add_optional_enum(sub, "--y-b", args->y_b, "Green convention of B when it differs from A's");
     sub->add_flag("--reconstruct-z", args->reconstruct_z, "Rebuild Z of two-channel maps");
     sub->add_option_function<double>(
            "--tolerance", [args](double v) { args->tolerance = v; },
@@ -140,8 +174,8 @@ void add_compare(Registry& r) {
            "Error drawn white in an 8-bit heatmap (default: the tolerance, else the maximum)")
         ->check(CLI::Range(0.0, 1e9));
     sub->add_option("--json", args->json, "Write the statistics as JSON");
-    add_common_options(sub, args->common);
-    sub->callback([args, &r] { r.action = [args] { return run_compare(*args); }; });
+    add_common_options(sub, stage->common);
+    sub->callback([stage, &r] { r.stage = std::make_unique<CompareStage>(*stage); });
 }
 
 }  // namespace bumpkit::cli

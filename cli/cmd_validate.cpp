@@ -1,6 +1,7 @@
 // bumpkit validate IN: what kind of map it is, which texels are bad, which Y
-// convention it was made in; --strict makes any finding exit 1 (for CI).
-#include "common.hpp"
+// convention it was made in; --strict makes any finding exit 1 (for CI). A
+// check stage: it can end a chain (`from-height h.png then validate --strict`).
+#include "stage.hpp"
 
 namespace bumpkit::cli {
 namespace {
@@ -13,6 +14,7 @@ struct ValidateArgs {
     std::optional<YConvention> expect_y;
     bool strict = false;
     CommonOptions common;
+    std::vector<std::string> protect;  ///< files the reports must not replace
 };
 
 std::string y_name(YConvention y) {
@@ -55,35 +57,25 @@ Status write_heatmap(const ValidateArgs& a, const ValidateReport& r) {
         }
     WriteOptions w;
     w.type = PixelType::u8;
-    w.protected_paths = {a.input};
+    w.protected_paths = a.protect;
     w.metadata = provenance("validate", "heatmap");
     return write_image(a.heatmap, px, w);
 }
 
-int run_validate(ValidateArgs& a) {
-    if (Status s = check_report_path(a.json, a.heatmap, {a.input}); !s) return report(s);
-    auto img = read_image(a.input, a.common.read);
-    if (!img) return report(img.status());
-    if (!img.value().info.attribute("bumpkit:polar:version").empty()) {
-        // Angles, not vectors: nothing here applies until they are decoded.
-        inform(a.common.quiet && !a.strict,
-               "bumpkit: validate: " + a.input +
-                   ": a bumpkit polar map (angles, not vectors): check the normals with "
-                   "bumpkit polar --inverse first");
-        return a.strict ? kCheckFailed : 0;
-    }
-    auto v = validate_normal_map(img.value().pixels.view(), img.value().info.type);
-    if (!v)
-        return report(Status::error(v.status().code(), "validate", a.input, v.status().cause()));
+// The check on samples as read (or a chain's float normals, type f32);
+// returns the verdict, or an error.
+Result<int> check(const ValidateArgs& a, ConstImageView samples, PixelType type) {
+    auto v = validate_normal_map(samples, type);
+    if (!v) return Status::error(v.status().code(), "validate", a.input, v.status().cause());
     const ValidateReport& r = v.value();
     const bool confident = r.y_confidence >= kConfident;
     bool pass = r.problems() == 0 && r.kind == MapKind::unit_normals;
     if (a.expect_y && (!confident || r.y_guess != *a.expect_y)) pass = false;
     if (!a.heatmap.empty())
-        if (Status s = write_heatmap(a, r); !s) return report(s);
+        if (Status s = write_heatmap(a, r); !s) return s;
     if (!a.json.empty())
-        if (Status s = write_report(a.json, report_json(a, r, pass), a.heatmap, {a.input}); !s)
-            return report(s);
+        if (Status s = write_report(a.json, report_json(a, r, pass), a.heatmap, a.protect); !s)
+            return s;
     std::string text = "bumpkit: validate: " + a.input + ": " + std::string(to_string(r.kind));
     if (r.kind == MapKind::height_map) {
         text += " (one channel, or grey: use bumpkit from-height)";
@@ -103,27 +95,74 @@ int run_validate(ValidateArgs& a) {
     return a.strict && !pass ? kCheckFailed : 0;
 }
 
+class ValidateStage final : public Stage {
+public:
+    ValidateArgs args;
+
+    const char* name() const override { return "validate"; }
+    std::string parameters() const override { return args.strict ? "strict=1" : "strict=0"; }
+    bool writes_output() const override { return false; }
+    Result<std::string> write(const StageData&) override { return std::string(); }
+
+    Status run(StageData& d) override {
+        ValidateArgs a = args;
+        a.common = common;
+        a.protect = {d.origin};
+        if (d.kind != StageData::Kind::image) a.input = d.origin + " (after the chain)";
+        if (Status s = check_report_path(a.json, a.heatmap, a.protect); !s) return s;
+        if (d.kind == StageData::Kind::image &&
+            !d.info.attribute("bumpkit:polar:version").empty()) {
+            // Angles, not vectors: nothing here applies until they are decoded.
+            inform(a.common.quiet && !a.strict,
+                   "bumpkit: validate: " + a.input +
+                       ": a bumpkit polar map (angles, not vectors): check the normals with "
+                       "bumpkit polar --inverse first");
+            verdict = a.strict ? kCheckFailed : 0;
+            return {};
+        }
+        if (d.kind == StageData::Kind::shaded)
+            return Status::error(ErrorCode::usage, name(), "",
+                                 "needs a normal map, not a shaded image");
+        Result<int> v = kCheckFailed;
+        if (d.kind == StageData::Kind::image) {
+            v = check(a, d.image.view(), d.info.type);
+        } else {
+            if (Status s = to_normals(d, {}, common.exec, name()); !s) return s;
+            // As the chain would store them: in its Y convention.
+            Image stored = d.image;
+            if (d.y == YConvention::down)
+                for (std::size_t i = 1; i < stored.sample_count(); i += 3)
+                    stored.data()[i] = -stored.data()[i];
+            v = check(a, stored.view(), PixelType::f32);
+        }
+        if (!v) return v.status();
+        verdict = v.value();
+        return {};
+    }
+};
+
 }  // namespace
 
 void add_validate(Registry& r) {
-    auto args = std::make_shared<ValidateArgs>();
+    auto stage = std::make_shared<ValidateStage>();
+    ValidateArgs* args = &stage->args;
     CLI::App* sub = r.app.add_subcommand(
         "validate",
         "Check a normal map: kind, bad texels, Y convention (--strict: exit 1 on findings)");
-    sub->add_option("input", args->input, "Normal map to check")->required();
+    sub->add_option("input", stage->input, "Normal map to check ('-' for stdin)")->required();
     sub->add_flag("--strict", args->strict,
                   "Exit 1 when anything is found (bad texels, not unit normals, --expect-y "
                   "not confirmed)");
-    sub->add_option_function<std::string>(
-           "--expect-y",
-           [args](const std::string& s) { args->expect_y = parse_enum<YConvention>(s); },
-           "With --strict: also fail unless this convention is found with confidence (up|down)")
-        ->check(CLI::IsMember({"up", "down"}));
+    add_optional_enum(sub, "--expect-y", args->expect_y,
+                      "With --strict: also fail unless this convention is found with confidence");
     sub->add_option("--heatmap", args->heatmap,
                     "Image of the findings: red zero, magenta NaN/Inf, blue Z<0, yellow non-unit");
     sub->add_option("--json", args->json, "Write the findings as JSON");
-    add_common_options(sub, args->common);
-    sub->callback([args, &r] { r.action = [args] { return run_validate(*args); }; });
+    add_common_options(sub, stage->common);
+    sub->callback([stage, &r] {
+        stage->args.input = stage->input;
+        r.stage = std::make_unique<ValidateStage>(*stage);
+    });
 }
 
 }  // namespace bumpkit::cli

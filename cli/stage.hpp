@@ -50,6 +50,13 @@ public:
     virtual Result<std::string> write(const StageData& d) = 0;
     /// Files besides `input` the stage reads (never to be overwritten).
     virtual std::vector<std::string> extra_inputs() const { return {}; }
+    /// False for checks (compare, validate): they end a chain without -o,
+    /// print their report from run() and set `verdict`.
+    virtual bool writes_output() const { return true; }
+
+    /// A check's result: 0 passed (or no check), 1 failed. The chain exits
+    /// with the largest verdict when nothing else failed.
+    int verdict = 0;
 
     std::string input, output;
     CommonOptions common;

@@ -100,3 +100,25 @@ TEST(CliCompare, BadInputsAreRefused) {
     expect_clean_failure(r[4], {{2}, {"--tolerance"}, {}});
     expect_clean_failure(r[5], {{3}, {}, {"3 channels against 4", "channels"}});
 }
+
+// In a chain, compare checks the previous stage's normals against a file and
+// ends the chain; its verdict is the exit code.
+TEST(CliCompare, EndsAChainAsACheck) {
+    const Pair& p = pair();
+    const std::string h = testdata("wooden_planks_hm.png");
+    const auto r = run_all({
+        {"from-height", h, "then", "compare", p.a, "--tolerance", "0.5"},  // 8-bit codes
+        {"from-height", h, "then", "compare", p.b, "--tolerance", "0.5"},
+        {"from-height", h, "then", "compare", p.a, "then", "polar", "-o", p.dir + "/x.png"},
+        {"from-height", h, "then", "shade", "then", "compare", p.a},
+        {"batch", p.dir, "--out", p.dir + "/out/{stem}.png", "--", "compare", p.a},
+    });
+    EXPECT_EQ(r[0].exit_code, 0) << r[0].out << r[0].err;
+    EXPECT_NE(r[0].out.find("(after the chain) vs"), std::string::npos) << r[0].out;
+    EXPECT_EQ(r[1].exit_code, 1) << r[1].out << r[1].err;
+    EXPECT_NE(r[1].out.find("OUTSIDE --tolerance 0.5"), std::string::npos) << r[1].out;
+    expect_clean_failure(r[2], {{2}, {"nothing can follow"}, {}});
+    expect_clean_failure(r[3], {{2}, {"shade"}, {}});
+    expect_clean_failure(r[4], {{2}, {"batch"}, {"one output per input"}});
+    EXPECT_FALSE(fs::exists(p.dir + "/x.png"));
+}

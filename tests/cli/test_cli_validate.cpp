@@ -2,6 +2,8 @@
 // heatmap, and bad inputs (held to tests/support/contract.hpp).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "bumpkit/bumpkit.hpp"
 #include "contract.hpp"
 
@@ -71,4 +73,24 @@ TEST(CliValidate, BadInputsAreRefused) {
     expect_clean_failure(r[1], {{2}, {}, {"required"}});
     expect_clean_failure(r[2], {{2}, {"--expect-y"}, {}});
     expect_clean_failure(r[3], {{4}, {nm}, {"input"}});
+}
+
+// In a chain, validate checks the previous stage's normals in the convention
+// the chain carries, and ends the chain.
+TEST(CliValidate, EndsAChainAsACheck) {
+    const std::string dir = temp_dir("validate_chain");
+    const std::string h = testdata("wooden_planks_hm.png");
+    const auto r = run_all({
+        {"from-height", h, "--y", "down", "then", "validate", "--strict", "--expect-y", "down",
+         "--json", dir + "/v.json"},
+        {"from-height", h, "--y", "down", "then", "validate", "--strict", "--expect-y", "up"},
+        {"from-height", h, "then", "validate", "then", "shade", "-o", dir + "/p.png"},
+    });
+    EXPECT_EQ(r[0].exit_code, 0) << r[0].out << r[0].err;
+    EXPECT_NE(r[0].out.find("(after the chain): unit-normals"), std::string::npos) << r[0].out;
+    EXPECT_NE(r[0].out.find("Y convention: down"), std::string::npos) << r[0].out;
+    EXPECT_NE(read_bytes(dir + "/v.json").find("\"pass\": true"), std::string::npos);
+    EXPECT_EQ(r[1].exit_code, 1) << r[1].out << r[1].err;
+    expect_clean_failure(r[2], {{2}, {"nothing can follow"}, {}});
+    EXPECT_FALSE(std::filesystem::exists(dir + "/p.png"));
 }
