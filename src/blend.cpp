@@ -30,8 +30,10 @@ template <class T, BlendMode M>
 BUMPKIT_INLINE void blend_row(const float* base, int bc, const float* detail, int dc, int width,
                               T strength, float* out) {
     for (int x = 0; x < width; ++x) {
-        T bx = base[x * bc], by = base[x * bc + 1], bz = base[x * bc + 2];
-        T dx = detail[x * dc], dy = detail[x * dc + 1], dz = detail[x * dc + 2];
+        T bx = static_cast<T>(base[x * bc]), by = static_cast<T>(base[x * bc + 1]),
+          bz = static_cast<T>(base[x * bc + 2]);
+        T dx = static_cast<T>(detail[x * dc]), dy = static_cast<T>(detail[x * dc + 1]),
+          dz = static_cast<T>(detail[x * dc + 2]);
         unit(bx, by, bz);
         unit(dx, dy, dz);
         dx *= strength;

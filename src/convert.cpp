@@ -35,6 +35,10 @@ float fetch(const float* px, const Swizzle& s, int k) {
     return px[src];
 }
 
+double fetch_d(const float* px, const Swizzle& s, int k) {
+    return static_cast<double>(fetch(px, s, k));
+}
+
 }  // namespace
 
 std::optional<Swizzle> parse_swizzle(std::string_view text) {
@@ -97,10 +101,10 @@ Status decode_layout(ConstImageView stored, PixelType type, const NormalLayout& 
         for (int x = 0; x < stored.width; ++x) {
             const float* px = src + static_cast<std::ptrdiff_t>(x) * stored.channels;
             double n[3];
-            const double a = sgn(fetch(px, sw, 0)), b = sgn(fetch(px, sw, 1));
+            const double a = sgn(fetch_d(px, sw, 0)), b = sgn(fetch_d(px, sw, 1));
             switch (layout.encoding) {
             case NormalEncoding::rgb: {
-                const double c = fetch(px, sw, 2);
+                const double c = fetch_d(px, sw, 2);
                 n[0] = a;
                 n[1] = b;
                 n[2] = unorm && layout.z_range == ZRange::positive ? c : sgn(c);
@@ -162,8 +166,9 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
         float* ref = reference.view().row(y);
         float* out = shuffled.view().row(y);
         for (int x = 0; x < normals.width; ++x, ++r.texels) {
-            double n[3] = {src[x * normals.channels], src[x * normals.channels + 1],
-                           src[x * normals.channels + 2]};
+            const float* in = src + static_cast<std::ptrdiff_t>(x) * normals.channels;
+            double n[3] = {static_cast<double>(in[0]), static_cast<double>(in[1]),
+                           static_cast<double>(in[2])};
             const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
             if (!std::isfinite(len)) {
                 ++r.nonfinite;
