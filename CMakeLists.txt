@@ -25,6 +25,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
 pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
+# to-height's Poisson solve (FFT / DCT), double precision.
+pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
 find_package(CLI11 REQUIRED)
 find_package(glm REQUIRED)
 find_package(Threads REQUIRED)

@@ -15,6 +15,7 @@ add_library(bumpkit_cli_objects OBJECT
   cmd_polar.cpp
   cmd_shade.cpp
   cmd_synth.cpp
+  cmd_to_height.cpp
   cmd_validate.cpp
 )
 target_link_libraries(bumpkit_cli_objects PUBLIC bumpkit::bumpkit CLI11::CLI11 bumpkit_warnings)

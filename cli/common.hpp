@@ -32,6 +32,7 @@ struct Registry {
 void add_bench(Registry& r);
 void add_from_height(Registry& r);
 void add_polar(Registry& r);
+void add_to_height(Registry& r);
 void add_shade(Registry& r);
 void add_lut(Registry& r);
 void add_compare(Registry& r);

@@ -12,6 +12,7 @@ packages=(
   libopenexr-dev       # float images, read/written through OIIO
   libcli11-dev         # command line
   libglm-dev           # vector math
+  libfftw3-dev         # FFT/DCT Poisson solve of to-height
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks
   clang-format         # formatting check run by the test suite

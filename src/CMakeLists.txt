@@ -24,6 +24,8 @@ add_library(bumpkit STATIC
   shade_reference.cpp
   status.cpp
   synth.cpp
+  to_height.cpp
+  to_height_reference.cpp
   validate.cpp
 )
 add_library(bumpkit::bumpkit ALIAS bumpkit)
@@ -36,6 +38,6 @@ target_include_directories(bumpkit
 target_compile_features(bumpkit PUBLIC cxx_std_20)
 target_link_libraries(bumpkit
   PRIVATE
-    PkgConfig::OIIO PkgConfig::OCIO PkgConfig::OPENEXR glm::glm
+    PkgConfig::OIIO PkgConfig::OCIO PkgConfig::OPENEXR PkgConfig::FFTW glm::glm
     $<BUILD_INTERFACE:bumpkit_warnings> $<BUILD_INTERFACE:bumpkit_numerics>
   PUBLIC Threads::Threads)

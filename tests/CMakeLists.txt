@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Support code shared by the suites: running the CLI, temp folders, testdata.
-add_library(bumpkit_test_support STATIC support/run.cpp support/contract.cpp)
+add_library(bumpkit_test_support STATIC support/run.cpp support/contract.cpp support/fit.cpp)
 target_include_directories(bumpkit_test_support PUBLIC support)
 target_compile_definitions(bumpkit_test_support PUBLIC
   BUMPKIT_EXE="$<TARGET_FILE:bumpkit_cli>"
@@ -22,6 +22,7 @@ add_executable(bumpkit_unit_tests
   unit/test_polar.cpp
   unit/test_shade.cpp
   unit/test_synth.cpp
+  unit/test_to_height.cpp
   unit/test_validate.cpp
 )
 target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gtest_main)
@@ -41,7 +42,7 @@ add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_i
   cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp cli/test_cli_bench.cpp
   cli/test_cli_chain.cpp cli/test_cli_batch.cpp
   cli/test_cli_hostile.cpp cli/test_cli_compare.cpp
-  cli/test_cli_validate.cpp)
+  cli/test_cli_validate.cpp cli/test_cli_to_height.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)

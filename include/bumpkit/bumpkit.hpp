@@ -18,5 +18,6 @@
 #include "bumpkit/shade.hpp"
 #include "bumpkit/status.hpp"
 #include "bumpkit/synth.hpp"
+#include "bumpkit/to_height.hpp"
 #include "bumpkit/validate.hpp"
 #include "bumpkit/version.hpp"
