@@ -4,11 +4,13 @@
 // to_height_reference.cpp; both share to_height_internal.hpp.
 #include <fftw3.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <mutex>
 #include <numbers>
 
+#include "bumpkit/allocator.hpp"
 #include "bumpkit/to_height.hpp"
 #include "to_height_internal.hpp"
 
@@ -50,43 +52,43 @@ Slopes slopes_of(ConstImageView n, double k) {
         const float* row = n.row(y);
         for (int x = 0; x < n.width; ++x) {
             const float* t = row + static_cast<std::ptrdiff_t>(x) * n.channels;
-            double nx = t[0], ny = t[1], nz = t[2];
+            const double nx = t[0], ny = t[1], nz = t[2];
             const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
             if (!std::isfinite(len) || len <= 0.0) {
                 ++s.flat_fallback;  // slopes stay 0
                 continue;
             }
-            nx /= len;
-            ny /= len;
-            nz /= len;
-            if (nz < kMinNz) {
-                nz = kMinNz;
+            // The slopes are ratios, so the length only enters the clamp.
+            double z = nz;
+            if (z < kMinNz * len) {
+                z = kMinNz * len;
                 ++s.clamped_nz;
             }
+            const double inv = 1.0 / (k * z);
             const std::size_t i = index(x, y, n.width);
-            s.p[i] = -nx / (k * nz);
-            s.q[i] = ny / (k * nz);
+            s.p[i] = -nx * inv;
+            s.q[i] = ny * inv;
         }
     }
     return s;
 }
 
-std::vector<double> right_hand_side(const Slopes& s, bool periodic) {
-    std::vector<double> rhs(s.p.size(), 0.0);
+void right_hand_side(const Slopes& s, bool periodic, double* rhs) {
+    std::fill(rhs, rhs + s.p.size(), 0.0);
     for_each_edge(s, periodic, [&](std::size_t a, std::size_t b, double e) {
         rhs[a] -= e;
         rhs[b] += e;
     });
-    return rhs;
 }
 
-void finish(const Slopes& s, bool periodic, std::vector<double>& h, NormalToHeightReport* r) {
+void finish(const Slopes& s, bool periodic, double* h, NormalToHeightReport* r) {
+    const std::size_t n = s.p.size();
     double mean = 0;
-    for (double v : h)
-        mean += v;
-    mean /= static_cast<double>(h.size());
-    for (double& v : h)
-        v -= mean;
+    for (std::size_t i = 0; i < n; ++i)
+        mean += h[i];
+    mean /= static_cast<double>(n);
+    for (std::size_t i = 0; i < n; ++i)
+        h[i] -= mean;
     if (!r) return;
     double res2 = 0, e2 = 0;
     std::size_t edges = 0;
@@ -121,13 +123,30 @@ struct Plan {
     }
 };
 
+// SIMD-aligned memory for FFTW: fftw_malloc, or for 4 MiB and more the image
+// allocator, whose blocks of that size are 2 MiB aligned transparent huge
+// pages (allocator.hpp; far fewer page faults). Both satisfy every alignment
+// FFTW looks for, so the plan, and the result, does not depend on which.
 template <class T>
-struct FftwBuffer {
-    T* data;
-    explicit FftwBuffer(std::size_t n) : data(static_cast<T*>(fftw_malloc(sizeof(T) * n))) {}
-    ~FftwBuffer() { fftw_free(data); }
+class FftwBuffer {
+public:
+    explicit FftwBuffer(std::size_t count)
+        : bytes_(sizeof(T) * count),
+          data_(static_cast<T*>(large() ? detail::allocate_large(bytes_) : fftw_malloc(bytes_))) {}
+    ~FftwBuffer() {
+        if (large())
+            detail::deallocate_large(data_, bytes_);
+        else
+            fftw_free(data_);
+    }
     FftwBuffer(const FftwBuffer&) = delete;
     FftwBuffer& operator=(const FftwBuffer&) = delete;
+    T* data() const { return data_; }
+
+private:
+    bool large() const { return bytes_ >= (std::size_t{4} << 20); }
+    std::size_t bytes_;
+    T* data_;
 };
 
 // Eigenvalue of the 1-D graph Laplacian for frequency index k of n points:
@@ -137,22 +156,22 @@ double eigen(int k, int n, bool periodic) {
     return 2.0 - 2.0 * std::cos(w);
 }
 
-Status solve_periodic(const std::vector<double>& rhs, int w, int h, std::vector<double>& out) {
+// Solves L h = rhs in place (`real` holds rhs on entry, h on return).
+Status solve_periodic(double* real, int w, int h) {
     const int wc = w / 2 + 1;
-    const std::size_t n = rhs.size(), nc = index(0, h, wc);
-    FftwBuffer<double> real(n);
-    FftwBuffer<fftw_complex> spectrum(nc);
-    if (!real.data || !spectrum.data)
+    const std::size_t n = index(0, h, w);
+    FftwBuffer<fftw_complex> spectrum(index(0, h, wc));
+    if (!spectrum.data())
         return Status::error(ErrorCode::internal, "to-height", "", "out of memory for the FFT");
     Plan forward, backward;
     {
         const std::lock_guard<std::mutex> lock(planner_mutex());
-        forward.plan = fftw_plan_dft_r2c_2d(h, w, real.data, spectrum.data, FFTW_ESTIMATE);
-        backward.plan = fftw_plan_dft_c2r_2d(h, w, spectrum.data, real.data, FFTW_ESTIMATE);
+        // FFTW_ESTIMATE plans without touching the arrays, so rhs survives.
+        forward.plan = fftw_plan_dft_r2c_2d(h, w, real, spectrum.data(), FFTW_ESTIMATE);
+        backward.plan = fftw_plan_dft_c2r_2d(h, w, spectrum.data(), real, FFTW_ESTIMATE);
     }
     if (!forward.plan || !backward.plan)
         return Status::error(ErrorCode::internal, "to-height", "", "FFTW could not plan the FFT");
-    std::copy(rhs.begin(), rhs.end(), real.data);
     fftw_execute(forward.plan);
     std::vector<double> ex(static_cast<std::size_t>(wc));
     for (int kx = 0; kx < wc; ++kx)
@@ -160,7 +179,7 @@ Status solve_periodic(const std::vector<double>& rhs, int w, int h, std::vector<
     for (int ky = 0; ky < h; ++ky) {
         const double ey = eigen(ky, h, true);
         for (int kx = 0; kx < wc; ++kx) {
-            fftw_complex& c = spectrum.data[index(kx, ky, wc)];
+            fftw_complex& c = spectrum.data()[index(kx, ky, wc)];
             const double lambda = ex[static_cast<std::size_t>(kx)] + ey;
             const double scale = lambda > 0.0 ? 1.0 / (lambda * static_cast<double>(n)) : 0.0;
             c[0] *= scale;
@@ -168,26 +187,21 @@ Status solve_periodic(const std::vector<double>& rhs, int w, int h, std::vector<
         }
     }
     fftw_execute(backward.plan);
-    out.assign(real.data, real.data + n);
     return {};
 }
 
-Status solve_neumann(const std::vector<double>& rhs, int w, int h, std::vector<double>& out) {
-    const std::size_t n = rhs.size();
-    FftwBuffer<double> real(n);
-    if (!real.data)
-        return Status::error(ErrorCode::internal, "to-height", "", "out of memory for the DCT");
+Status solve_neumann(double* real, int w, int h) {
+    const std::size_t n = index(0, h, w);
     Plan forward, backward;
     {
         const std::lock_guard<std::mutex> lock(planner_mutex());
         forward.plan =
-            fftw_plan_r2r_2d(h, w, real.data, real.data, FFTW_REDFT10, FFTW_REDFT10, FFTW_ESTIMATE);
+            fftw_plan_r2r_2d(h, w, real, real, FFTW_REDFT10, FFTW_REDFT10, FFTW_ESTIMATE);
         backward.plan =
-            fftw_plan_r2r_2d(h, w, real.data, real.data, FFTW_REDFT01, FFTW_REDFT01, FFTW_ESTIMATE);
+            fftw_plan_r2r_2d(h, w, real, real, FFTW_REDFT01, FFTW_REDFT01, FFTW_ESTIMATE);
     }
     if (!forward.plan || !backward.plan)
         return Status::error(ErrorCode::internal, "to-height", "", "FFTW could not plan the DCT");
-    std::copy(rhs.begin(), rhs.end(), real.data);
     fftw_execute(forward.plan);
     std::vector<double> ex(static_cast<std::size_t>(w));
     for (int kx = 0; kx < w; ++kx)
@@ -196,13 +210,12 @@ Status solve_neumann(const std::vector<double>& rhs, int w, int h, std::vector<d
     for (int ky = 0; ky < h; ++ky) {
         const double ey = eigen(ky, h, false);
         for (int kx = 0; kx < w; ++kx) {
-            double& c = real.data[index(kx, ky, w)];
+            double& c = real[index(kx, ky, w)];
             const double lambda = ex[static_cast<std::size_t>(kx)] + ey;
             c = lambda > 0.0 ? c / (lambda * norm) : 0.0;
         }
     }
     fftw_execute(backward.plan);
-    out.assign(real.data, real.data + n);
     return {};
 }
 
@@ -232,25 +245,25 @@ Status normals_to_height(ConstImageView normals, const NormalToHeightOptions& o,
     if (Status s = detail::check_to_height_input(normals, o); !s) return s;
     const bool periodic = o.edge == EdgeMode::wrap;
     const detail::Slopes slopes = detail::slopes_of(normals, to_height_gain(o, normals.width));
-    std::vector<double> h;
-    if (Status s = periodic ? solve_periodic(detail::right_hand_side(slopes, true), normals.width,
-                                             normals.height, h)
-                            : solve_neumann(detail::right_hand_side(slopes, false), normals.width,
-                                            normals.height, h);
-        !s)
-        return s;
+    const int w = normals.width, rows = normals.height;
+    FftwBuffer<double> buffer(index(0, rows, w));
+    double* h = buffer.data();
+    if (!h) return Status::error(ErrorCode::internal, "to-height", "", "out of memory for the FFT");
+    detail::right_hand_side(slopes, periodic, h);
+    if (Status s = periodic ? solve_periodic(h, w, rows) : solve_neumann(h, w, rows); !s) return s;
     detail::finish(slopes, periodic, h, report);
-    double lo = h.front(), hi = h.front();
-    for (double v : h) {
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
+    const std::size_t n = slopes.p.size();
+    double lo = h[0], hi = h[0];
+    for (std::size_t i = 0; i < n; ++i) {
+        lo = std::min(lo, h[i]);
+        hi = std::max(hi, h[i]);
     }
     const double range = hi - lo;
     const bool flat = !(range > kFlatRange);
     const double scale = o.range == HeightRange::normalize ? (flat ? 0.0 : 1.0 / range) : 1.0;
-    out = Image::uninitialized(normals.width, normals.height, 1);
+    out = Image::uninitialized(w, rows, 1);
     float* dst = out.data();
-    for (std::size_t i = 0; i < h.size(); ++i)
+    for (std::size_t i = 0; i < n; ++i)
         dst[i] = static_cast<float>((h[i] - lo) * scale);
     if (report) {
         report->solver = periodic ? "fft-periodic" : "dct-neumann";

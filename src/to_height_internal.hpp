@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "bumpkit/allocator.hpp"
 #include "bumpkit/to_height.hpp"
 
 namespace bumpkit::detail {
@@ -12,7 +13,8 @@ namespace bumpkit::detail {
 /// Per-texel slopes (to_height.hpp), row-major.
 struct Slopes {
     int width = 0, height = 0;
-    std::vector<double> p, q;  ///< dh/dx (right), dh/dy (down the rows)
+    /// dh/dx (right), dh/dy (down the rows); image memory (huge pages).
+    std::vector<double, ImageAllocator<double>> p, q;
     long clamped_nz = 0, flat_fallback = 0;
 };
 
@@ -24,25 +26,35 @@ Slopes slopes_of(ConstImageView normals, double gain);
 template <class F>
 void for_each_edge(const Slopes& s, bool periodic, F&& f) {
     const auto w = static_cast<std::size_t>(s.width), h = static_cast<std::size_t>(s.height);
-    for (std::size_t y = 0; y < h; ++y)
-        for (std::size_t x = 0; x < w; ++x) {
-            const std::size_t a = y * w + x;
-            if (x + 1 < w || periodic) {
-                const std::size_t b = y * w + (x + 1) % w;
-                f(a, b, 0.5 * (s.p[a] + s.p[b]));
+    for (std::size_t y = 0; y < h; ++y) {
+        const std::size_t row = y * w;
+        const bool last_row = y + 1 == h;
+        const std::size_t below = last_row ? 0 : row + w;  // first texel of the next row
+        if (last_row && !periodic) {
+            for (std::size_t x = 0; x + 1 < w; ++x)
+                f(row + x, row + x + 1, 0.5 * (s.p[row + x] + s.p[row + x + 1]));
+        } else {
+            for (std::size_t x = 0; x + 1 < w; ++x) {
+                const std::size_t a = row + x;
+                f(a, a + 1, 0.5 * (s.p[a] + s.p[a + 1]));
+                f(a, below + x, 0.5 * (s.q[a] + s.q[below + x]));
             }
-            if (y + 1 < h || periodic) {
-                const std::size_t b = ((y + 1) % h) * w + x;
-                f(a, b, 0.5 * (s.q[a] + s.q[b]));
-            }
+            const std::size_t a = row + w - 1;  // last column: its edge down
+            f(a, below + w - 1, 0.5 * (s.q[a] + s.q[below + w - 1]));
         }
+        if (periodic) {
+            const std::size_t a = row + w - 1;  // the wrap-around edge to column 0
+            f(a, row, 0.5 * (s.p[a] + s.p[row]));
+        }
+    }
 }
 
-/// The normal equations' right-hand side: L h = rhs with L the graph
-/// Laplacian of the edges (rhs(a) -= e, rhs(b) += e per edge).
-std::vector<double> right_hand_side(const Slopes& s, bool periodic);
+/// The normal equations' right-hand side into `rhs` (one value per texel):
+/// L h = rhs with L the graph Laplacian of the edges (rhs(a) -= e, rhs(b) += e).
+void right_hand_side(const Slopes& s, bool periodic, double* rhs);
 
-/// Removes the mean of h and fills the report's residual and counts.
-void finish(const Slopes& s, bool periodic, std::vector<double>& h, NormalToHeightReport* report);
+/// Removes the mean of h (one value per texel) and fills the report's
+/// residual and counts.
+void finish(const Slopes& s, bool periodic, double* h, NormalToHeightReport* report);
 
 }  // namespace bumpkit::detail

@@ -13,8 +13,9 @@ Status normals_to_height_reference(ConstImageView normals, const NormalToHeightO
     if (Status s = detail::check_to_height_input(normals, o); !s) return s;
     const bool periodic = o.edge == EdgeMode::wrap;
     const detail::Slopes slopes = detail::slopes_of(normals, to_height_gain(o, normals.width));
-    const std::vector<double> b = detail::right_hand_side(slopes, periodic);
-    const std::size_t n = b.size();
+    const std::size_t n = slopes.p.size();
+    std::vector<double> b(n);
+    detail::right_hand_side(slopes, periodic, b.data());
     auto apply = [&](const std::vector<double>& x, std::vector<double>& y) {
         y.assign(n, 0.0);
         detail::for_each_edge(slopes, periodic, [&](std::size_t i, std::size_t j, double) {
@@ -44,7 +45,7 @@ Status normals_to_height_reference(ConstImageView normals, const NormalToHeightO
             d[i] = r[i] + next / rr * d[i];
         rr = next;
     }
-    detail::finish(slopes, periodic, heights, nullptr);
+    detail::finish(slopes, periodic, heights.data(), nullptr);
     return {};
 }
 

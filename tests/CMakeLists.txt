@@ -58,7 +58,7 @@ endif()
 if(BUMPKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(bumpkit_bench bench/bench_from_height.cpp bench/bench_polar.cpp
-    bench/bench_shade.cpp bench/bench_check.cpp bench/main.cpp)
+    bench/bench_shade.cpp bench/bench_check.cpp bench/bench_to_height.cpp bench/main.cpp)
   target_link_libraries(bumpkit_bench PRIVATE bumpkit::bumpkit benchmark::benchmark bumpkit_warnings)
 endif()
 
