@@ -31,5 +31,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     enum_round_trip<bumpkit::PolarBits>(s);
     enum_round_trip<bumpkit::BRange>(s);
     enum_round_trip<bumpkit::YConvention>(s);
+    enum_round_trip<bumpkit::HeightRange>(s);
     return 0;
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 
 #include "bumpkit/bumpkit.hpp"
@@ -195,6 +196,37 @@ TEST(CliToHeight, NeumannAndDepths) {
         return std::vector<float>(im.data(), im.data() + im.sample_count());
     };
     EXPECT_EQ(pixels(load(dir + "/f.tif").pixels), pixels(load(dir + "/f2.tif").pixels));
+}
+
+// Standard input in, and an X/Y-only (2-channel) map with --reconstruct-z:
+// the same heights as the 3-channel file (within 16-bit rounding of z).
+TEST(CliToHeight, StdinAndReconstructZ) {
+    const Normals& n = normals();
+    const std::string dir = temp_dir("to_height_stdin");
+    const auto piped =
+        run_bumpkit({"to-height", "-", "-o", dir + "/piped.png"}, read_bytes(n.rock));
+    ASSERT_EQ(piped.exit_code, 0) << piped.err;
+    ASSERT_EQ(run_bumpkit({"to-height", n.rock, "-o", dir + "/direct.png", "-q"}).exit_code, 0);
+    // The same pixels (the provenance names the input, so not the same bytes).
+    const auto a = load(dir + "/direct.png"), b = load(dir + "/piped.png");
+    EXPECT_TRUE(std::equal(a.pixels.data(), a.pixels.data() + a.pixels.sample_count(),
+                           b.pixels.data(), b.pixels.data() + b.pixels.sample_count()));
+    // X and Y codes only, as a grey + alpha 16-bit PNG.
+    const auto rgb = load(n.rock);
+    bumpkit::PixelBuffer xy(bumpkit::PixelType::u16, rgb.info.width, rgb.info.height, 2);
+    for (int y = 0; y < rgb.info.height; ++y)
+        for (int x = 0; x < rgb.info.width; ++x)
+            for (int c = 0; c < 2; ++c)
+                xy.row<std::uint16_t>(y)[2 * x + c] =
+                    static_cast<std::uint16_t>(std::lround(rgb.pixels.at(x, y, c) * 65535.0f));
+    bumpkit::WriteOptions w;
+    w.type = bumpkit::PixelType::u16;
+    ASSERT_TRUE(bumpkit::write_image(dir + "/xy.png", xy, w).ok());
+    const auto r = run_all({{"to-height", dir + "/xy.png", "--reconstruct-z", "-o", dir + "/z.png"},
+                            {"to-height", dir + "/xy.png", "-o", dir + "/no.png"}});
+    ASSERT_EQ(r[0].exit_code, 0) << r[0].err;
+    EXPECT_LT(misfit(load(dir + "/direct.png").pixels, load(dir + "/z.png").pixels), 1e-3);
+    expect_clean_failure(r[1], {{2}, {"xy.png"}, {"--reconstruct-z"}});
 }
 
 TEST(CliToHeight, BadInputsAreRefused) {
