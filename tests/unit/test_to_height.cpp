@@ -206,6 +206,37 @@ TEST(ToHeight, FastPathMatchesReference) {
     }
 }
 
+// Degenerate sizes (one row, one column, one texel) solve like any other:
+// the fast path matches the reference and a 1-D ramp comes back exactly.
+TEST(ToHeight, OneRowOneColumnOneTexel) {
+    for (const auto& [w, h] : {std::pair{1, 1}, std::pair{1, 9}, std::pair{9, 1}, std::pair{2, 2}})
+        for (EdgeMode edge : {EdgeMode::wrap, EdgeMode::clamp}) {
+            SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + " " +
+                         std::string(to_string(edge)));
+            const Image n = normals_from_slopes(
+                w, h, [](int x, int) { return 0.01 * (x + 1); },
+                [](int, int y) { return -0.02 * (y + 1); });
+            std::vector<double> ref;
+            ASSERT_TRUE(
+                normals_to_height_reference(n.view(), with(edge, HeightRange::raw), ref).ok());
+            const std::vector<double> fast = samples(heights_of(n, with(edge, HeightRange::raw)));
+            ASSERT_EQ(fast.size(), ref.size());
+            double mean = 0;
+            for (double v : fast)
+                mean += v;
+            mean /= static_cast<double>(fast.size());
+            for (std::size_t i = 0; i < fast.size(); ++i)
+                EXPECT_NEAR(fast[i] - mean, ref[i], 1e-6);
+        }
+    // 9x1 with Neumann edges: the edges' mean slopes are 0.015, 0.025, ...
+    const Image n = normals_from_slopes(
+        9, 1, [](int x, int) { return 0.01 * (x + 1); }, [](int, int) { return 0.0; });
+    const std::vector<double> h = samples(heights_of(n, with(EdgeMode::clamp, HeightRange::raw)));
+    for (int x = 0; x + 1 < 9; ++x)
+        EXPECT_NEAR(h[static_cast<std::size_t>(x) + 1] - h[static_cast<std::size_t>(x)],
+                    0.01 * (x + 1.5), 1e-6);
+}
+
 // Normals at or below the horizon and NaN/zero normals give finite heights.
 TEST(ToHeight, ExtremeNormalsStayFinite) {
     Image n(8, 8, 3);
