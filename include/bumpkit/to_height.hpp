@@ -8,9 +8,10 @@
 //     q =  n_y / (k * n_z)      height units per texel, y down the rows
 //
 // with the same gain k as from-height (k = strength * width, or
-// texel_strength), so to-height with from-height's defaults inverts it. n_z is
-// clamped to at least kMinNz (normals at or below the horizon give large but
-// finite slopes); zero-length and non-finite normals read as flat (0, 0, 1).
+// texel_strength), so to-height with from-height's defaults inverts it. Normals
+// need not be unit length (the slopes are ratios); n_z is clamped to at least
+// kMinNz * |n| (normals at or below the horizon give large but finite slopes);
+// zero-length and non-finite normals read as flat (0, 0, 1).
 //
 // Least squares. Every pair of neighbouring texels a -> b (b to the right of
 // or below a) is an edge whose target difference is the mean of the two
@@ -66,7 +67,7 @@ struct EnumNames<HeightRange> {
     }};
 };
 
-/// Smallest n_z the slopes are computed with (|slope| <= 1 / (k * kMinNz)).
+/// Smallest n_z / |n| the slopes are computed with (|slope| <= 1 / (k * kMinNz)).
 inline constexpr double kMinNz = 1e-3;
 
 struct NormalToHeightOptions {
