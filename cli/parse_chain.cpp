@@ -26,6 +26,7 @@ int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<S
     add_polar(registry);
     add_convert(registry);
     add_blend(registry);
+    add_to_height(registry);
     add_compare(registry);
     add_validate(registry);
     add_shade(registry);

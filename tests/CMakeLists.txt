@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Support code shared by the suites: running the CLI, temp folders, testdata.
-add_library(bumpkit_test_support STATIC support/run.cpp support/contract.cpp)
+add_library(bumpkit_test_support STATIC support/run.cpp support/contract.cpp support/fit.cpp)
 target_include_directories(bumpkit_test_support PUBLIC support)
 target_compile_definitions(bumpkit_test_support PUBLIC
   BUMPKIT_EXE="$<TARGET_FILE:bumpkit_cli>"
@@ -24,6 +24,7 @@ add_executable(bumpkit_unit_tests
   unit/test_polar.cpp
   unit/test_shade.cpp
   unit/test_synth.cpp
+  unit/test_to_height.cpp
   unit/test_validate.cpp
 )
 target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gtest_main)
@@ -44,7 +45,7 @@ add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_i
   cli/test_cli_chain.cpp cli/test_cli_batch.cpp
   cli/test_cli_hostile.cpp cli/test_cli_compare.cpp
   cli/test_cli_convert.cpp
-  cli/test_cli_validate.cpp)
+  cli/test_cli_validate.cpp cli/test_cli_to_height.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)
@@ -60,7 +61,8 @@ endif()
 if(BUMPKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(bumpkit_bench bench/bench_from_height.cpp bench/bench_polar.cpp
-    bench/bench_shade.cpp bench/bench_check.cpp bench/bench_convert_blend.cpp bench/main.cpp)
+    bench/bench_shade.cpp bench/bench_check.cpp bench/bench_convert_blend.cpp
+    bench/bench_to_height.cpp bench/main.cpp)
   target_link_libraries(bumpkit_bench PRIVATE bumpkit::bumpkit benchmark::benchmark bumpkit_warnings)
 endif()
 

@@ -104,6 +104,11 @@ const std::vector<Command>& commands() {
              return {"blend", in, in, "-o", d + "/o.png"};
          },
          true},
+        {"to-height",
+         [](const std::string& in, const std::string& d) -> Args {
+             return {"to-height", in, "-o", d + "/o.png"};
+         },
+         false},
     };
     return list;
 }
