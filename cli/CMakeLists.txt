@@ -12,6 +12,7 @@ add_library(bumpkit_cli_objects OBJECT
   cmd_compare.cpp
   cmd_from_height.cpp
   cmd_lut.cpp
+  cmd_mip.cpp
   cmd_polar.cpp
   cmd_shade.cpp
   cmd_synth.cpp

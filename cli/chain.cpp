@@ -27,6 +27,16 @@ Status Stage::load(StageData& d) {
     return {};
 }
 
+Status decode_stage_normals(StageData& d, const NormalDecodeOptions& decode, const char* stage) {
+    Image normals;
+    if (Status s = decode_normals(d.image.view(), d.info.type, decode, normals); !s)
+        return Status::error(s.code(), stage, d.origin, s.cause());
+    d.image = std::move(normals);
+    d.kind = StageData::Kind::normals;
+    d.y = decode.y;
+    return {};
+}
+
 std::string output_format_path(const std::string& output, const std::string& format) {
     return output == "-" ? "stdout." + (format.empty() ? std::string("png") : format) : output;
 }

@@ -87,12 +87,7 @@ void add_from_height(Registry& r) {
     add_enum(sub, "--channel", o.channel, "Channel that holds the height");
     sub->add_flag("--invert", o.invert, "Treat values as depths (1 - h)");
     sub->add_flag("--keep-alpha", o.keep_alpha, "Copy the input alpha to the output alpha");
-    sub->add_option_function<std::string>(
-           "--depth", [stage](const std::string& s) { stage->depth = parse_enum<PixelType>(s); },
-           "Output samples: " + enum_choices<PixelType>() +
-               " (default: the input's depth where the format stores it)")
-        ->type_name("DEPTH")
-        ->check(CLI::IsMember({"8", "16", "half", "float"}));
+    add_depth_option(sub, stage->depth, "the input's depth where the format stores it");
     sub->add_option("--nan-as", stage->nan_as,
                     "Replace NaN/Inf heights by this value (default: error)");
     sub->add_option("--compression", stage->compression, "PNG zlib level / TIFF zip level (0-9)")

@@ -54,12 +54,7 @@ public:
                 return Status::error(
                     ErrorCode::usage, name(), d.origin,
                     "is already a polar map (use --inverse to turn it back into normals)");
-            Image normals;
-            if (Status s = decode_normals(d.image.view(), d.info.type, decode, normals); !s)
-                return Status::error(s.code(), name(), d.origin, s.cause());
-            d.image = std::move(normals);
-            d.kind = StageData::Kind::normals;
-            d.y = decode.y;
+            if (Status s = decode_stage_normals(d, decode, name()); !s) return s;
         } else if (d.kind != StageData::Kind::normals) {
             return Status::error(ErrorCode::usage, name(), "",
                                  std::string("needs a normal map, not ") + kind_name(d.kind));

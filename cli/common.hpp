@@ -32,6 +32,7 @@ struct Registry {
 void add_bench(Registry& r);
 void add_from_height(Registry& r);
 void add_polar(Registry& r);
+void add_mip(Registry& r);
 void add_shade(Registry& r);
 void add_lut(Registry& r);
 void add_compare(Registry& r);
@@ -85,6 +86,11 @@ struct CommonOptions {
     std::string format;  ///< of '-' output
 };
 void add_common_options(CLI::App* app, CommonOptions& o);
+
+/// Registers --depth (8|16|half|float) of an output into `depth`;
+/// `default_text` says what an unset --depth gives.
+CLI::Option* add_depth_option(CLI::App* app, std::optional<PixelType>& depth,
+                              const std::string& default_text);
 
 /// --depth for outputs: resolves the requested type (if any) against the
 /// input's type and what the output format can store.

@@ -24,6 +24,7 @@ int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<S
     Registry registry{app, action, stage};
     add_from_height(registry);
     add_polar(registry);
+    add_mip(registry);
     add_compare(registry);
     add_validate(registry);
     add_shade(registry);

@@ -15,6 +15,8 @@ add_library(bumpkit STATIC
   image.cpp
   io_oiio.cpp
   lut.cpp
+  mip.cpp
+  mip_reference.cpp
   normal_codec.cpp
   parse.cpp
   polar.cpp

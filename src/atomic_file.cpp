@@ -86,24 +86,50 @@ namespace detail {
 
 Status write_file_atomically(const std::string& path, const unsigned char* bytes,
                              std::size_t size) {
-    const fs::path target(path);
-    const std::string temp = (target.parent_path() / temp_name_for(target)).string();
-    const int slot = register_temp(temp);
-    const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0) {
-        const int err = errno;
-        unregister_temp(slot);
-        return os_error(path, "cannot create a file in its folder", err);
+    return write_files_atomically({{path, bytes, size}});
+}
+
+Status write_files_atomically(const std::vector<FileBytes>& files) {
+    struct Pending {
+        std::string temp;
+        int slot;
+    };
+    std::vector<Pending> pending;
+    auto discard = [&](std::size_t from) {
+        for (std::size_t i = from; i < pending.size(); ++i) {
+            ::unlink(pending[i].temp.c_str());
+            unregister_temp(pending[i].slot);
+        }
+    };
+    for (const FileBytes& f : files) {
+        const fs::path target(f.path);
+        const std::string temp = (target.parent_path() / temp_name_for(target)).string();
+        const int slot = register_temp(temp);
+        const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd < 0) {
+            const int err = errno;
+            unregister_temp(slot);
+            discard(0);
+            return os_error(f.path, "cannot create a file in its folder", err);
+        }
+        pending.push_back({temp, slot});
+        int err = write_all(fd, f.bytes, f.size);
+        if (::close(fd) != 0 && err == 0) err = errno;
+        if (err != 0) {
+            discard(0);
+            return os_error(f.path, "writing failed", err);
+        }
     }
-    int err = write_all(fd, bytes, size);
-    if (::close(fd) != 0 && err == 0) err = errno;
-    if (err == 0 && ::rename(temp.c_str(), path.c_str()) != 0) err = errno;
-    if (err != 0) {
-        ::unlink(temp.c_str());
-        unregister_temp(slot);
-        return os_error(path, "writing failed", err);
+    for (std::size_t i = 0; i < files.size(); ++i) {
+        if (::rename(pending[i].temp.c_str(), files[i].path.c_str()) != 0) {
+            const int err = errno;
+            for (std::size_t k = 0; k < i; ++k)  // all or none
+                ::unlink(files[k].path.c_str());
+            discard(i);
+            return os_error(files[i].path, "writing failed", err);
+        }
+        unregister_temp(pending[i].slot);
     }
-    unregister_temp(slot);
     return {};
 }
 

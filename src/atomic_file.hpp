@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "bumpkit/status.hpp"
 
@@ -15,5 +16,19 @@ namespace bumpkit::detail {
 /// an existing `path` is untouched. While the write is in progress the
 /// temporary file is registered for remove_pending_temp_files().
 Status write_file_atomically(const std::string& path, const unsigned char* bytes, std::size_t size);
+
+/// One file of write_files_atomically.
+struct FileBytes {
+    std::string path;
+    const unsigned char* bytes = nullptr;
+    std::size_t size = 0;
+};
+
+/// Writes several files, all or none: every file to its temporary first
+/// (any failure removes them all and leaves the targets untouched), then
+/// renames them in order. Should a rename fail (rare: the temporaries sit in
+/// the targets' folders), the files renamed before it are removed too, so no
+/// target of the set is left; targets that existed before are then lost.
+Status write_files_atomically(const std::vector<FileBytes>& files);
 
 }  // namespace bumpkit::detail

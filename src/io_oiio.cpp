@@ -357,23 +357,81 @@ TypeDesc buffer_type(const PixelBuffer& px) {
     }
 }
 
-// Encodes `px` in memory, in the format `target` names. Encoding into memory
-// first means the file itself is written by write_file_atomically, whose
-// writes are all checked: some OIIO writers ignore short writes, and
+// Writes every subimage through `out` (opened on `name`). EXR parts share
+// their display window (OpenEXR requires it): level 0's size.
+bool write_subimages(ImageOutput& out, const std::string& name, std::span<const PixelBuffer> images,
+                     const WriteOptions& o, const std::string& ext) {
+    std::vector<ImageSpec> specs;
+    for (std::size_t i = 0; i < images.size(); ++i) {
+        specs.push_back(make_spec(images[i], o, ext));
+        if (images.size() == 1) continue;
+        specs.back().attribute("oiio:subimagename", "level" + std::to_string(i));
+        specs.back().full_width = images[0].width();
+        specs.back().full_height = images[0].height();
+    }
+    const int n = static_cast<int>(specs.size());
+    if (!(n > 1 ? out.open(name, n, specs.data()) : out.open(name, specs[0]))) return false;
+    bool wrote = true;
+    for (int i = 0; wrote && i < n; ++i) {
+        if (i > 0)
+            wrote = out.open(name, specs[static_cast<std::size_t>(i)], ImageOutput::AppendSubimage);
+        const PixelBuffer& px = images[static_cast<std::size_t>(i)];
+        wrote = wrote && out.write_image(buffer_type(px), px.bytes());
+    }
+    const bool closed = out.close();
+    return wrote && closed;
+}
+
+// Several subimages cannot be encoded in memory with OIIO 2.4: appending a
+// TIFF directory re-reads the file, which its output proxies do not allow
+// (fixed upstream in OIIO PR #4300), and multi-part EXR output ignores the
+// proxy. They are encoded into a scratch file in the system temp folder,
+// read back, and the scratch file removed; the target itself is still
+// written by write_file_atomically.
+Status encode_through_scratch_file(const std::string& target, std::span<const PixelBuffer> images,
+                                   const WriteOptions& o, std::vector<unsigned char>& bytes) {
+    static std::atomic<unsigned> counter{0};
+    std::error_code ec;
+    const std::string scratch = (fs::temp_directory_path(ec) /
+                                 ("bumpkit-encode-" + std::to_string(::getpid()) + "-" +
+                                  std::to_string(counter.fetch_add(1)) + lower_extension(target)))
+                                    .string();
+    auto out = ImageOutput::create(scratch);
+    if (!out)
+        return output_error(target, "no writer for this format: " + one_line(OIIO::geterror()));
+    const bool ok = write_subimages(*out, scratch, images, o, lower_extension(target));
+    const std::string error = one_line(out->geterror());
+    out.reset();
+    const auto size = fs::file_size(scratch, ec);
+    bytes.resize(ec ? 0 : static_cast<std::size_t>(size));
+    std::ifstream in(scratch, std::ios::binary);
+    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    const bool read = !ec && in.good();
+    fs::remove(scratch, ec);
+    if (!ok || !read || bytes.empty()) return output_error(target, "encoding failed: " + error);
+    return {};
+}
+
+// Encodes `images` in memory, in the format `target` names. Encoding into
+// memory first means the file itself is written by write_file_atomically,
+// whose writes are all checked: some OIIO writers ignore short writes, and
 // libjpeg's default error handler would exit the process on a full disk.
-Status encode(const std::string& target, const PixelBuffer& px, const WriteOptions& o,
+Status encode(const std::string& target, std::span<const PixelBuffer> images, const WriteOptions& o,
               std::vector<unsigned char>& bytes) {
     auto out = ImageOutput::create(target);
     if (!out)
         return output_error(target, "no writer for this format: " + one_line(OIIO::geterror()));
+    const std::string ext = lower_extension(target);
+    if (images.size() > 1 && !out->supports("multiimage"))
+        return Status::error(ErrorCode::usage, "write", target,
+                             "this format cannot hold several images in one file (use .exr or "
+                             ".tif)");
+    if (images.size() > 1) return encode_through_scratch_file(target, images, o, bytes);
     OIIO::Filesystem::IOVecOutput proxy(bytes);
     if (!out->set_ioproxy(&proxy))
         return output_error(target, "this format cannot be encoded in memory");
-    const ImageSpec spec = make_spec(px, o, lower_extension(target));
-    if (!out->open(target, spec)) return output_error(target, one_line(out->geterror()));
-    const bool wrote = out->write_image(buffer_type(px), px.bytes());
-    const bool closed = out->close();
-    if (!wrote || !closed) return output_error(target, one_line(out->geterror()));
+    if (!write_subimages(*out, target, images, o, ext))
+        return output_error(target, one_line(out->geterror()));
     return {};
 }
 
@@ -382,7 +440,7 @@ Status encode(const std::string& target, const PixelBuffer& px, const WriteOptio
 // TIFF is read one scanline at a time: its whole-image path decodes strips
 // without checking zlib errors (a corrupt deflate stream read as zeros, with
 // no error at all), while libtiff's scanline path reports them.
-bool read_pixels(ImageInput& in, const ImageInfo& info, float* data) {
+bool read_pixels(ImageInput& in, const ImageInfo& info, float* data, int subimage = 0) {
     bool ok = true;
     if (info.format == "tiff") {
         const auto row =
@@ -391,7 +449,7 @@ bool read_pixels(ImageInput& in, const ImageInfo& info, float* data) {
             ok = in.read_scanline(y + in.spec().y, 0, TypeDesc::FLOAT,
                                   data + static_cast<std::size_t>(y) * row);
     } else {
-        ok = in.read_image(0, 0, 0, info.channels, TypeDesc::FLOAT, data);
+        ok = in.read_image(subimage, 0, 0, info.channels, TypeDesc::FLOAT, data);
     }
     return ok && !in.has_error() && in.geterror(false).empty();
 }
@@ -426,25 +484,54 @@ Result<ImageInfo> read_image_info(const std::string& path, const ReadOptions& o)
     }
 }
 
-Result<LoadedImage> read_image(const std::string& path, const ReadOptions& o) {
+namespace {
+
+// The current subimage of an open file.
+Result<LoadedImage> read_current(const std::string& path, ImageInput& in, const ReadOptions& o,
+                                 int subimage) {
+    auto info = info_from_spec(path, in, o);
+    if (!info) return info.status();
+    LoadedImage img;
+    img.info = std::move(info).value();
+    img.pixels = Image::uninitialized(img.info.width, img.info.height, img.info.channels);
+    if (!read_pixels(in, img.info, img.pixels.data(), subimage))
+        return input_error(path, "corrupt or truncated image: " + one_line(in.geterror()));
+    return img;
+}
+
+// Reads subimage 0 (all = false) or every subimage.
+Result<std::vector<LoadedImage>> read_images(const std::string& path, const ReadOptions& o,
+                                             bool all) {
     if (Status s = check_input_file(path); !s) return s;
     try {
         Status status;
         auto in = open_input(path, status);
         if (!in) return status;
-        auto info = info_from_spec(path, *in, o);
-        if (!info) return info.status();
-        LoadedImage img;
-        img.info = std::move(info).value();
-        img.pixels = Image::uninitialized(img.info.width, img.info.height, img.info.channels);
-        if (!read_pixels(*in, img.info, img.pixels.data()))
-            return input_error(path, "corrupt or truncated image: " + one_line(in->geterror()));
-        return img;
+        std::vector<LoadedImage> images;
+        for (int i = 0; i == 0 || (all && in->seek_subimage(i, 0)); ++i) {
+            auto img = read_current(path, *in, o, i);
+            if (!img) return img.status();
+            images.push_back(std::move(img).value());
+        }
+        return images;
     } catch (const std::bad_alloc&) {
         return input_error(path, "out of memory while reading");
     } catch (const std::exception& e) {
         return input_error(path, one_line(e.what()));
     }
+}
+
+}  // namespace
+
+Result<LoadedImage> read_image(const std::string& path, const ReadOptions& o) {
+    auto images = read_images(path, o, false);
+    if (!images) return images.status();
+    return std::move(images.value().front());
+}
+
+Result<std::vector<LoadedImage>> read_image_subimages(const std::string& path,
+                                                      const ReadOptions& o) {
+    return read_images(path, o, true);
 }
 
 std::vector<PixelType> storable_types(const std::string& path) {
@@ -490,22 +577,55 @@ Status write_stdout(const unsigned char* p, std::size_t n) {
     return {};
 }
 
-Status write_image(const std::string& path, const PixelBuffer& px, const WriteOptions& o) {
+namespace {
+
+// Checks one file of a write and encodes it in memory.
+Status encode_checked(const std::string& path, std::span<const PixelBuffer> images,
+                      const WriteOptions& o, std::vector<unsigned char>& bytes) {
     if (Status s = check_output_target(path, o); !s) return s;
-    const bool float_buffer = is_float(px.type());  // f16 buffers hold floats too
-    if (float_buffer != is_float(o.type) || (!float_buffer && px.type() != o.type))
-        return Status::error(ErrorCode::internal, "write", path,
-                             "buffer type does not match --depth");
-    std::vector<unsigned char> bytes;
+    if (images.empty())
+        return Status::error(ErrorCode::internal, "write", path, "no image to write");
+    for (const PixelBuffer& px : images) {
+        const bool float_buffer = is_float(px.type());  // f16 buffers hold floats too
+        if (float_buffer != is_float(o.type) || (!float_buffer && px.type() != o.type))
+            return Status::error(ErrorCode::internal, "write", path,
+                                 "buffer type does not match --depth");
+    }
     try {
-        if (Status s = encode(format_path(path, o), px, o, bytes); !s) return s;
+        return encode(format_path(path, o), images, o, bytes);
     } catch (const std::bad_alloc&) {
         return output_error(path, "out of memory while encoding");
     } catch (const std::exception& e) {
         return output_error(path, one_line(e.what()));
     }
+}
+
+}  // namespace
+
+Status write_image(const std::string& path, const PixelBuffer& px, const WriteOptions& o) {
+    std::vector<unsigned char> bytes;
+    if (Status s = encode_checked(path, std::span<const PixelBuffer>(&px, 1), o, bytes); !s)
+        return s;
     if (path == "-") return write_stdout(bytes.data(), bytes.size());
     return detail::write_file_atomically(path, bytes.data(), bytes.size());
+}
+
+Status write_images(const std::vector<ImageFile>& files) {
+    std::vector<std::vector<unsigned char>> bytes(files.size());
+    std::vector<detail::FileBytes> all;
+    for (std::size_t i = 0; i < files.size(); ++i) {
+        const ImageFile& f = files[i];
+        if (f.path == "-")
+            return Status::error(ErrorCode::usage, "write", f.path,
+                                 "several images cannot go to standard output");
+        for (std::size_t k = 0; k < i; ++k)
+            if (same_file(files[k].path, f.path))
+                return Status::error(ErrorCode::usage, "write", f.path,
+                                     "the same file is written twice");
+        if (Status s = encode_checked(f.path, f.subimages, f.options, bytes[i]); !s) return s;
+        all.push_back({f.path, bytes[i].data(), bytes[i].size()});
+    }
+    return detail::write_files_atomically(all);
 }
 
 Image stored_samples(const PixelBuffer& px) {

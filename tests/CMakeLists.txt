@@ -19,6 +19,7 @@ add_executable(bumpkit_unit_tests
   unit/test_height_to_normal.cpp
   unit/test_io.cpp
   unit/test_lut.cpp
+  unit/test_mip.cpp
   unit/test_polar.cpp
   unit/test_shade.cpp
   unit/test_synth.cpp
@@ -41,7 +42,7 @@ add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_i
   cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp cli/test_cli_bench.cpp
   cli/test_cli_chain.cpp cli/test_cli_batch.cpp
   cli/test_cli_hostile.cpp cli/test_cli_compare.cpp
-  cli/test_cli_validate.cpp)
+  cli/test_cli_validate.cpp cli/test_cli_mip.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)
@@ -57,7 +58,7 @@ endif()
 if(BUMPKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(bumpkit_bench bench/bench_from_height.cpp bench/bench_polar.cpp
-    bench/bench_shade.cpp bench/bench_check.cpp bench/main.cpp)
+    bench/bench_shade.cpp bench/bench_mip.cpp bench/bench_check.cpp bench/main.cpp)
   target_link_libraries(bumpkit_bench PRIVATE bumpkit::bumpkit benchmark::benchmark bumpkit_warnings)
 endif()
 

@@ -11,6 +11,7 @@
 #include "bumpkit/image.hpp"
 #include "bumpkit/io.hpp"
 #include "bumpkit/lut.hpp"
+#include "bumpkit/mip.hpp"
 #include "bumpkit/normal_codec.hpp"
 #include "bumpkit/parse.hpp"
 #include "bumpkit/polar.hpp"

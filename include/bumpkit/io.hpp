@@ -101,6 +101,26 @@ std::optional<PixelType> default_output_type(PixelType input, const std::string&
 /// Writes atomically (see above). Refuses to write over a protected path.
 Status write_image(const std::string& path, const PixelBuffer& pixels, const WriteOptions& options);
 
+/// One file of write_images: its subimages in order (several need a
+/// format that holds them: .exr parts, .tif pages; named level0, level1, ...
+/// where the format names them) and its options.
+struct ImageFile {
+    std::string path;
+    std::vector<PixelBuffer> subimages;
+    WriteOptions options;
+};
+
+/// Writes several files, all or none: every file is checked and encoded in
+/// memory first, then written to temporaries that are renamed over the
+/// targets only when all were written (see write_image). Standard output is
+/// refused. read_image reads the first subimage; read_image_subimages all.
+Status write_images(const std::vector<ImageFile>& files);
+
+/// Every subimage of a file (levels of a MIP file written by write_images),
+/// each as read_image reads the first. The limits apply to each.
+Result<std::vector<LoadedImage>> read_image_subimages(const std::string& path,
+                                                      const ReadOptions& options = {});
+
 /// The float samples reading a written `pixels` back would give (what
 /// read_image returns): code / max for integer types, floats rounded to half
 /// for f16, floats as they are for f32. For measuring storage error without

@@ -8,28 +8,17 @@
 #include <cstring>
 #include <vector>
 
+#include "bench_inputs.hpp"
 #include "bumpkit/bumpkit.hpp"
 
 namespace {
 
 using namespace bumpkit;
 
-const Image& normals(int size) {
-    static Image cached;
-    if (cached.width() != size) {
-        SynthOptions s;
-        s.pattern = HeightPattern::noise;
-        s.width = s.height = size;
-        HeightToNormalOptions o;
-        o.strength = 0.2;
-        if (!height_to_normal(synth_height(s).view(), o, cached)) cached = Image();
-    }
-    return cached;
-}
+using bench_inputs::set_rate;
 
-void set_rate(benchmark::State& state, int size) {
-    state.counters["Mpix/s"] = benchmark::Counter(static_cast<double>(size) * size * 1e-6,
-                                                  benchmark::Counter::kIsIterationInvariantRate);
+const Image& normals(int size) {
+    return bench_inputs::noise_normals(size);
 }
 
 // Args: size, threads, simd (1 auto / 0 off), bits (index into PolarBits).

@@ -94,6 +94,11 @@ const std::vector<Command>& commands() {
              return {"compare", in, in, "--heatmap", d + "/o.png"};
          },
          false},
+        {"mip",
+         [](const std::string& in, const std::string& d) -> Args {
+             return {"mip", in, "-o", d + "/o.exr", "--gloss", d + "/g.tif"};
+         },
+         false},
     };
     return list;
 }
@@ -170,7 +175,7 @@ TEST_P(CliHostileCorpus, EveryFile) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Subcommands, CliHostileCorpus,
-                         ::testing::Range(std::size_t{0}, std::size_t{7}),
+                         ::testing::Range(std::size_t{0}, std::size_t{8}),
                          [](const ::testing::TestParamInfo<std::size_t>& p) {
                              std::string name = commands()[p.param].label;
                              std::replace(name.begin(), name.end(), ' ', '_');

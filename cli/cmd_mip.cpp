@@ -1,0 +1,247 @@
+// bumpkit mip IN -o OUT: a normal-aware MIP chain (see bumpkit/mip.hpp), as
+// one multi-subimage file (.exr parts, .tif pages) or one file per level,
+// optionally with a Toksvig gloss chain (--gloss). A chainable stage (last).
+#include <filesystem>
+
+#include "stage.hpp"
+
+namespace bumpkit {
+
+/// How the levels are stored.
+enum class MipLayout {
+    automatic,  ///< subimages for .exr and .tif, files otherwise
+    subimages,  ///< one file, one subimage per level
+    files,      ///< {stem}_mip{N}{ext} per level, N from 0
+};
+
+template <>
+struct EnumNames<MipLayout> {
+    static constexpr std::array<std::pair<MipLayout, std::string_view>, 3> table{{
+        {MipLayout::automatic, "auto"},
+        {MipLayout::subimages, "subimages"},
+        {MipLayout::files, "files"},
+    }};
+};
+
+namespace cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool holds_subimages(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    for (char& ch : ext)
+        ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return ext == ".exr" || ext == ".tif" || ext == ".tiff";
+}
+
+// The path of level `level` in the files layout: {stem}_mip{N}{ext}.
+std::string level_path(const std::string& path, int level) {
+    const fs::path p(path);
+    return (p.parent_path() /
+            (p.stem().string() + "_mip" + std::to_string(level) + p.extension().string()))
+        .string();
+}
+
+// A buffer with `alpha` (1 channel, same type and size) appended.
+PixelBuffer with_alpha(const PixelBuffer& rgb, const PixelBuffer& alpha) {
+    PixelBuffer out(rgb.type(), rgb.width(), rgb.height(), 4);
+    const std::size_t b = rgb.sample_bytes();
+    for (int y = 0; y < rgb.height(); ++y) {
+        const std::byte* s = rgb.bytes() + static_cast<std::size_t>(y) * rgb.row_bytes();
+        const std::byte* a = alpha.bytes() + static_cast<std::size_t>(y) * alpha.row_bytes();
+        std::byte* d = out.bytes() + static_cast<std::size_t>(y) * out.row_bytes();
+        for (int x = 0; x < rgb.width(); ++x) {
+            std::copy_n(s + 3 * b * static_cast<std::size_t>(x), 3 * b,
+                        d + 4 * b * static_cast<std::size_t>(x));
+            std::copy_n(a + b * static_cast<std::size_t>(x), b,
+                        d + 4 * b * static_cast<std::size_t>(x) + 3 * b);
+        }
+    }
+    return out;
+}
+
+class MipStage final : public Stage {
+public:
+    MipOptions options;
+    NormalDecodeOptions decode;
+    MipLayout layout = MipLayout::automatic;
+    std::optional<PixelType> depth;
+    std::string gloss, json;
+    double shininess = kDefaultShininess;
+    bool length_in_alpha = false;
+    MipChain chain;
+
+    const char* name() const override { return "mip"; }
+
+    std::string parameters() const override {
+        std::string p = "filter=" + std::string(to_string(options.filter)) +
+                        " edge=" + std::string(to_string(options.edge)) +
+                        " levels=" + std::to_string(options.levels);
+        if (options.filter == MipFilter::kaiser)
+            p += " kaiser-width=" + number(options.kaiser_width) +
+                 " kaiser-alpha=" + number(options.kaiser_alpha);
+        if (!gloss.empty()) p += " shininess=" + number(shininess);
+        if (length_in_alpha) p += " length-in-alpha=1";
+        return p;
+    }
+
+    bool subimages(const std::string& path) const {
+        return layout == MipLayout::subimages ||
+               (layout == MipLayout::automatic && holds_subimages(path));
+    }
+
+    Status check_paths(const StageData& d) const {
+        if (output == "-")
+            return Status::error(ErrorCode::usage, name(), "-",
+                                 "a MIP chain cannot go to standard output");
+        for (const std::string& p : {output, gloss})
+            if (!p.empty() && layout == MipLayout::subimages && !holds_subimages(p))
+                return Status::error(ErrorCode::usage, name(), p,
+                                     "--layout subimages needs .exr or .tif");
+        if (!gloss.empty() && same_file(gloss, output))
+            return Status::error(ErrorCode::usage, name(), gloss, "--gloss names the output");
+        std::vector<std::string> inputs{d.origin};
+        if (!gloss.empty()) inputs.push_back(gloss);
+        return check_report_path(json, output, inputs);
+    }
+
+    Status run(StageData& d) override {
+        if (Status s = check_paths(d); !output.empty() && !s) return s;
+        if (d.kind == StageData::Kind::image) {
+            if (Status s = decode_stage_normals(d, decode, name()); !s) return s;
+        } else if (d.kind != StageData::Kind::normals) {
+            return Status::error(ErrorCode::usage, name(), "",
+                                 std::string("needs a normal map, not ") + kind_name(d.kind));
+        }
+        MipOptions o = options;
+        o.exec = common.exec;
+        if (Status s = mip_chain(d.image.view(), o, chain); !s)
+            return Status::error(s.code(), name(), d.origin, s.cause());
+        return {};
+    }
+
+    // Every file of the run: the normal chain and the gloss chain.
+    Result<std::vector<ImageFile>> files(const StageData& d) const {
+        std::vector<ImageFile> out;
+        auto add = [&](const std::string& path, bool normals) -> Status {
+            auto type = resolve_output_type(depth, d.info.type, path);
+            if (!type) return type.status();
+            WriteOptions w = stage_write_options(*this, d, type.value());
+            if (!gloss.empty()) w.protected_paths.push_back(normals ? gloss : output);
+            std::vector<PixelBuffer> levels;
+            for (const MipLevel& level : chain.levels) {
+                if (!normals) {
+                    levels.push_back(
+                        quantize(toksvig_map(level.length.view(), shininess).view(), type.value()));
+                    continue;
+                }
+                PixelBuffer rgb = encode_normals(level.normals.view(), type.value(), d.y);
+                levels.push_back(length_in_alpha
+                                     ? with_alpha(rgb, quantize(level.length.view(), type.value()))
+                                     : std::move(rgb));
+            }
+            if (subimages(path)) {
+                out.push_back({path, std::move(levels), w});
+                return {};
+            }
+            for (std::size_t k = 0; k < levels.size(); ++k)
+                out.push_back({level_path(path, static_cast<int>(k)), {std::move(levels[k])}, w});
+            return {};
+        };
+        if (Status s = add(output, true); !s) return s;
+        if (!gloss.empty())
+            if (Status s = add(gloss, false); !s) return s;
+        return out;
+    }
+
+    std::string report_json(const StageData& d, const std::vector<ImageFile>& written) const {
+        std::string s = "{\"input\": " + json_string(d.origin) +
+                        ", \"filter\": " + json_string(std::string(to_string(options.filter))) +
+                        ", \"edge\": " + json_string(std::string(to_string(options.edge))) +
+                        ", \"replaced\": " + std::to_string(chain.replaced) + ", \"files\": [";
+        for (std::size_t i = 0; i < written.size(); ++i)
+            s += std::string(i ? ", " : "") + json_string(written[i].path);
+        s += "], \"levels\": [";
+        for (std::size_t k = 0; k < chain.levels.size(); ++k) {
+            const MipLevel& l = chain.levels[k];
+            s += std::string(k ? ", " : "") + "{\"level\": " + std::to_string(k) +
+                 ", \"width\": " + std::to_string(l.normals.width()) +
+                 ", \"height\": " + std::to_string(l.normals.height()) +
+                 ", \"mean_length\": " + number(l.mean_length) +
+                 ", \"min_length\": " + number(l.min_length) + "}";
+        }
+        return s + "]}\n";
+    }
+
+    Result<std::string> write(const StageData& d) override {
+        if (Status s = check_paths(d); !s) return s;
+        auto all = files(d);
+        if (!all) return all.status();
+        if (Status s = write_images(all.value()); !s) return s;
+        if (Status s = write_report(json, report_json(d, all.value()), output, {d.origin}); !s) {
+            for (const ImageFile& f : all.value()) {
+                std::error_code ec;
+                fs::remove(f.path, ec);
+            }
+            return s;
+        }
+        const ConstImageView top = chain.levels.front().normals.view();
+        std::string line =
+            "bumpkit: mip: wrote " + std::to_string(chain.levels.size()) + " levels of " +
+            std::to_string(top.width) + "x" + std::to_string(top.height) + " to " + output +
+            (subimages(output) ? " (subimages, " : " (files, ") +
+            depth_label(all.value().front().options.type) + ", " + parameters() + ")";
+        if (!gloss.empty()) line += "\ngloss (Toksvig, s = " + number(shininess) + "): " + gloss;
+        if (chain.replaced)
+            line += "\n" + std::to_string(chain.replaced) + " zero or non-finite texels made +Z";
+        for (std::size_t k = 0; k < chain.levels.size(); ++k) {
+            const MipLevel& l = chain.levels[k];
+            line += "\nlevel " + std::to_string(k) + ": " + std::to_string(l.normals.width()) +
+                    "x" + std::to_string(l.normals.height()) + ", |Na| mean " +
+                    number(l.mean_length) + " min " + number(l.min_length);
+        }
+        return line;
+    }
+};
+
+}  // namespace
+
+void add_mip(Registry& r) {
+    auto stage = std::make_shared<MipStage>();
+    CLI::App* sub = r.app.add_subcommand(
+        "mip", "Normal-aware MIP chain (renormalized averages), optional Toksvig gloss chain");
+    sub->add_option("input", stage->input, "Normal map ('-' for stdin)");
+    add_stage_io(sub, *stage,
+                 "MIP chain: .exr/.tif (one file, a subimage per level) or {stem}_mip{N}.ext "
+                 "files");
+    add_enum(sub, "--filter", stage->options.filter, "Downsampling filter");
+    add_enum(sub, "--edge", stage->options.edge, "Samples outside the image (Kaiser, odd sizes)");
+    add_enum(sub, "--layout", stage->layout, "One multi-subimage file or one file per level");
+    sub->add_option("--levels", stage->options.levels,
+                    "Levels to write, the input included (default 0: down to 1x1)")
+        ->check(CLI::Range(0, 32));
+    sub->add_option("--kaiser-width", stage->options.kaiser_width,
+                    "Kaiser radius in output texels (default 3)")
+        ->check(CLI::Range(0.5, 8.0));
+    sub->add_option("--kaiser-alpha", stage->options.kaiser_alpha,
+                    "Kaiser window parameter (default 4)")
+        ->check(CLI::Range(0.0, 64.0));
+    sub->add_option("--gloss", stage->gloss,
+                    "Also write the Toksvig factor |Na| / (|Na| + s (1 - |Na|)) per level, in "
+                    "the same layout");
+    sub->add_option("--shininess", stage->shininess,
+                    "Base specular power s of the Toksvig factor (default 32)")
+        ->check(CLI::Range(0.0, 1e6));
+    sub->add_flag("--length-in-alpha", stage->length_in_alpha,
+                  "Store |Na| (the lost length) in the alpha channel of each level");
+    add_enum(sub, "--y", stage->decode.y, "Green convention of the input normal map");
+    sub->add_flag("--reconstruct-z", stage->decode.reconstruct_z,
+                  "Input has X and Y only: z = sqrt(1 - x^2 - y^2)");
+    add_depth_option(sub, stage->depth, "the input's depth where the format stores it");
+    sub->add_option("--json", stage->json, "Also write the per-level report as JSON");
+    sub->callback([stage, &r] { r.stage = std::make_unique<MipStage>(*stage); });
+}
+
+}  // namespace cli
+}  // namespace bumpkit

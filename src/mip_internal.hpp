@@ -1,0 +1,33 @@
+// Private: pieces the float32 MIP path (mip.cpp) and its float64 reference
+// (mip_reference.cpp) share.
+#pragma once
+
+#include <vector>
+
+#include "bumpkit/mip.hpp"
+
+namespace bumpkit::detail {
+
+/// Filter taps of every destination index, flattened: taps of index i are
+/// taps[start[i] .. start[i + 1]).
+struct MipTaps {
+    std::vector<int> start;
+    std::vector<MipTap> taps;
+};
+MipTaps all_mip_taps(const MipOptions& o, int src, int dst);
+
+/// Sizes of the levels to make (validated options).
+int levels_to_make(const MipOptions& o, int width, int height);
+
+/// Makes the unit length of one input texel in place: +Z (and true) where
+/// the length is zero or not finite.
+bool make_unit(double& x, double& y, double& z) noexcept;
+
+/// Level 0 of a chain: the unit input, lengths 1. Returns the texels made +Z.
+long first_level(ConstImageView in, MipLevel& level);
+
+/// mean_length and min_length of a level from its length image (summed in
+/// row order, so independent of threads).
+void level_stats(MipLevel& level);
+
+}  // namespace bumpkit::detail
