@@ -84,6 +84,11 @@ void remove_pending_temp_files() noexcept {
 
 namespace detail {
 
+PendingFile::PendingFile(const std::string& path) : slot_(register_temp(path)) {}
+PendingFile::~PendingFile() {
+    unregister_temp(slot_);
+}
+
 Status write_file_atomically(const std::string& path, const unsigned char* bytes,
                              std::size_t size) {
     return write_files_atomically({{path, bytes, size}});

@@ -17,6 +17,19 @@ namespace bumpkit::detail {
 /// temporary file is registered for remove_pending_temp_files().
 Status write_file_atomically(const std::string& path, const unsigned char* bytes, std::size_t size);
 
+/// Registers a scratch file for remove_pending_temp_files() while alive
+/// (removed by a signal or an unexpected exit); the owner removes it.
+class PendingFile {
+public:
+    explicit PendingFile(const std::string& path);
+    ~PendingFile();
+    PendingFile(const PendingFile&) = delete;
+    PendingFile& operator=(const PendingFile&) = delete;
+
+private:
+    int slot_;
+};
+
 /// One file of write_files_atomically.
 struct FileBytes {
     std::string path;

@@ -396,6 +396,7 @@ Status encode_through_scratch_file(const std::string& target, std::span<const Pi
                                  ("bumpkit-encode-" + std::to_string(::getpid()) + "-" +
                                   std::to_string(counter.fetch_add(1)) + lower_extension(target)))
                                     .string();
+    const detail::PendingFile pending(scratch);
     auto out = ImageOutput::create(scratch);
     if (!out)
         return output_error(target, "no writer for this format: " + one_line(OIIO::geterror()));

@@ -156,20 +156,32 @@ bool make_unit(double& x, double& y, double& z) noexcept {
     return false;
 }
 
-long first_level(ConstImageView in, MipLevel& level) {
-    level.normals = Image::uninitialized(in.width, in.height, 3);
-    level.length = Image(in.width, in.height, 1, 1.0f);
+bool reshape(Image& img, int w, int h, int c) {
+    if (img.width() == w && img.height() == h && img.channels() == c) return false;
+    img = Image::uninitialized(w, h, c);
+    return true;
+}
+
+long first_level(ConstImageView in, int threads, MipLevel& level) {
+    reshape(level.normals, in.width, in.height, 3);
+    reshape(level.length, in.width, in.height, 1);
+    std::fill_n(level.length.data(), level.length.sample_count(), 1.0f);
     std::vector<long> replaced(static_cast<std::size_t>(in.height), 0);
-    for (int y = 0; y < in.height; ++y) {
-        float* dst = level.normals.view().row(y);
-        for (int x = 0; x < in.width; ++x) {
-            const float* p = in.row(y) + static_cast<std::ptrdiff_t>(x) * in.channels;
-            double v[3] = {p[0], p[1], p[2]};
-            if (make_unit(v[0], v[1], v[2])) ++replaced[static_cast<std::size_t>(y)];
-            for (int c = 0; c < 3; ++c)
-                dst[3 * x + c] = static_cast<float>(v[c]);
+    parallel_rows(in.height, in.width, threads, [&](int begin, int end) {
+        for (int y = begin; y < end; ++y) {
+            float* dst = level.normals.view().row(y);
+            for (int x = 0; x < in.width; ++x) {
+                const float* p = in.row(y) + static_cast<std::ptrdiff_t>(x) * in.channels;
+                const float l = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+                const bool ok = l > 0.0f && std::isfinite(l);
+                replaced[static_cast<std::size_t>(y)] += ok ? 0 : 1;
+                const float inv = ok ? 1.0f / l : 0.0f;
+                dst[3 * x] = ok ? p[0] * inv : 0.0f;  // NaN * 0 is NaN
+                dst[3 * x + 1] = ok ? p[1] * inv : 0.0f;
+                dst[3 * x + 2] = ok ? p[2] * inv : 1.0f;
+            }
         }
-    }
+    });
     level.mean_length = level.min_length = 1.0;
     long total = 0;
     for (long r : replaced)
@@ -212,12 +224,45 @@ FloatTaps float_taps(const MipOptions& o, int src, int dst) {
     return f;
 }
 
-// One level down: `src` (average vectors, 3 floats a texel) -> `avg` of the
-// next size, then the level's unit normals and lengths from it. Rows of both
-// passes run in parallel; every sample is summed in tap order.
-void downsample(const Image& src, const MipOptions& o, int threads, Image& avg, MipLevel& level) {
-    const int sw = src.width(), sh = src.height();
-    const int dw = std::max(1, sw / 2), dh = std::max(1, sh / 2);
+// Unit normals and lengths of one row of average vectors.
+void finish_row(const float* avg, int width, float* nrm, float* len) {
+    for (int i = 0; i < width; ++i) {
+        const float x = avg[3 * i], y = avg[3 * i + 1], z = avg[3 * i + 2];
+        const float l = std::sqrt(x * x + y * y + z * z);
+        const bool ok = l > 0.0f && std::isfinite(l);
+        const float inv = ok ? 1.0f / l : 0.0f;
+        nrm[3 * i] = ok ? x * inv : 0.0f;
+        nrm[3 * i + 1] = ok ? y * inv : 0.0f;
+        nrm[3 * i + 2] = ok ? z * inv : 1.0f;
+        len[i] = ok ? std::min(l, 1.0f) : 0.0f;
+    }
+}
+
+// Box filter, both sizes even: each output the 2x2 average, in one pass. The
+// same operations in the same order as the two-pass path below with its
+// 0.5 taps, so the results are those of the general path.
+void box_pairs(const Image& src, int threads, Image& avg, MipLevel& level) {
+    const int dw = avg.width();
+    detail::parallel_rows(avg.height(), dw, threads, [&](int begin, int end) {
+        for (int j = begin; j < end; ++j) {
+            const float* a = src.view().row(2 * j);
+            const float* b = src.view().row(2 * j + 1);
+            float* out = avg.view().row(j);
+            for (int i = 0; i < 3 * dw; i += 3)
+                for (int c = 0; c < 3; ++c) {
+                    const float h0 = 0.5f * a[2 * i + c] + 0.5f * a[2 * i + 3 + c];
+                    const float h1 = 0.5f * b[2 * i + c] + 0.5f * b[2 * i + 3 + c];
+                    out[i + c] = 0.5f * h0 + 0.5f * h1;
+                }
+            finish_row(out, dw, level.normals.view().row(j), level.length.view().row(j));
+        }
+    });
+}
+
+// Separable filtering through tap tables: across the rows of `src` into a
+// dw x sh image, then down its columns. Every sample is summed in tap order.
+void separable(const Image& src, const MipOptions& o, int threads, Image& avg, MipLevel& level) {
+    const int sw = src.width(), sh = src.height(), dw = avg.width(), dh = avg.height();
     const FloatTaps tx = float_taps(o, sw, dw), ty = float_taps(o, sh, dh);
     Image across = Image::uninitialized(dw, sh, 3);
     detail::parallel_rows(sh, dw, threads, [&](int begin, int end) {
@@ -241,9 +286,6 @@ void downsample(const Image& src, const MipOptions& o, int threads, Image& avg, 
             }
         }
     });
-    avg = Image::uninitialized(dw, dh, 3);
-    level.normals = Image::uninitialized(dw, dh, 3);
-    level.length = Image::uninitialized(dw, dh, 1);
     const int n = 3 * dw;
     detail::parallel_rows(dh, dw, threads, [&](int begin, int end) {
         for (int j = begin; j < end; ++j) {
@@ -262,20 +304,23 @@ void downsample(const Image& src, const MipOptions& o, int threads, Image& avg, 
                 for (int i = 0; i < n; ++i)
                     out[i] += w * in[i];
             }
-            float* nrm = level.normals.view().row(j);
-            float* len = level.length.view().row(j);
-            for (int i = 0; i < dw; ++i) {
-                const float x = out[3 * i], y = out[3 * i + 1], z = out[3 * i + 2];
-                const float l = std::sqrt(x * x + y * y + z * z);
-                const bool ok = l > 0.0f && std::isfinite(l);
-                const float inv = ok ? 1.0f / l : 0.0f;
-                nrm[3 * i] = x * inv;
-                nrm[3 * i + 1] = y * inv;
-                nrm[3 * i + 2] = ok ? z * inv : 1.0f;
-                len[i] = ok ? std::min(l, 1.0f) : 0.0f;
-            }
+            finish_row(out, dw, level.normals.view().row(j), level.length.view().row(j));
         }
     });
+}
+
+// One level down: `src` (average vectors, 3 floats a texel) -> `avg` of the
+// next size, and the level's unit normals and lengths from it.
+void downsample(const Image& src, const MipOptions& o, int threads, Image& avg, MipLevel& level) {
+    const int sw = src.width(), sh = src.height();
+    const int dw = std::max(1, sw / 2), dh = std::max(1, sh / 2);
+    detail::reshape(avg, dw, dh, 3);
+    detail::reshape(level.normals, dw, dh, 3);
+    detail::reshape(level.length, dw, dh, 1);
+    if (o.filter == MipFilter::box && sw == 2 * dw && sh == 2 * dh)
+        box_pairs(src, threads, avg, level);
+    else
+        separable(src, o, threads, avg, level);
 }
 
 }  // namespace
@@ -286,16 +331,18 @@ Status mip_chain(ConstImageView in, const MipOptions& o, MipChain& out) {
                              "needs a normal map with 3 or more channels");
     if (Status s = validate_mip_options(o, in.width, in.height); !s) return s;
     const int threads = resolve_threads(o.exec.threads);
-    out = MipChain{};
     const int count = detail::levels_to_make(o, in.width, in.height);
-    out.levels.resize(static_cast<std::size_t>(count));
-    out.replaced = detail::first_level(in, out.levels[0]);
-    Image avg = out.levels[0].normals;  // the unit input averages to itself
+    out.levels.resize(static_cast<std::size_t>(count));  // images of a reused chain are kept
+    out.replaced = detail::first_level(in, threads, out.levels[0]);
+    // Level 1 filters the unit input (it averages to itself), every later
+    // level the previous level's unnormalized averages.
+    std::vector<Image> avg(2);
+    const Image* src = &out.levels[0].normals;
     for (int k = 1; k < count; ++k) {
-        Image next;
-        downsample(avg, o, threads, next, out.levels[static_cast<std::size_t>(k)]);
+        Image& next = avg[static_cast<std::size_t>(k % 2)];
+        downsample(*src, o, threads, next, out.levels[static_cast<std::size_t>(k)]);
         detail::level_stats(out.levels[static_cast<std::size_t>(k)]);
-        avg = std::move(next);
+        src = &next;
     }
     return {};
 }

@@ -23,8 +23,13 @@ int levels_to_make(const MipOptions& o, int width, int height);
 /// the length is zero or not finite.
 bool make_unit(double& x, double& y, double& z) noexcept;
 
-/// Level 0 of a chain: the unit input, lengths 1. Returns the texels made +Z.
-long first_level(ConstImageView in, MipLevel& level);
+/// Makes `img` w x h x c, reallocating only when its shape differs (a chain
+/// reused for the same size keeps its pages). True when it reallocated.
+bool reshape(Image& img, int w, int h, int c);
+
+/// Level 0 of a chain (float32): the unit input, lengths 1, rows on up to
+/// `threads` threads. Returns the texels made +Z.
+long first_level(ConstImageView in, int threads, MipLevel& level);
 
 /// mean_length and min_length of a level from its length image (summed in
 /// row order, so independent of threads).

@@ -265,3 +265,19 @@ TEST(Mip, ZeroAndNonFiniteTexelsBecomePlusZ) {
     Image one(4, 4, 1);
     EXPECT_EQ(mip_chain(one.view(), {}, c).code(), ErrorCode::input);
 }
+
+TEST(Mip, ReusedChainGivesTheSameResultAsAFreshOne) {
+    const Image a = noise_normals(64, 64), b = constant(64, 64, 0.6f, 0, 0.8f);
+    MipChain reused;
+    ASSERT_TRUE(mip_chain(a.view(), {}, reused).ok());
+    ASSERT_TRUE(mip_chain(b.view(), {}, reused).ok());  // same size: buffers kept
+    const MipChain fresh = chain_of(b, {});
+    ASSERT_EQ(reused.levels.size(), fresh.levels.size());
+    for (std::size_t k = 0; k < fresh.levels.size(); ++k) {
+        EXPECT_EQ(std::memcmp(reused.levels[k].normals.data(), fresh.levels[k].normals.data(),
+                              fresh.levels[k].normals.sample_count() * sizeof(float)),
+                  0);
+        EXPECT_EQ(reused.levels[k].mean_length, fresh.levels[k].mean_length);
+    }
+    EXPECT_NEAR(reused.levels.back().mean_length, 1.0, 1e-6);
+}
