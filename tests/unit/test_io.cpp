@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -228,4 +229,56 @@ TEST(Io, StorableAndDefaultTypes) {
     EXPECT_EQ(default_output_type(PixelType::f32, "n.tif"), PixelType::f16);
     EXPECT_EQ(default_output_type(PixelType::u16, "n.tga"), PixelType::u8);
     EXPECT_FALSE(default_output_type(PixelType::u8, "n.xyz").has_value());
+}
+
+TEST(Io, SeveralFilesAndSubimagesAllOrNone) {
+    const std::string dir = test::temp_dir("io_write_images");
+    auto file = [](const std::string& path, PixelType t, std::vector<PixelBuffer> images) {
+        ImageFile f;
+        f.path = path;
+        f.subimages = std::move(images);
+        f.options.type = t;
+        return f;
+    };
+    // Two files, one with three subimages of different sizes, each read back exactly.
+    std::vector<ImageFile> ok;
+    ok.push_back(file(dir + "/m.tif", PixelType::u16,
+                      {gradient(PixelType::u16, 8, 4, 3), gradient(PixelType::u16, 4, 2, 3),
+                       gradient(PixelType::u16, 2, 1, 3)}));
+    ok.push_back(file(dir + "/m.exr", PixelType::f32,
+                      {gradient(PixelType::f32, 8, 4, 1), gradient(PixelType::f32, 4, 2, 1)}));
+    ASSERT_TRUE(write_images(ok).ok());
+    auto tif = read_image_subimages(dir + "/m.tif");
+    auto exr = read_image_subimages(dir + "/m.exr");
+    ASSERT_TRUE(tif.ok() && exr.ok());
+    ASSERT_EQ(tif.value().size(), 3u);
+    ASSERT_EQ(exr.value().size(), 2u);
+    for (std::size_t k = 0; k < 3; ++k) {
+        const Image expect = stored_samples(ok[0].subimages[k]);
+        const LoadedImage& got = tif.value()[k];
+        EXPECT_EQ(got.info.type, PixelType::u16);
+        ASSERT_EQ(got.pixels.width(), expect.width());
+        for (std::size_t i = 0; i < expect.sample_count(); ++i)
+            ASSERT_EQ(std::lround(got.pixels.data()[i] * 65535.0f),
+                      std::lround(expect.data()[i] * 65535.0f))
+                << k << " " << i;
+    }
+    EXPECT_EQ(exr.value()[1].pixels.width(), 4);
+    EXPECT_EQ(read_image(dir + "/m.tif").value().pixels.width(), 8);  // the first subimage
+    // A failing file (missing folder; several images in a PNG) writes nothing at all.
+    for (const std::string& bad : {dir + "/nofolder/x.tif", dir + "/x.png"}) {
+        std::vector<ImageFile> files;
+        files.push_back(
+            file(dir + "/first.tif", PixelType::u8, {gradient(PixelType::u8, 4, 4, 3)}));
+        files.push_back(file(bad, PixelType::u8,
+                             {gradient(PixelType::u8, 4, 4, 3), gradient(PixelType::u8, 2, 2, 3)}));
+        const Status s = write_images(files);
+        EXPECT_FALSE(s.ok()) << bad;
+        EXPECT_NE(s.message().find(bad.substr(dir.size() + 1)), std::string::npos) << s.message();
+        EXPECT_FALSE(fs::exists(dir + "/first.tif")) << bad;
+    }
+    std::size_t entries = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir))
+        ++entries;
+    EXPECT_EQ(entries, 2u) << "m.tif and m.exr only, no temporaries";
 }
