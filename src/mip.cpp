@@ -238,9 +238,9 @@ void finish_row(const float* avg, int width, float* nrm, float* len) {
     }
 }
 
-// Box filter, both sizes even: each output the 2x2 average, in one pass. The
-// same operations in the same order as the two-pass path below with its
-// 0.5 taps, so the results are those of the general path.
+// Box filter, both sizes even: each output the 2x2 average. The same
+// operations in the same order as separable() with its 0.5 taps (down the
+// columns, then across), so the results are those of the general path.
 void box_pairs(const Image& src, int threads, Image& avg, MipLevel& level) {
     const int dw = avg.width();
     detail::parallel_rows(avg.height(), dw, threads, [&](int begin, int end) {
@@ -250,32 +250,47 @@ void box_pairs(const Image& src, int threads, Image& avg, MipLevel& level) {
             float* out = avg.view().row(j);
             for (int i = 0; i < 3 * dw; i += 3)
                 for (int c = 0; c < 3; ++c) {
-                    const float h0 = 0.5f * a[2 * i + c] + 0.5f * a[2 * i + 3 + c];
-                    const float h1 = 0.5f * b[2 * i + c] + 0.5f * b[2 * i + 3 + c];
-                    out[i + c] = 0.5f * h0 + 0.5f * h1;
+                    const float v0 = 0.5f * a[2 * i + c] + 0.5f * b[2 * i + c];
+                    const float v1 = 0.5f * a[2 * i + 3 + c] + 0.5f * b[2 * i + 3 + c];
+                    out[i + c] = 0.5f * v0 + 0.5f * v1;
                 }
             finish_row(out, dw, level.normals.view().row(j), level.length.view().row(j));
         }
     });
 }
 
-// Separable filtering through tap tables: across the rows of `src` into a
-// dw x sh image, then down its columns. Every sample is summed in tap order.
+// Separable filtering through tap tables, one output row at a time: down
+// the columns of `src` (contiguous rows, vectorizable) into a scratch row,
+// then across it. Every sample is summed in tap order.
 void separable(const Image& src, const MipOptions& o, int threads, Image& avg, MipLevel& level) {
     const int sw = src.width(), sh = src.height(), dw = avg.width(), dh = avg.height();
     const FloatTaps tx = float_taps(o, sw, dw), ty = float_taps(o, sh, dh);
-    Image across = Image::uninitialized(dw, sh, 3);
-    detail::parallel_rows(sh, dw, threads, [&](int begin, int end) {
-        for (int y = begin; y < end; ++y) {
-            const float* in = src.view().row(y);
-            float* out = across.view().row(y);
+    const int n = 3 * sw;
+    detail::parallel_rows(dh, sw, threads, [&](int begin, int end) {
+        std::vector<float> col(static_cast<std::size_t>(n));
+        for (int j = begin; j < end; ++j) {
+            const int k0 = ty.start[static_cast<std::size_t>(j)];
+            const int k1 = ty.start[static_cast<std::size_t>(j) + 1];
+            {
+                const float w = ty.weight[static_cast<std::size_t>(k0)];
+                const float* in = src.view().row(ty.index[static_cast<std::size_t>(k0)]);
+                for (int i = 0; i < n; ++i)
+                    col[static_cast<std::size_t>(i)] = w * in[i];
+            }
+            for (int k = k0 + 1; k < k1; ++k) {
+                const float w = ty.weight[static_cast<std::size_t>(k)];
+                const float* in = src.view().row(ty.index[static_cast<std::size_t>(k)]);
+                for (int i = 0; i < n; ++i)
+                    col[static_cast<std::size_t>(i)] += w * in[i];
+            }
+            float* out = avg.view().row(j);
             for (int i = 0; i < dw; ++i) {
                 float a0 = 0, a1 = 0, a2 = 0;
                 for (int k = tx.start[static_cast<std::size_t>(i)];
                      k < tx.start[static_cast<std::size_t>(i) + 1]; ++k) {
                     const float w = tx.weight[static_cast<std::size_t>(k)];
-                    const float* p =
-                        in + 3 * static_cast<std::ptrdiff_t>(tx.index[static_cast<std::size_t>(k)]);
+                    const float* p = col.data() + 3 * static_cast<std::ptrdiff_t>(
+                                                          tx.index[static_cast<std::size_t>(k)]);
                     a0 += w * p[0];
                     a1 += w * p[1];
                     a2 += w * p[2];
@@ -283,26 +298,6 @@ void separable(const Image& src, const MipOptions& o, int threads, Image& avg, M
                 out[3 * i] = a0;
                 out[3 * i + 1] = a1;
                 out[3 * i + 2] = a2;
-            }
-        }
-    });
-    const int n = 3 * dw;
-    detail::parallel_rows(dh, dw, threads, [&](int begin, int end) {
-        for (int j = begin; j < end; ++j) {
-            float* out = avg.view().row(j);
-            const int k0 = ty.start[static_cast<std::size_t>(j)];
-            const int k1 = ty.start[static_cast<std::size_t>(j) + 1];
-            {
-                const float w = ty.weight[static_cast<std::size_t>(k0)];
-                const float* in = across.view().row(ty.index[static_cast<std::size_t>(k0)]);
-                for (int i = 0; i < n; ++i)
-                    out[i] = w * in[i];
-            }
-            for (int k = k0 + 1; k < k1; ++k) {
-                const float w = ty.weight[static_cast<std::size_t>(k)];
-                const float* in = across.view().row(ty.index[static_cast<std::size_t>(k)]);
-                for (int i = 0; i < n; ++i)
-                    out[i] += w * in[i];
             }
             finish_row(out, dw, level.normals.view().row(j), level.length.view().row(j));
         }
