@@ -57,12 +57,17 @@ TEST(Mip, LevelSizesFollowTheFloorConvention) {
     EXPECT_EQ(mip_level_count(256, 128), 9);
     EXPECT_EQ(mip_level_count(1, 1), 1);
     EXPECT_EQ(mip_level_count(5, 3), 3);  // 5x3, 2x1, 1x1
+    EXPECT_EQ(mip_level_size(600, 3), 75);
+    EXPECT_EQ(mip_level_size(600, 4), 37);
+    EXPECT_EQ(mip_level_size(128, 8), 1);
+    EXPECT_EQ(mip_level_size(128, 40), 1);
     const Image in = constant(256, 128, 0, 0, 1);
     const MipChain c = chain_of(in, {});
     ASSERT_EQ(c.levels.size(), 9u);
     for (int k = 0; k < 9; ++k) {
         EXPECT_EQ(c.levels[static_cast<std::size_t>(k)].normals.width(), std::max(1, 256 >> k));
         EXPECT_EQ(c.levels[static_cast<std::size_t>(k)].normals.height(), std::max(1, 128 >> k));
+        EXPECT_EQ(c.levels[static_cast<std::size_t>(k)].length.width(), mip_level_size(256, k));
     }
     MipOptions three;
     three.levels = 3;
