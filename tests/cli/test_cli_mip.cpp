@@ -151,3 +151,19 @@ TEST(CliMip, BadInputsFailCleanly) {
     expect_clean_failure(r[8], {{4}, {"nofolder"}, {"folder does not exist"}});
     EXPECT_EQ(changes(before, snapshot(dir)), "");
 }
+
+TEST(CliMip, BatchSeesASubimageOutputAsUpToDate) {
+    const Input& in = input();
+    const std::string dir = temp_dir("mip_batch");
+    fs::copy_file(in.normals16, dir + "/a.png");
+    const Args batch = {"batch", dir + "/a.png", "--out", "{dir}/{stem}_mips.tif", "--", "mip"};
+    const auto first = run_bumpkit(batch);
+    ASSERT_EQ(first.exit_code, 0) << first.err;
+    EXPECT_NE((first.out + first.err).find("1 written"), std::string::npos) << first.err;
+    const auto second = run_bumpkit(batch);
+    ASSERT_EQ(second.exit_code, 0) << second.err;
+    EXPECT_NE((second.out + second.err).find("1 up to date"), std::string::npos) << second.err;
+    auto levels = bumpkit::read_image_subimages(dir + "/a_mips.tif");
+    ASSERT_TRUE(levels.ok());
+    EXPECT_EQ(levels.value().size(), 7u);
+}
