@@ -14,6 +14,7 @@ add_library(bumpkit_cli_objects OBJECT
   cmd_convert.cpp
   cmd_from_height.cpp
   cmd_lut.cpp
+  cmd_mip.cpp
   cmd_polar.cpp
   cmd_shade.cpp
   cmd_synth.cpp

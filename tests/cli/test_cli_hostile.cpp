@@ -109,6 +109,11 @@ const std::vector<Command>& commands() {
              return {"to-height", in, "-o", d + "/o.png"};
          },
          false},
+        {"mip",
+         [](const std::string& in, const std::string& d) -> Args {
+             return {"mip", in, "-o", d + "/o.exr", "--gloss", d + "/g.tif"};
+         },
+         false},
     };
     return list;
 }
