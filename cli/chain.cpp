@@ -27,16 +27,6 @@ Status Stage::load(StageData& d) {
     return {};
 }
 
-Status decode_stage_normals(StageData& d, const NormalDecodeOptions& decode, const char* stage) {
-    Image normals;
-    if (Status s = decode_normals(d.image.view(), d.info.type, decode, normals); !s)
-        return Status::error(s.code(), stage, d.origin, s.cause());
-    d.image = std::move(normals);
-    d.kind = StageData::Kind::normals;
-    d.y = decode.y;
-    return {};
-}
-
 Image alpha_of(const StageData& d) {
     if (d.kind != StageData::Kind::image || d.image.channels() != 4 ||
         !d.info.attribute("bumpkit:polar:version").empty())

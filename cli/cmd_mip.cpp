@@ -108,12 +108,7 @@ public:
 
     Status run(StageData& d) override {
         if (Status s = check_paths(d); !output.empty() && !s) return s;
-        if (d.kind == StageData::Kind::image) {
-            if (Status s = decode_stage_normals(d, decode, name()); !s) return s;
-        } else if (d.kind != StageData::Kind::normals) {
-            return Status::error(ErrorCode::usage, name(), "",
-                                 std::string("needs a normal map, not ") + kind_name(d.kind));
-        }
+        if (Status s = to_normals(d, decode, common.exec, name()); !s) return s;
         MipOptions o = options;
         o.exec = common.exec;
         if (Status s = mip_chain(d.image.view(), o, chain); !s)
@@ -238,7 +233,8 @@ void add_mip(Registry& r) {
     add_enum(sub, "--y", stage->decode.y, "Green convention of the input normal map");
     sub->add_flag("--reconstruct-z", stage->decode.reconstruct_z,
                   "Input has X and Y only: z = sqrt(1 - x^2 - y^2)");
-    add_depth_option(sub, stage->depth, "the input's depth where the format stores it");
+    add_optional_enum(sub, "--depth", stage->depth,
+                      "Output samples; default: the input's depth where the format stores it");
     sub->add_option("--json", stage->json, "Also write the per-level report as JSON");
     sub->callback([stage, &r] { r.stage = std::make_unique<MipStage>(*stage); });
 }

@@ -70,11 +70,8 @@ public:
                 return Status::error(
                     ErrorCode::usage, name(), d.origin,
                     "is already a polar map (use --inverse to turn it back into normals)");
-            if (Status s = decode_stage_normals(d, decode, name()); !s) return s;
-        } else if (d.kind != StageData::Kind::normals) {
-            return Status::error(ErrorCode::usage, name(), "",
-                                 std::string("needs a normal map, not ") + kind_name(d.kind));
         }
+        if (Status s = to_normals(d, decode, common.exec, name()); !s) return s;
         PolarOptions o = options;
         o.source_y = d.y;
         o.exec = common.exec;

@@ -46,14 +46,8 @@ public:
                 return Status::error(
                     ErrorCode::usage, name(), d.origin,
                     "is a polar map (turn it into normals first: polar --inverse)");
-            Image normals;
-            if (Status s = decode_normals(d.image.view(), d.info.type, decode, normals); !s)
-                return Status::error(s.code(), name(), d.origin, s.cause());
-            d.image = std::move(normals);
-        } else if (d.kind != StageData::Kind::normals) {
-            return Status::error(ErrorCode::usage, name(), "",
-                                 std::string("needs a normal map, not ") + kind_name(d.kind));
         }
+        if (Status s = to_normals(d, decode, common.exec, name()); !s) return s;
         Image heights;
         if (Status s = normals_to_height(d.image.view(), resolved(), heights, &report_); !s)
             return Status::error(s.code(), name(), d.origin, s.cause());

@@ -9,16 +9,6 @@
 
 namespace bumpkit::cli {
 
-CLI::Option* add_depth_option(CLI::App* app, std::optional<PixelType>& depth,
-                              const std::string& default_text) {
-    return app
-        ->add_option_function<std::string>(
-            "--depth", [&depth](const std::string& s) { depth = parse_enum<PixelType>(s); },
-            "Output samples: " + enum_choices<PixelType>() + " (default: " + default_text + ")")
-        ->type_name("DEPTH")
-        ->check(CLI::IsMember({"8", "16", "half", "float"}));
-}
-
 int report(const Status& status) {
     std::cerr << "bumpkit: error: " << status.message() << '\n';
     return static_cast<int>(status.code());

@@ -107,11 +107,6 @@ struct CommonOptions {
 };
 void add_common_options(CLI::App* app, CommonOptions& o);
 
-/// Registers --depth (8|16|half|float) of an output into `depth`;
-/// `default_text` says what an unset --depth gives.
-CLI::Option* add_depth_option(CLI::App* app, std::optional<PixelType>& depth,
-                              const std::string& default_text);
-
 /// --depth for outputs: resolves the requested type (if any) against the
 /// input's type and what the output format can store.
 Result<PixelType> resolve_output_type(std::optional<PixelType> requested, PixelType input,

@@ -82,11 +82,6 @@ std::string chain_hash(const std::vector<std::unique_ptr<Stage>>& stages);
 /// The hash stored in an output by a chain, or "" (read from the header).
 std::string stored_hash(const ImageInfo& info);
 
-/// Decodes a stage's input samples (StageData::Kind::image) into normals
-/// (Kind::normals, Y-up) with `decode`; errors name the stage and the
-/// chain's input. Records the convention in d.y.
-Status decode_stage_normals(StageData& d, const NormalDecodeOptions& decode, const char* stage);
-
 /// The path whose extension picks the output format ("-" is "stdout.<format>").
 std::string output_format_path(const std::string& output, const std::string& format);
 
