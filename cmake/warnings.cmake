@@ -4,6 +4,13 @@ target_compile_options(bumpkit_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion
   -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
   -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+# clang's -Wdouble-promotion also flags exact float -> double initializations
+# (`const double x = p[0];`, over 100 in the float64 references); gcc's, which
+# the -Werror CI build runs, flags the promotions that matter (float operands
+# in double arithmetic), so clang builds (sanitizers, fuzzing) leave it to gcc.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  target_compile_options(bumpkit_warnings INTERFACE -Wno-double-promotion)
+endif()
 if(BUMPKIT_WERROR)
   target_compile_options(bumpkit_warnings INTERFACE -Werror)
 endif()

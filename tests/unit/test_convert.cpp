@@ -14,8 +14,6 @@ using bumpkit::test::random_normals;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // Random unit normals within `max_deg` of +Z (3 channels, float).
 
 Image one_texel(double x, double y, double z) {

@@ -12,8 +12,6 @@ using namespace bumpkit;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 Image from_function(int w, int h, const std::function<double(int, int)>& f) {
     Image img(w, h, 1);
     for (int y = 0; y < h; ++y)
