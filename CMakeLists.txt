@@ -27,6 +27,8 @@ pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
 pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
 # to-height's Poisson solve (FFT / DCT), double precision.
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
+# Content hashes of the bytes a run reads (batch and --if-changed keys).
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_package(CLI11 REQUIRED)
 find_package(glm REQUIRED)
 find_package(Threads REQUIRED)

@@ -6,13 +6,15 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake pkg-config git
   libopenimageio-dev   # all image I/O (pulls in OpenEXR and OpenColorIO)
   libopencolorio-dev   # all colour conversion
   libopenexr-dev       # float images, read/written through OIIO
   libcli11-dev         # command line
   libglm-dev           # vector math
   libfftw3-dev         # FFT/DCT Poisson solve of to-height
+  libxxhash-dev        # content hashes of inputs (batch keys), XXH3 at memory speed
+  ninja-build          # build tool; also the real ninja the --emit-ninja tests run
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks
   clang-format         # formatting check run by the test suite

@@ -6,6 +6,7 @@ add_library(bumpkit STATIC
   blend.cpp
   color_ocio.cpp
   compare.cpp
+  content_hash.cpp
   convert.cpp
   atomic_file.cpp
   format_guard.cpp
@@ -42,6 +43,6 @@ target_include_directories(bumpkit
 target_compile_features(bumpkit PUBLIC cxx_std_20)
 target_link_libraries(bumpkit
   PRIVATE
-    PkgConfig::OIIO PkgConfig::OCIO PkgConfig::OPENEXR PkgConfig::FFTW glm::glm
+    PkgConfig::OIIO PkgConfig::OCIO PkgConfig::OPENEXR PkgConfig::FFTW PkgConfig::XXHASH glm::glm
     $<BUILD_INTERFACE:bumpkit_warnings> $<BUILD_INTERFACE:bumpkit_numerics>
   PUBLIC Threads::Threads)
