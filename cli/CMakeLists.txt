@@ -20,6 +20,7 @@ add_library(bumpkit_cli_objects OBJECT
   cmd_synth.cpp
   cmd_to_height.cpp
   cmd_validate.cpp
+  stage_key.cpp
 )
 target_link_libraries(bumpkit_cli_objects PUBLIC bumpkit::bumpkit CLI11::CLI11 bumpkit_warnings)
 target_include_directories(bumpkit_cli_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <set>
 
+#include "bumpkit/content_hash.hpp"
 #include "stage.hpp"
 
 namespace bumpkit::cli {
@@ -21,6 +22,10 @@ Status Stage::load(StageData& d) {
     auto loaded = read_image(input, common.read);
     if (!loaded) return loaded.status();
     d.info = loaded.value().info;
+    if (d.info.content_hash == 0 && input != "-") {
+        auto h = hash_file(input);
+        if (h) d.info.content_hash = h.value();
+    }
     d.image = std::move(loaded.value().pixels);
     d.kind = StageData::Kind::image;
     d.origin = input;
@@ -74,9 +79,12 @@ std::string output_format_path(const std::string& output, const std::string& for
 WriteOptions stage_write_options(const Stage& stage, const StageData& d, PixelType type) {
     WriteOptions w;
     w.type = type;
-    const std::string here = std::string(stage.name()) + " " + stage.parameters();
+    const std::string given = describe_given(stage);
+    const std::string here = std::string(stage.name()) + (given.empty() ? "" : " " + given);
     const std::string chain = d.history.empty() ? here : d.history;
-    w.metadata = provenance(stage.name(), stage.parameters());
+    w.metadata = provenance(stage.name(), given);
+    if (const std::string settings = stage.settings(); !settings.empty())
+        w.metadata.emplace_back("bumpkit:settings", settings);
     if (chain != here) w.metadata.emplace_back("bumpkit:chain", chain);
     if (!d.hash.empty()) {
         // In the ImageDescription too: TIFF keeps only its own tags.
@@ -85,7 +93,7 @@ WriteOptions stage_write_options(const Stage& stage, const StageData& d, PixelTy
         w.metadata.emplace_back("bumpkit:hash", d.hash);
     }
     w.protected_paths = {d.origin};
-    for (const std::string& p : stage.extra_inputs())
+    for (const std::string& p : stage_file_inputs(stage))
         w.protected_paths.push_back(p);
     return w;
 }
@@ -95,6 +103,9 @@ void add_stage_io(CLI::App* sub, Stage& stage, const std::string& output_help) {
     sub->add_option("--format", stage.common.format,
                     "Format of '-' output: png, exr, tif (default png)")
         ->check(CLI::IsMember({"png", "exr", "tif"}));
+    sub->add_flag("--if-changed", stage.if_changed,
+                  "Skip the run when every output already holds the key of these inputs, "
+                  "options and build (content hashes; what batch and --emit-ninja edges use)");
     add_common_options(sub, stage.common);
 }
 
@@ -109,7 +120,7 @@ Status check_chain(const std::vector<std::unique_ptr<Stage>>& stages) {
                                  "a check ends a chain: nothing can follow it");
     std::vector<std::string> inputs{stages.front()->input};
     for (const auto& s : stages)
-        for (const std::string& p : s->extra_inputs())
+        for (const std::string& p : stage_file_inputs(*s))
             inputs.push_back(p);
     std::vector<std::string> outputs;
     for (const auto& s : stages) {
@@ -130,21 +141,53 @@ Status check_chain(const std::vector<std::unique_ptr<Stage>>& stages) {
     return {};
 }
 
-Status execute_chain(std::vector<std::unique_ptr<Stage>>& stages, const std::string& hash,
+Status execute_chain(std::vector<std::unique_ptr<Stage>>& stages, const std::string& key_text,
                      std::vector<std::string>& summaries) {
     StageData d;
-    d.hash = hash;
     if (Status s = stages.front()->load(d); !s) return s;
-    for (auto& stage : stages) {
-        const std::string step = std::string(stage->name()) + " " + stage->parameters();
+    // The key holds the hash of the bytes the input was decoded from, not of
+    // the file as it is before or after: an input replaced during the run
+    // gives an output that the next run finds out of date.
+    d.hash = output_key(key_text, d.info.content_hash);
+    for (std::size_t k = 0; k < stages.size(); ++k) {
+        Stage& stage = *stages[k];
+        stage.downstream = k + 1 < stages.size();
+        const std::string given = describe_given(stage);
+        const std::string step = std::string(stage.name()) + (given.empty() ? "" : " " + given);
         d.history = d.history.empty() ? step : d.history + " | " + step;
-        if (Status s = stage->run(d); !s) return s;
-        if (stage->output.empty()) continue;
-        auto summary = stage->write(d);
+        if (Status s = stage.run(d); !s) return s;
+        if (stage.output.empty()) continue;
+        auto summary = stage.write(d);
         if (!summary) return summary.status();
         summaries.push_back(summary.value());
     }
     return {};
+}
+
+std::string current_output_key(const std::vector<std::unique_ptr<Stage>>& stages,
+                               const std::string& key_text) {
+    const std::string& input = stages.front()->input;
+    if (input == "-") return {};
+    std::uint64_t h = 0;
+    if (!input.empty() && input != kChained) {
+        auto hashed = hash_file(input);
+        if (!hashed) return {};
+        h = hashed.value();
+    }
+    return output_key(key_text, h);
+}
+
+bool outputs_hold_key(const std::vector<std::unique_ptr<Stage>>& stages, const std::string& key) {
+    if (key.empty()) return false;
+    bool any = false;
+    for (const auto& s : stages) {
+        if (s->output.empty()) continue;
+        if (s->output == "-") return false;
+        auto info = read_image_info(s->output);
+        if (!info || stored_hash(info.value()) != key) return false;
+        any = true;
+    }
+    return any;
 }
 
 int run_chain(std::vector<std::unique_ptr<Stage>>& stages) {
@@ -152,11 +195,18 @@ int run_chain(std::vector<std::unique_ptr<Stage>>& stages) {
     const bool to_stdout =
         std::any_of(stages.begin(), stages.end(), [](auto& s) { return s->output == "-"; });
     set_messages_to_stderr(to_stdout);  // nothing but image data on stdout then
-    std::vector<std::string> summaries;
-    // Every output carries the chain's hash, so a batch later sees it as up
-    // to date, and a Ninja edge makes the same bytes as the batch.
-    const Status s = execute_chain(stages, chain_hash(stages), summaries);
+    const std::string key_text = chain_key_text(stages);
     const bool quiet = stages.back()->common.quiet;
+    const bool if_changed = std::any_of(stages.begin(), stages.end(),
+                                        [](const auto& s) { return s->if_changed; });
+    if (if_changed && outputs_hold_key(stages, current_output_key(stages, key_text))) {
+        inform(quiet, "bumpkit: up to date: " + stages.back()->output);
+        return 0;
+    }
+    std::vector<std::string> summaries;
+    // Every output carries its key, so a batch or a Ninja edge with
+    // --if-changed later finds it up to date.
+    const Status s = execute_chain(stages, key_text, summaries);
     for (const std::string& line : summaries)
         inform(quiet, line);
     if (!s) return report(s);
@@ -164,27 +214,6 @@ int run_chain(std::vector<std::unique_ptr<Stage>>& stages) {
     for (const auto& stage : stages)
         verdict = std::max(verdict, stage->verdict);
     return verdict;
-}
-
-std::string chain_hash(const std::vector<std::unique_ptr<Stage>>& stages) {
-    std::string text = std::string("bumpkit ") + BUMPKIT_VERSION_STRING;
-    for (const auto& s : stages) {
-        text += '\n';
-        text += s->name();
-        text += ' ';
-        text += s->parameters();
-        for (const std::string& p : s->extra_inputs())
-            text += " <" + p + ">";
-    }
-    std::uint64_t h = 1469598103934665603ULL;  // FNV-1a 64
-    for (const char ch : text) {
-        const auto c = static_cast<unsigned char>(ch);
-        h ^= c;
-        h *= 1099511628211ULL;
-    }
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-    return buf;
 }
 
 std::string stored_hash(const ImageInfo& info) {

@@ -186,16 +186,8 @@ bool up_to_date(const Entry& e, const std::vector<std::unique_ptr<Stage>>& stage
     if (!fs::exists(e.output, ec)) return false;
     const auto out_time = fs::last_write_time(e.output, ec);
     if (ec) return false;
-    std::vector<std::string> inputs{e.input};
-    for (const auto& s : stages)
-        for (const std::string& p : s->extra_inputs())
-            inputs.push_back(p);
-    for (const std::string& in : inputs) {
-        const auto t = fs::last_write_time(in, ec);
-        if (ec || t > out_time) return false;
-    }
-    auto info = read_image_info(e.output);
-    return info.ok() && stored_hash(info.value()) == hash;
+    (void)out_time;
+    return outputs_hold_key(stages, current_output_key(stages, hash));
 }
 
 std::uint64_t estimated_bytes(const Entry& e) {
@@ -403,14 +395,14 @@ int run(BatchArgs& a, const std::vector<std::vector<std::string>>& segments) {
                 chain_for(segments, e, large ? cores : std::max(1, cores / jobs), a.max_memory_mb);
             if (!stages) {
                 o.status = stages.status();
-            } else if (!a.force && up_to_date(e, stages.value(), chain_hash(stages.value()))) {
+            } else if (!a.force && up_to_date(e, stages.value(), chain_key_text(stages.value()))) {
                 o.state = Outcome::State::skipped;
             } else {
                 std::error_code ec;
                 const fs::path dir = fs::path(e.output).parent_path();
                 if (!dir.empty()) fs::create_directories(dir, ec);  // mirror the input tree
                 Status s = check_chain(stages.value());
-                if (s) s = execute_chain(stages.value(), chain_hash(stages.value()), o.summaries);
+                if (s) s = execute_chain(stages.value(), chain_key_text(stages.value()), o.summaries);
                 o.status = s;
                 o.state = s ? Outcome::State::done : Outcome::State::failed;
                 if (!s && s.file().empty())

@@ -22,7 +22,7 @@ public:
 
     const char* name() const override { return "blend"; }
 
-    std::string parameters() const override {
+    std::string settings() const override {
         return "mode=" + std::string(to_string(options.mode)) +
                " detail-strength=" + number(options.detail_strength) +
                " y=" + std::string(to_string(y)) +
@@ -31,7 +31,6 @@ public:
                " depth=" + (depth ? std::string(to_string(*depth)) : "input");
     }
 
-    std::vector<std::string> extra_inputs() const override { return {detail}; }
 
     Status run(StageData& d) override {
         alpha = alpha_of(d);

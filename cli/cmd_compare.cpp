@@ -115,9 +115,8 @@ public:
     CompareArgs args;
 
     const char* name() const override { return "compare"; }
-    std::string parameters() const override { return "as=" + std::string(to_string(args.as)); }
+    std::string settings() const override { return "as=" + std::string(to_string(args.as)); }
     bool writes_output() const override { return false; }
-    std::vector<std::string> extra_inputs() const override { return {args.b}; }
     Result<std::string> write(const StageData&) override { return std::string(); }
 
     Status run(StageData& d) override {

@@ -35,7 +35,7 @@ public:
 
     const char* name() const override { return "convert"; }
 
-    std::string parameters() const override {
+    std::string settings() const override {
         std::string p = "from=" + std::string(to_string(from.encoding)) +
                         " input-z-range=" + std::string(to_string(from.z_range)) +
                         " input-swizzle=" + to_string(from.swizzle) + " to=" + to;

@@ -23,7 +23,7 @@ public:
         return o;
     }
 
-    std::string parameters() const override { return describe(resolved()); }
+    std::string settings() const override { return describe(resolved()); }
 
     Status run(StageData& d) override {
         if (d.kind != StageData::Kind::image)
@@ -58,7 +58,7 @@ public:
         if (Status s = write_image(output, normals, w); !s) return s;
         return "bumpkit: from-height: wrote " + output + " (" + std::to_string(normals.width()) +
                "x" + std::to_string(normals.height()) + ", " + depth_label(w.type) +
-               (normals.channels() == 4 ? " RGBA" : " RGB") + ", " + parameters() + ")";
+               (normals.channels() == 4 ? " RGBA" : " RGB") + ", " + settings() + ")";
     }
 };
 

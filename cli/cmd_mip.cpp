@@ -74,7 +74,7 @@ public:
 
     const char* name() const override { return "mip"; }
 
-    std::string parameters() const override {
+    std::string settings() const override {
         std::string p = "filter=" + std::string(to_string(options.filter)) +
                         " edge=" + std::string(to_string(options.edge)) +
                         " levels=" + std::to_string(options.levels);
@@ -186,7 +186,7 @@ public:
             "bumpkit: mip: wrote " + std::to_string(chain.levels.size()) + " levels of " +
             std::to_string(top.width) + "x" + std::to_string(top.height) + " to " + output +
             (subimages(output) ? " (subimages, " : " (files, ") +
-            depth_label(all.value().front().options.type) + ", " + parameters() + ")";
+            depth_label(all.value().front().options.type) + ", " + settings() + ")";
         if (!gloss.empty()) line += "\ngloss (Toksvig, s = " + number(shininess) + "): " + gloss;
         if (chain.replaced)
             line += "\n" + std::to_string(chain.replaced) + " zero or non-finite texels made +Z";

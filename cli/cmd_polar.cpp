@@ -48,14 +48,13 @@ public:
 
     const char* name() const override { return "polar"; }
 
-    std::string parameters() const override {
+    std::string settings() const override {
         if (inverse)
             return "inverse=1" + (out_y ? " y=" + std::string(to_string(*out_y)) : std::string());
         return "bits=" + std::string(to_string(options.bits)) +
                " b-range=" + std::string(to_string(options.b_range));
     }
 
-    std::vector<std::string> extra_inputs() const override { return {}; }
 
     Status run(StageData& d) override {
         if (inverse) return run_inverse(d);

@@ -33,17 +33,17 @@ public:
 
     const char* name() const override { return "shade"; }
 
-    std::string parameters() const override {
+    std::string settings() const override {
         const ShadeScene& s = scene.scene;
         auto v = [](const Vec3& x) { return number(x.x) + "," + number(x.y) + "," + number(x.z); };
         std::string p =
-            "method=" + std::string(to_string(options.method)) +
+            "method=" + std::string(to_string(plan_.method)) +
             " geometry=" + std::string(to_string(s.geometry)) +
             " light-type=" + std::string(to_string(s.light_type)) + " view=" + v(s.view) +
             " projection=" + std::string(to_string(s.projection)) + " kd=" + number(s.kd) +
             " ks=" + number(s.ks) + " n=" + number(s.shininess) + " ambient=" + v(s.ambient) +
             " tile=" + number(s.tile_u) + "," + number(s.tile_v) +
-            " size=" + std::to_string(s.width) + "x" + std::to_string(s.height) +
+            " size=" + std::to_string(plan_.width) + "x" + std::to_string(plan_.height) +
             " lut=" + std::to_string(options.lut_size) + "," +
             std::string(to_string(options.lut_interp));
         for (const Light& l : s.lights)
@@ -54,12 +54,6 @@ public:
         return p;
     }
 
-    std::vector<std::string> extra_inputs() const override {
-        std::vector<std::string> v;
-        if (!albedo.empty()) v.push_back(albedo);
-        if (!gloss.empty()) v.push_back(gloss);
-        return v;
-    }
 
     Status run(StageData& d) override {
         if (Status s = build_scene(scene); !s) return s;

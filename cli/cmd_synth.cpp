@@ -19,7 +19,7 @@ public:
         return o;
     }
 
-    std::string parameters() const override {
+    std::string settings() const override {
         const SynthOptions o = resolved();
         return "pattern=" + std::string(to_string(o.pattern)) +
                " width=" + std::to_string(o.width) + " height=" + std::to_string(o.height) +

@@ -25,7 +25,7 @@ public:
         return o;
     }
 
-    std::string parameters() const override { return describe(resolved()); }
+    std::string settings() const override { return describe(resolved()); }
 
     // 16-bit where the format stores it (PNG, TIFF), else float (EXR).
     Result<PixelType> output_type() const {
@@ -82,7 +82,7 @@ public:
         const NormalToHeightReport& r = report_;
         return "bumpkit: to-height: wrote " + output + " (" + std::to_string(d.image.width()) +
                "x" + std::to_string(d.image.height()) + ", " + depth_label(w.type) + " grey, " +
-               parameters() + ")\nsolver: " + r.solver + "; residual: rms " +
+               settings() + ")\nsolver: " + r.solver + "; residual: rms " +
                number(r.residual_rms) + " height/texel (" + number(r.residual_relative) +
                " of the slopes' rms); raw height range " + number(r.raw_range) +
                "\nclamped n_z: " + std::to_string(r.clamped_nz) +

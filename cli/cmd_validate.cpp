@@ -100,7 +100,7 @@ public:
     ValidateArgs args;
 
     const char* name() const override { return "validate"; }
-    std::string parameters() const override { return args.strict ? "strict=1" : "strict=0"; }
+    std::string settings() const override { return args.strict ? "strict=1" : "strict=0"; }
     bool writes_output() const override { return false; }
     Result<std::string> write(const StageData&) override { return std::string(); }
 

@@ -54,6 +54,9 @@ int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<S
             std::cerr << "bumpkit: error: usage: " << e.what() << " (see bumpkit --help)\n";
         return static_cast<int>(ErrorCode::usage);
     }
+    // What the key and the provenance are made of: the options as parsed.
+    if (stage && !app.get_subcommands().empty())
+        stage->given = capture_given(*app.get_subcommands().front());
     return -1;
 }
 

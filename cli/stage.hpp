@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "stage_key.hpp"
 
 namespace bumpkit::cli {
 
@@ -29,9 +30,9 @@ struct StageData {
     ImageInfo info;                   ///< header of the chain's input file
     std::string origin;               ///< the chain's input path
     YConvention y = YConvention::up;  ///< convention the chain's normals came in
-    std::string history;              ///< "from-height ... | polar ..." (provenance, cache keys)
+    std::string history;              ///< "from-height --y down | polar ..." (provenance)
     Image heights;                    ///< from-height keeps its input for its own output
-    std::string hash;                 ///< the chain's cache key, stored in every output (batch)
+    std::string hash;                 ///< the output key (stage_key.hpp), stored in every output
 };
 
 const char* kind_name(StageData::Kind k);
@@ -40,16 +41,16 @@ class Stage {
 public:
     virtual ~Stage() = default;
     virtual const char* name() const = 0;
-    /// Parameters that change the result (provenance, batch cache keys).
-    virtual std::string parameters() const = 0;
+    /// The settings the stage ran with, resolved (auto choices, defaults), for
+    /// summary lines and the bumpkit:settings attribute; called after run().
+    /// Not part of the key: that comes from `given` (stage_key.hpp).
+    virtual std::string settings() const { return {}; }
     /// Reads `input` when the stage is first. Default: the file as samples.
     virtual Status load(StageData& d);
     /// Transforms the data; `first` when no stage ran before.
     virtual Status run(StageData& d) = 0;
     /// Writes `output` (only called when it is set); returns the summary line.
     virtual Result<std::string> write(const StageData& d) = 0;
-    /// Files besides `input` the stage reads (never to be overwritten).
-    virtual std::vector<std::string> extra_inputs() const { return {}; }
     /// False for checks (compare, validate): they end a chain without -o,
     /// print their report from run() and set `verdict`.
     virtual bool writes_output() const { return true; }
@@ -60,24 +61,33 @@ public:
 
     std::string input, output;
     CommonOptions common;
+    /// Every option given on the command line, as parsed (stage_key.hpp).
+    std::vector<GivenOption> given;
+    /// --if-changed: skip the run when every output already holds its key.
+    bool if_changed = false;
+    /// Set by execute_chain: a later stage reads this stage's data.
+    bool downstream = false;
 };
 
 /// Checks a chain: the last stage writes an output, no output is an input or
 /// another stage's output, at most one writes standard output.
 Status check_chain(const std::vector<std::unique_ptr<Stage>>& stages);
 
-/// Runs a checked chain; collects the summary line of every write. `hash`
-/// (when set) is stored in each output (see chain_hash).
-Status execute_chain(std::vector<std::unique_ptr<Stage>>& stages, const std::string& hash,
+/// Runs a checked chain; collects the summary line of every write. Every
+/// output stores output_key(key_text, hash of the input bytes as read).
+Status execute_chain(std::vector<std::unique_ptr<Stage>>& stages, const std::string& key_text,
                      std::vector<std::string>& summaries);
 
 /// Runs stages in order and prints their summaries; returns the exit code.
 int run_chain(std::vector<std::unique_ptr<Stage>>& stages);
 
-/// The cache key of a chain: bumpkit's version, every stage's name and
-/// parameters, and the extra inputs, hashed (FNV-1a 64, hex). Inputs and
-/// outputs themselves are not part of it.
-std::string chain_hash(const std::vector<std::unique_ptr<Stage>>& stages);
+/// The key every output of the chain holds when it was made from the files
+/// as they are now ("" when the input is standard input or unreadable).
+std::string current_output_key(const std::vector<std::unique_ptr<Stage>>& stages,
+                               const std::string& key_text);
+
+/// True when every output of the chain exists and stores `key`.
+bool outputs_hold_key(const std::vector<std::unique_ptr<Stage>>& stages, const std::string& key);
 
 /// The hash stored in an output by a chain, or "" (read from the header).
 std::string stored_hash(const ImageInfo& info);
@@ -104,7 +114,7 @@ Status write_polar_map(const Stage& stage, const StageData& d);
 WriteOptions stage_write_options(const Stage& stage, const StageData& d, PixelType type);
 
 /// Registers the options every chainable stage shares: -o, --format,
-/// --threads, --simd, --max-pixels, --quiet.
+/// --if-changed, --threads, --simd, --max-pixels, --max-memory, --quiet.
 void add_stage_io(CLI::App* sub, Stage& stage, const std::string& output_help);
 
 }  // namespace bumpkit::cli

@@ -42,6 +42,9 @@ struct ImageInfo {
     std::vector<std::string> channel_names;
     /// String-valued metadata of the file (name, value), e.g. provenance.
     std::vector<std::pair<std::string, std::string>> attributes;
+    /// XXH3-64 of the exact bytes the image was decoded from (file or
+    /// standard input); 0 from read_image_info.
+    std::uint64_t content_hash = 0;
 
     /// The value of attribute `name`, or "" when absent.
     std::string attribute(const std::string& name) const;

@@ -60,9 +60,18 @@ TEST(CliBatch, MirrorsTheTreeAndSkipsWhatIsUpToDate) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("0 written, 3 up to date"), std::string::npos) << r.err;
     EXPECT_EQ(fs::last_write_time(dir + "/out/a_n.png"), before);
-    // A touched input is rebuilt, the rest not.
+    // The key is the content: a touched input is still up to date ...
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     fs::last_write_time(dir + "/in/b.png", fs::file_time_type::clock::now());
+    r = run_bumpkit(batch(dir));
+    EXPECT_NE(r.err.find("0 written, 3 up to date"), std::string::npos) << r.err;
+    // ... a changed one is rebuilt, the rest not, even with an older time.
+    const auto b_time = fs::last_write_time(dir + "/in/b.png");
+    ASSERT_EQ(run_bumpkit({"synth", "--size", "48", "--seed", "99", "--pattern", "noise", "-o",
+                           dir + "/in/b.png", "-q"})
+                  .exit_code,
+              0);
+    fs::last_write_time(dir + "/in/b.png", b_time - std::chrono::hours(24));
     r = run_bumpkit(batch(dir));
     EXPECT_NE(r.err.find("1 written, 2 up to date"), std::string::npos) << r.err;
     // Different parameters: a different hash, everything is rebuilt.
@@ -118,8 +127,9 @@ TEST(CliBatch, ManifestWithPerEntryOptions) {
     auto b = bumpkit::read_image_info(dir + "/out/b_shaded.png");
     ASSERT_TRUE(a.ok() && b.ok());
     EXPECT_EQ(b.value().width, 32);
-    EXPECT_NE(a.value().attribute("bumpkit:chain").find("strength=0.01"), std::string::npos);
-    EXPECT_NE(b.value().attribute("bumpkit:chain").find("strength=0.2"), std::string::npos);
+    EXPECT_EQ(a.value().attribute("bumpkit:parameters"), "--strength 0.01");
+    EXPECT_EQ(b.value().attribute("bumpkit:chain"),
+              "from-height --strength 0.2 | shade --geometry sphere --size 32x32");
     // Syntax errors name the line.
     std::ofstream(dir + "/bad.txt") << "in/a.png out/x.png\n\"unterminated out/y.png\n";
     const auto bad = run_bumpkit({"batch", "--manifest", dir + "/bad.txt", "--", "from-height"});

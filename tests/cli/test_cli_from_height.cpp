@@ -161,9 +161,11 @@ TEST(CliFromHeight, OutputCarriesProvenance) {
     ASSERT_TRUE(info.ok());
     EXPECT_EQ(info.value().attribute("Software"), std::string("bumpkit ") + BUMPKIT_VERSION_STRING);
     EXPECT_EQ(info.value().attribute("bumpkit:command"), "from-height");
-    const std::string params = info.value().attribute("bumpkit:parameters");
-    EXPECT_NE(params.find("kernel=scharr"), std::string::npos) << params;
-    EXPECT_NE(params.find("strength=0.03"), std::string::npos) << params;
+    // The options as given (the key's source), and the resolved settings.
+    EXPECT_EQ(info.value().attribute("bumpkit:parameters"), "--kernel scharr --strength 0.03");
+    const std::string settings = info.value().attribute("bumpkit:settings");
+    EXPECT_NE(settings.find("kernel=scharr"), std::string::npos) << settings;
+    EXPECT_NE(settings.find("strength=0.03"), std::string::npos) << settings;
 }
 
 TEST(CliFromHeight, ByteIdenticalForEveryThreadCountAndSimdSetting) {

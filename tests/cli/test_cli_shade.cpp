@@ -261,10 +261,10 @@ const std::string& wood_polar_map() {
 }
 
 /// Whether the file records `space` as its colour space: as oiio:ColorSpace
-/// or as colorspace=<space> in bumpkit:parameters.
+/// or as colorspace=<space> in bumpkit:settings.
 ::testing::AssertionResult records_colorspace(const LoadedImage& img, const std::string& space) {
     const std::string attr = img.info.attribute("oiio:ColorSpace"),
-                      params = img.info.attribute("bumpkit:parameters");
+                      params = img.info.attribute("bumpkit:settings");
     if (attr == space || params.find("colorspace=" + space) != std::string::npos)
         return ::testing::AssertionSuccess();
     return ::testing::AssertionFailure()
@@ -879,8 +879,8 @@ TEST(CliShade, OutputCarriesProvenance) {
             << i->info.attribute("ImageDescription");
         EXPECT_EQ(i->info.attribute("DateTime"), "") << "no wall-clock time";
     }
-    const std::string pp = p.info.attribute("bumpkit:parameters"),
-                      ep = e.info.attribute("bumpkit:parameters");
+    const std::string pp = p.info.attribute("bumpkit:settings"),
+                      ep = e.info.attribute("bumpkit:settings");
     for (const char* s : {"method=reference", "geometry=sphere"})
         EXPECT_NE(pp.find(s), std::string::npos) << s << " in '" << pp << "'";
     for (const char* s : {"method=polar-lut", "geometry=cylinder"})
