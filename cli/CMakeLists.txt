@@ -7,6 +7,9 @@ add_library(bumpkit_cli_objects OBJECT
   parse_chain.cpp
   scene_options.cpp
   chain.cpp
+  batch_plan.cpp
+  batch_report.cpp
+  batch_scheduler.cpp
   cmd_batch.cpp
   cmd_bench.cpp
   cmd_blend.cpp

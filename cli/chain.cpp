@@ -197,8 +197,8 @@ int run_chain(std::vector<std::unique_ptr<Stage>>& stages) {
     set_messages_to_stderr(to_stdout);  // nothing but image data on stdout then
     const std::string key_text = chain_key_text(stages);
     const bool quiet = stages.back()->common.quiet;
-    const bool if_changed = std::any_of(stages.begin(), stages.end(),
-                                        [](const auto& s) { return s->if_changed; });
+    const bool if_changed =
+        std::any_of(stages.begin(), stages.end(), [](const auto& s) { return s->if_changed; });
     if (if_changed && outputs_hold_key(stages, current_output_key(stages, key_text))) {
         inform(quiet, "bumpkit: up to date: " + stages.back()->output);
         return 0;

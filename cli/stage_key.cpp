@@ -43,7 +43,7 @@ struct FileOption {
 
 // Options whose value names a file the stage reads (keyed by content).
 constexpr FileOption kFileOptions[] = {
-    {"shade", "--albedo"},  {"shade", "--gloss"}, {"shade", "--auto-table"},
+    {"shade", "--albedo"},      {"shade", "--gloss"}, {"shade", "--auto-table"},
     {"shade", "--ocio-config"}, {"blend", "detail"},  {"compare", "b"},
 };
 
@@ -64,7 +64,9 @@ std::string quoted(const std::string& v) {
     return q + "'";
 }
 
-bool reads_colour(const Stage& s) { return std::strcmp(s.name(), "shade") == 0; }
+bool reads_colour(const Stage& s) {
+    return std::strcmp(s.name(), "shade") == 0;
+}
 
 }  // namespace
 
@@ -162,8 +164,8 @@ const std::string& build_id() {
                 for (int i = 0; i < info->dlpi_phnum; ++i) {
                     const ElfW(Phdr)& ph = info->dlpi_phdr[i];
                     if (ph.p_type != PT_NOTE) continue;
-                    const auto* p = reinterpret_cast<const unsigned char*>(info->dlpi_addr +
-                                                                           ph.p_vaddr);
+                    const auto* p =
+                        reinterpret_cast<const unsigned char*>(info->dlpi_addr + ph.p_vaddr);
                     const unsigned char* end = p + ph.p_memsz;
                     while (p + sizeof(ElfW(Nhdr)) <= end) {
                         ElfW(Nhdr) n;

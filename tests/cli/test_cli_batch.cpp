@@ -127,7 +127,7 @@ TEST(CliBatch, ManifestWithPerEntryOptions) {
     auto b = bumpkit::read_image_info(dir + "/out/b_shaded.png");
     ASSERT_TRUE(a.ok() && b.ok());
     EXPECT_EQ(b.value().width, 32);
-    EXPECT_EQ(a.value().attribute("bumpkit:parameters"), "--strength 0.01");
+    EXPECT_EQ(a.value().attribute("bumpkit:chain"), "from-height --strength 0.01 | shade");
     EXPECT_EQ(b.value().attribute("bumpkit:chain"),
               "from-height --strength 0.2 | shade --geometry sphere --size 32x32");
     // Syntax errors name the line.
