@@ -9,19 +9,7 @@ namespace {
 
 // One segment (a subcommand and its options) into a stage or an action.
 // Returns an exit code when parsing ended the run, -1 otherwise.
-int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<Stage>& stage,
-                  Action& action, std::string* error) {
-    CLI::App app{"bumpkit: normal maps for texture and asset pipelines", "bumpkit"};
-    app.set_version_flag("--version", std::string("bumpkit ") + BUMPKIT_VERSION_STRING);
-    app.require_subcommand(1);
-    app.footer(
-        "Chains: run several stages in one invocation, e.g.\n"
-        "  bumpkit from-height h.png then polar --bits 16 then shade -o preview.png\n"
-        "Every stage after the first reads the previous stage's result; -o is optional except on "
-        "the last.\n"
-        "Batches: bumpkit batch INPUTS... --out TEMPLATE -- STAGE [options] [then STAGE ...] "
-        "(bumpkit batch --help)");
-    Registry registry{app, action, stage};
+void register_all(CLI::App& app, Registry& registry) {
     add_from_height(registry);
     add_polar(registry);
     add_convert(registry);
@@ -37,6 +25,22 @@ int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<S
     app.add_subcommand(
         "batch",
         "Run a chain over many files, incrementally and in parallel (see bumpkit batch --help)");
+}
+
+int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<Stage>& stage,
+                  Action& action, std::string* error) {
+    CLI::App app{"bumpkit: normal maps for texture and asset pipelines", "bumpkit"};
+    app.set_version_flag("--version", std::string("bumpkit ") + BUMPKIT_VERSION_STRING);
+    app.require_subcommand(1);
+    app.footer(
+        "Chains: run several stages in one invocation, e.g.\n"
+        "  bumpkit from-height h.png then polar --bits 16 then shade -o preview.png\n"
+        "Every stage after the first reads the previous stage's result; -o is optional except on "
+        "the last.\n"
+        "Batches: bumpkit batch INPUTS... --out TEMPLATE -- STAGE [options] [then STAGE ...] "
+        "(bumpkit batch --help)");
+    Registry registry{app, action, stage};
+    register_all(app, registry);
     if (chained && !args.empty()) args.insert(args.begin() + 1, kChained);
     std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
     try {
@@ -61,6 +65,32 @@ int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<S
 }
 
 }  // namespace
+
+std::vector<OptionInfo> subcommand_options(const std::string& subcommand) {
+    CLI::App app;
+    Action action;
+    std::unique_ptr<Stage> stage;
+    Registry registry{app, action, stage};
+    register_all(app, registry);
+    std::vector<OptionInfo> list;
+    const CLI::App* sub = nullptr;
+    try {
+        sub = app.get_subcommand(subcommand);
+    } catch (const CLI::Error&) {
+        return list;
+    }
+    for (const CLI::Option* o : sub->get_options()) {
+        OptionInfo info;
+        info.name = !o->get_lnames().empty()   ? "--" + o->get_lnames().front()
+                    : !o->get_snames().empty() ? "-" + o->get_snames().front()
+                                               : o->get_name(true);
+        info.flag = o->get_expected_max() == 0;
+        info.positional = o->get_lnames().empty() && o->get_snames().empty();
+        info.type_name = o->get_type_name();
+        list.push_back(std::move(info));
+    }
+    return list;
+}
 
 std::vector<std::vector<std::string>> split_chain(const std::vector<std::string>& args) {
     std::vector<std::vector<std::string>> segments(1);

@@ -16,6 +16,18 @@ struct ParsedCommand {
     std::string error;   ///< with collect_errors: the usage error, not printed
 };
 
+/// An option of a subcommand as registered (for tests generated from the
+/// option lists: keys, neutrality).
+struct OptionInfo {
+    std::string name;  ///< "--light", or a positional's name
+    bool flag = false;
+    bool positional = false;
+    std::string type_name;  ///< "FLOAT", "NAME", "up|down", ...
+};
+
+/// Every option of `subcommand` ("" list when there is no such subcommand).
+std::vector<OptionInfo> subcommand_options(const std::string& subcommand);
+
 /// Splits arguments (without the program name) at "then".
 std::vector<std::vector<std::string>> split_chain(const std::vector<std::string>& args);
 

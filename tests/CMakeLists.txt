@@ -51,6 +51,13 @@ target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtes
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)
 
+# Tier 1 for the command line's own logic (batch plan, scheduler, keys),
+# linked with the CLI's objects.
+add_executable(bumpkit_cli_unit_tests cli_unit/test_batch_parts.cpp)
+target_link_libraries(bumpkit_cli_unit_tests PRIVATE bumpkit_cli_objects bumpkit_test_support
+                      GTest::gtest_main)
+gtest_discover_tests(bumpkit_cli_unit_tests DISCOVERY_TIMEOUT 60)
+
 # Repository checks: formatting of every C++ file.
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
 if(CLANG_FORMAT)
