@@ -5,16 +5,27 @@ project(bumpkit VERSION 0.1.0 LANGUAGES CXX
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+# Settings for bumpkit's own builds only: a parent project that
+# add_subdirectory()s bumpkit keeps its build type and gets no tests,
+# benchmarks or fuzzers (tests/install/ checks this).
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
 endif()
 
 option(BUMPKIT_WERROR "Treat warnings as errors (CI)" OFF)
 option(BUMPKIT_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 option(BUMPKIT_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only)" OFF)
-option(BUMPKIT_BUILD_TESTS "Build the test suites" ON)
-option(BUMPKIT_BUILD_BENCH "Build the Google Benchmark suites" ON)
+option(BUMPKIT_BUILD_TESTS "Build the test suites" ${PROJECT_IS_TOP_LEVEL})
+option(BUMPKIT_BUILD_BENCH "Build the Google Benchmark suites (with the tests)" ${PROJECT_IS_TOP_LEVEL})
+option(BUMPKIT_BUILD_CLI "Build and install the bumpkit command-line tool" ON)
+# BUILD_SHARED_LIBS (CMake's own switch, default OFF) makes libbumpkit shared.
+if(NOT BUMPKIT_BUILD_CLI AND (BUMPKIT_BUILD_TESTS OR BUMPKIT_FUZZ))
+  message(FATAL_ERROR "the tests and fuzz harnesses run the command-line tool: "
+                      "BUMPKIT_BUILD_CLI=OFF needs BUMPKIT_BUILD_TESTS=OFF and BUMPKIT_FUZZ=OFF")
+endif()
 
 include(GNUInstallDirs)
 include(cmake/warnings.cmake)
@@ -29,7 +40,9 @@ pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
 # Content hashes of the bytes a run reads (batch and --if-changed keys).
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
-find_package(CLI11 REQUIRED)
+if(BUMPKIT_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+endif()
 find_package(glm REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -37,7 +50,9 @@ configure_file(cmake/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/bumpkit/version.hpp @ONLY)
 
 add_subdirectory(src)
-add_subdirectory(cli)
+if(BUMPKIT_BUILD_CLI)
+  add_subdirectory(cli)
+endif()
 
 if(BUMPKIT_BUILD_TESTS)
   enable_testing()
@@ -50,7 +65,11 @@ endif()
 
 # --- install + package config ------------------------------------------------
 include(CMakePackageConfigHelpers)
-install(TARGETS bumpkit bumpkit_cli EXPORT bumpkitTargets
+set(installed_targets bumpkit)
+if(BUMPKIT_BUILD_CLI)
+  list(APPEND installed_targets bumpkit_cli)
+endif()
+install(TARGETS ${installed_targets} EXPORT bumpkitTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -60,6 +79,15 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/bumpkit/version.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bumpkit)
 install(EXPORT bumpkitTargets NAMESPACE bumpkit::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bumpkit)
+# A static libbumpkit carries its private dependencies into the consumer's
+# link (the export lists them as $<LINK_ONLY:...>), so the package config
+# must find them; a shared one has them as DT_NEEDED entries and exports none.
+get_target_property(library_type bumpkit TYPE)
+if(library_type STREQUAL "STATIC_LIBRARY")
+  set(BUMPKIT_STATIC_LIBRARY TRUE)
+else()
+  set(BUMPKIT_STATIC_LIBRARY FALSE)
+endif()
 configure_package_config_file(cmake/bumpkitConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/bumpkitConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bumpkit)

@@ -28,3 +28,8 @@ target_compile_definitions(bumpkit_cli_objects PUBLIC BUMPKIT_BUILD_TYPE="$<IF:$
 add_executable(bumpkit_cli main.cpp)
 set_target_properties(bumpkit_cli PROPERTIES OUTPUT_NAME bumpkit)
 target_link_libraries(bumpkit_cli PRIVATE bumpkit_cli_objects)
+# With a shared libbumpkit the installed tool finds it next door (../lib).
+get_target_property(bumpkit_library_type bumpkit TYPE)
+if(bumpkit_library_type STREQUAL "SHARED_LIBRARY")
+  set_target_properties(bumpkit_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+endif()

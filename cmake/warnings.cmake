@@ -36,3 +36,19 @@ if(BUMPKIT_FUZZ)
   # Coverage instrumentation everywhere; only the harnesses link libFuzzer's main.
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
+
+# bumpkit_compile_only(<target> <dependency>...): compiles <target> with the
+# usage requirements (include directories, definitions, options) of each
+# dependency without linking it; for the build-only flag sets above and for
+# header-only glm. A PRIVATE link of a static library is exported as
+# $<LINK_ONLY:dependency> (so a consumer would need glm's package), and with
+# $<BUILD_INTERFACE:dependency> as an empty $<LINK_ONLY:>.
+function(bumpkit_compile_only target)
+  foreach(dep IN LISTS ARGN)
+    target_include_directories(${target} SYSTEM PRIVATE
+                               $<TARGET_PROPERTY:${dep},INTERFACE_INCLUDE_DIRECTORIES>)
+    target_compile_definitions(${target} PRIVATE
+                               $<TARGET_PROPERTY:${dep},INTERFACE_COMPILE_DEFINITIONS>)
+    target_compile_options(${target} PRIVATE $<TARGET_PROPERTY:${dep},INTERFACE_COMPILE_OPTIONS>)
+  endforeach()
+endfunction()

@@ -28,9 +28,10 @@ export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressi
 # for their cost (CI must stay under 30 minutes on 2 cores): clang_format;
 # the determinism matrices that rerun the same code per thread count, SIMD
 # setting and depth; the bench sweeps (timing loops); the decoders' format
-# tour (OIIO is not instrumented); the SIGKILL test; and the corpus runs of
-# bench and forward polar (the other five subcommands read the same corpus).
+# tour (OIIO is not instrumented); the SIGKILL test; the corpus runs of
+# bench and forward polar (the other five subcommands read the same corpus);
+# and the install tests (label install: CMake packaging, no sanitizer code).
 skip='^clang_format$|ByteIdenticalForEveryThreadCount|DepthFollowsTheInputUnlessAsked'
 skip+='|ReadsTgaTiffJpegExrAndDds|^CliBench\.|KilledWhileWriting|CliHostileCorpus\.EveryFile/(bench|polar)( |$)'
-ctest --test-dir build-sanitize --output-on-failure --timeout 900 -j "$(nproc)" -LE fuzz -E "$skip"
+ctest --test-dir build-sanitize --output-on-failure --timeout 900 -j "$(nproc)" -LE 'fuzz|install' -E "$skip"
 ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -L fuzz

@@ -1,4 +1,6 @@
-add_library(bumpkit STATIC
+# Static by default; shared with -DBUILD_SHARED_LIBS=ON (default symbol
+# visibility: the CLI and the tests also call internal functions).
+add_library(bumpkit
   allocator.cpp
   bench.cpp
   bench_extremes.cpp
@@ -42,7 +44,15 @@ target_include_directories(bumpkit
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(bumpkit PUBLIC cxx_std_20)
 target_link_libraries(bumpkit
-  PRIVATE
-    PkgConfig::OIIO PkgConfig::OCIO PkgConfig::OPENEXR PkgConfig::FFTW PkgConfig::XXHASH glm::glm
-    $<BUILD_INTERFACE:bumpkit_warnings> $<BUILD_INTERFACE:bumpkit_numerics>
+  PRIVATE PkgConfig::OIIO PkgConfig::OCIO PkgConfig::OPENEXR PkgConfig::FFTW PkgConfig::XXHASH
   PUBLIC Threads::Threads)
+# Compile-time only, so they stay out of the exported link interface: the
+# flag sets, and glm (header-only: a consumer needs no glm package).
+bumpkit_compile_only(bumpkit bumpkit_warnings bumpkit_numerics glm::glm)
+# Position-independent, so the static archive also links into a consumer's
+# shared library; without semantic interposition, so -fPIC costs no inlining.
+set_target_properties(bumpkit PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_compile_options(bumpkit PRIVATE -fno-semantic-interposition)

@@ -70,3 +70,23 @@ endif()
 # The accuracy tables of docs/accuracy.md (deterministic).
 add_executable(bumpkit_accuracy bench/accuracy.cpp)
 target_link_libraries(bumpkit_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings)
+
+# The CMake package and add_subdirectory() use (tests/install/): label
+# "install". install_static installs this build tree into a scratch prefix and
+# builds a consumer with find_package(bumpkit); install_shared builds a
+# shared, library-only bumpkit inside a parent project (one more library build:
+# on one core, ccache-launched when ccache exists) and installs that.
+find_program(BUMPKIT_CCACHE ccache)
+set(bumpkit_install_launcher ${CMAKE_CXX_COMPILER_LAUNCHER})
+if(NOT bumpkit_install_launcher AND BUMPKIT_CCACHE)
+  set(bumpkit_install_launcher ${BUMPKIT_CCACHE})
+endif()
+foreach(mode IN ITEMS static shared)
+  add_test(NAME install_${mode}
+           COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install
+                   -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                   "-DLAUNCHER=${bumpkit_install_launcher}" -DVERSION=${PROJECT_VERSION} -DJOBS=1
+                   -P ${PROJECT_SOURCE_DIR}/tests/install/run_install_test.cmake)
+  set_tests_properties(install_${mode} PROPERTIES LABELS install TIMEOUT 900)
+endforeach()
