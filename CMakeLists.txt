@@ -18,9 +18,15 @@ endif()
 option(BUMPKIT_WERROR "Treat warnings as errors (CI)" OFF)
 option(BUMPKIT_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 option(BUMPKIT_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only)" OFF)
-option(BUMPKIT_BUILD_TESTS "Build the test suites" ${PROJECT_IS_TOP_LEVEL})
-option(BUMPKIT_BUILD_BENCH "Build the Google Benchmark suites (with the tests)" ${PROJECT_IS_TOP_LEVEL})
 option(BUMPKIT_BUILD_CLI "Build and install the bumpkit command-line tool" ON)
+# The tests run the tool, so a library-only build has none by default.
+if(PROJECT_IS_TOP_LEVEL AND BUMPKIT_BUILD_CLI)
+  set(bumpkit_tests_default ON)
+else()
+  set(bumpkit_tests_default OFF)
+endif()
+option(BUMPKIT_BUILD_TESTS "Build the test suites" ${bumpkit_tests_default})
+option(BUMPKIT_BUILD_BENCH "Build the Google Benchmark suites (with the tests)" ${PROJECT_IS_TOP_LEVEL})
 # BUILD_SHARED_LIBS (CMake's own switch, default OFF) makes libbumpkit shared.
 if(NOT BUMPKIT_BUILD_CLI AND (BUMPKIT_BUILD_TESTS OR BUMPKIT_FUZZ))
   message(FATAL_ERROR "the tests and fuzz harnesses run the command-line tool: "
