@@ -73,9 +73,10 @@ TEST(BatchScheduler, EveryJobOnceInOrderWithinWorkersAndBudget) {
     EXPECT_LE(w.max_running, 4);
     EXPECT_GE(w.max_running, 2) << "the budget leaves room for two at least";
     EXPECT_LE(w.max_bytes, 100u) << "jobs beside each other stay within the budget";
-    // Started in index order.
+    // Started in index order: a job is seen by its work at most workers - 1
+    // places from its index (the work records after the scheduler let go).
     for (std::size_t k = 0; k < w.order.size(); ++k)
-        EXPECT_EQ(w.order[k], k);
+        EXPECT_LE(std::abs(static_cast<long>(w.order[k]) - static_cast<long>(k)), 3) << k;
 }
 
 TEST(BatchScheduler, AJobOverTheBudgetRunsAloneAndExclusiveJobsAlone) {
@@ -102,6 +103,8 @@ TEST(BatchScheduler, StopStartsNoLaterJob) {
     run_watched(jobs, o, w, runs, 5);
     for (std::size_t i = 0; i < jobs.size(); ++i)
         EXPECT_EQ(runs[i], i <= 5 ? 1 : 0) << i;
+    for (std::size_t k = 0; k < w.order.size(); ++k)
+        EXPECT_EQ(w.order[k], k) << "one worker: strictly in order";
 }
 
 // --- plan ----------------------------------------------------------------------------
