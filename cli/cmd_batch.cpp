@@ -152,11 +152,14 @@ int run(BatchArgs& a, const std::vector<std::vector<std::string>>& segments) {
     Plan plan;
     if (Status s = make_plan(a.plan, stage_names, plan); !s) return report(s);
     const std::vector<Entry>& entries = plan.entries;
-    for (const std::string& line : plan.skipped)
-        inform(a.quiet, "bumpkit: batch: " + line);
-    if (a.plan.shard_count > 1)
-        inform(a.quiet, "bumpkit: batch: shard " + a.shard + ": " + std::to_string(entries.size()) +
-                            " of " + std::to_string(plan.total) + " files");
+    // Beside the progress lines, on stderr: stdout may carry --json -.
+    if (!a.quiet) {
+        for (const std::string& line : plan.skipped)
+            std::cerr << "bumpkit: batch: " << line << "\n";
+        if (a.plan.shard_count > 1)
+            std::cerr << "bumpkit: batch: shard " << a.shard << ": " << entries.size() << " of "
+                      << plan.total << " files\n";
+    }
     for (const auto& w : {a.json, a.ninja})
         if (w != "-")
             if (Status s = check_report_path(w, "", {}); !s) return report(s);
