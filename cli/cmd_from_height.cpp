@@ -31,11 +31,15 @@ public:
                                  std::string("needs a height map, not ") + kind_name(d.kind));
         // Downstream stages get float normals in the Y-up frame; this stage's
         // own output is encoded from the heights with its --y (fused kernel).
-        HeightToNormalOptions up = resolved();
-        up.y = YConvention::up;
+        // When no stage follows, only the encoded output is made (write(),
+        // whose fused kernel makes the same checks).
         Image normals;
-        if (Status s = height_to_normal(d.image.view(), up, normals); !s)
-            return Status::error(s.code(), name(), d.origin, s.cause());
+        if (downstream) {
+            HeightToNormalOptions up = resolved();
+            up.y = YConvention::up;
+            if (Status s = height_to_normal(d.image.view(), up, normals); !s)
+                return Status::error(s.code(), name(), d.origin, s.cause());
+        }
         d.heights = std::move(d.image);
         d.image = std::move(normals);
         d.kind = StageData::Kind::normals;
