@@ -31,7 +31,6 @@ public:
                " depth=" + (depth ? std::string(to_string(*depth)) : "input");
     }
 
-
     Status run(StageData& d) override {
         alpha = alpha_of(d);
         if (Status s = to_normals(d, {y, reconstruct_z}, common.exec, name()); !s) return s;

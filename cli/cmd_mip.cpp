@@ -182,11 +182,11 @@ public:
             return s;
         }
         const ConstImageView top = chain.levels.front().normals.view();
-        std::string line =
-            "bumpkit: mip: wrote " + std::to_string(chain.levels.size()) + " levels of " +
-            std::to_string(top.width) + "x" + std::to_string(top.height) + " to " + output +
-            (subimages(output) ? " (subimages, " : " (files, ") +
-            depth_label(all.value().front().options.type) + ", " + settings() + ")";
+        std::string line = "bumpkit: mip: wrote " + std::to_string(chain.levels.size()) +
+                           " levels of " + std::to_string(top.width) + "x" +
+                           std::to_string(top.height) + " to " + output +
+                           (subimages(output) ? " (subimages, " : " (files, ") +
+                           depth_label(all.value().front().options.type) + ", " + settings() + ")";
         if (!gloss.empty()) line += "\ngloss (Toksvig, s = " + number(shininess) + "): " + gloss;
         if (chain.replaced)
             line += "\n" + std::to_string(chain.replaced) + " zero or non-finite texels made +Z";

@@ -55,7 +55,6 @@ public:
                " b-range=" + std::string(to_string(options.b_range));
     }
 
-
     Status run(StageData& d) override {
         if (inverse) return run_inverse(d);
         if (Status s = check_polar_output(

@@ -54,7 +54,6 @@ public:
         return p;
     }
 
-
     Status run(StageData& d) override {
         if (Status s = build_scene(scene); !s) return s;
         auto color = ColorConfig::resolve(ocio_config);

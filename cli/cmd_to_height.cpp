@@ -82,8 +82,8 @@ public:
         const NormalToHeightReport& r = report_;
         return "bumpkit: to-height: wrote " + output + " (" + std::to_string(d.image.width()) +
                "x" + std::to_string(d.image.height()) + ", " + depth_label(w.type) + " grey, " +
-               settings() + ")\nsolver: " + r.solver + "; residual: rms " +
-               number(r.residual_rms) + " height/texel (" + number(r.residual_relative) +
+               settings() + ")\nsolver: " + r.solver + "; residual: rms " + number(r.residual_rms) +
+               " height/texel (" + number(r.residual_relative) +
                " of the slopes' rms); raw height range " + number(r.raw_range) +
                "\nclamped n_z: " + std::to_string(r.clamped_nz) +
                " texels; zero/NaN normals read as flat: " + std::to_string(r.flat_fallback);

@@ -4,10 +4,26 @@
 # formatting). Then the same suite again under ASan + UBSan (clang 14), and
 # each libFuzzer harness for a short fixed budget. This is what CI runs
 # (.ci/run). BUMPKIT_SKIP_SANITIZERS=1 runs only the first stage.
+#
+#   scripts/test.sh --quick   the inner loop (a few minutes): build/ (Release,
+#                             -Werror, no benchmarks), then the ctest labels
+#                             unit, golden and format and the CLI tests but
+#                             the hostile corpus, the determinism matrices,
+#                             the bench sweeps and the install tests.
+# Labels: unit, golden, cli, format, install, fuzz (ctest -L NAME).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 bash scripts/install-deps.sh
+if [[ "${1:-}" == "--quick" ]]; then
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUMPKIT_WERROR=ON \
+    -DBUMPKIT_BUILD_BENCH=OFF
+  cmake --build build
+  ctest --test-dir build --output-on-failure --timeout 900 -j "$(nproc)" -L 'unit|golden|format'
+  ctest --test-dir build --output-on-failure --timeout 900 -j "$(nproc)" -L cli \
+    -E 'CliHostileCorpus|ByteIdentical|DepthFollowsTheInputUnlessAsked|^CliBench\.|KilledWhileWriting'
+  exit 0
+fi
 cmake -S . -B build-ci -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUMPKIT_WERROR=ON
 cmake --build build-ci
 ctest --test-dir build-ci --output-on-failure --timeout 900 -j "$(nproc)"

@@ -32,13 +32,13 @@ target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gte
 # White-box tests of internal pieces (format_guard.hpp).
 target_include_directories(bumpkit_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 add_dependencies(bumpkit_unit_tests bumpkit_cli)
-gtest_discover_tests(bumpkit_unit_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(bumpkit_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # Tier 2: golden images compared by stated metrics and tolerances.
 add_executable(bumpkit_golden_tests golden/test_golden.cpp golden/test_golden_shade.cpp)
 target_link_libraries(bumpkit_golden_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_golden_tests bumpkit_cli)
-gtest_discover_tests(bumpkit_golden_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(bumpkit_golden_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS golden)
 
 # Tier 3: the CLI end to end, including every bad input.
 add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_input.cpp
@@ -50,14 +50,14 @@ add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_i
   cli/test_cli_build_steps.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
-gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 
 # Tier 1 for the command line's own logic (batch plan, scheduler, keys),
 # linked with the CLI's objects.
 add_executable(bumpkit_cli_unit_tests cli_unit/test_batch_parts.cpp)
 target_link_libraries(bumpkit_cli_unit_tests PRIVATE bumpkit_cli_objects bumpkit_test_support
                       GTest::gtest_main)
-gtest_discover_tests(bumpkit_cli_unit_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(bumpkit_cli_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # Repository checks: formatting of every C++ file.
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
@@ -65,6 +65,7 @@ if(CLANG_FORMAT)
   add_test(NAME clang_format
            COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                    -P ${PROJECT_SOURCE_DIR}/cmake/check_format.cmake)
+  set_tests_properties(clang_format PROPERTIES LABELS format)
 endif()
 
 if(BUMPKIT_BUILD_BENCH)
