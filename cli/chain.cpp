@@ -9,13 +9,11 @@
 
 namespace bumpkit::cli {
 
-const char* kind_name(StageData::Kind k) {
-    switch (k) {
-    case StageData::Kind::image: return "an image";
-    case StageData::Kind::normals: return "a normal map";
-    case StageData::Kind::polar: return "a polar map";
-    default: return "a shaded image";
-    }
+const char* kind_name(const StageData& d) {
+    if (d.is<Samples>()) return "an image";
+    if (d.is<Normals>()) return "a normal map";
+    if (d.is<Polar>()) return "a polar map";
+    return "a shaded image";
 }
 
 Status Stage::load(StageData& d) {
@@ -26,49 +24,52 @@ Status Stage::load(StageData& d) {
         auto h = hash_file(input);
         if (h) d.info.content_hash = h.value();
     }
-    d.image = std::move(loaded.value().pixels);
-    d.kind = StageData::Kind::image;
+    d.payload = Samples{std::move(loaded.value().pixels)};
     d.origin = input;
     return {};
 }
 
 Image alpha_of(const StageData& d) {
-    if (d.kind != StageData::Kind::image || d.image.channels() != 4 ||
-        !d.info.attribute("bumpkit:polar:version").empty())
-        return {};
-    Image alpha = Image::uninitialized(d.image.width(), d.image.height(), 1);
-    for (int y = 0; y < d.image.height(); ++y)
-        for (int x = 0; x < d.image.width(); ++x)
-            alpha.view().row(y)[x] = d.image.view().row(y)[4 * x + 3];
+    if (!d.is<Samples>() || !d.info.attribute("bumpkit:polar:version").empty()) return {};
+    const Image& image = d.get<Samples>().image;
+    if (image.channels() != 4) return {};
+    Image alpha = Image::uninitialized(image.width(), image.height(), 1);
+    for (int y = 0; y < image.height(); ++y)
+        for (int x = 0; x < image.width(); ++x)
+            alpha.view().row(y)[x] = image.view().row(y)[4 * x + 3];
     return alpha;
+}
+
+Status to_polar(StageData& d, const char* stage) {
+    if (d.is<Samples>() && !d.info.attribute("bumpkit:polar:version").empty()) {
+        auto p = polar_from_stored(d.get<Samples>().image, d.info.type, d.info.attributes,
+                                   d.info.channel_names);
+        if (!p) return Status::error(p.status().code(), stage, d.origin, p.status().cause());
+        d.payload = Polar{std::move(p).value()};
+    }
+    return {};
 }
 
 Status to_normals(StageData& d, const NormalDecodeOptions& decode, const Execution& exec,
                   const char* stage) {
-    if (d.kind == StageData::Kind::image && !d.info.attribute("bumpkit:polar:version").empty()) {
-        auto p = polar_from_stored(d.image, d.info.type, d.info.attributes, d.info.channel_names);
-        if (!p) return Status::error(p.status().code(), stage, d.origin, p.status().cause());
-        d.polar = std::move(p).value();
-        d.kind = StageData::Kind::polar;
-    }
-    if (d.kind == StageData::Kind::polar) {
+    if (Status s = to_polar(d, stage); !s) return s;
+    if (d.is<Polar>()) {
+        const PolarMap& polar = d.get<Polar>().map;
         Image normals;
-        if (Status s = polar_to_normals(d.polar, exec, normals); !s)
+        if (Status s = polar_to_normals(polar, exec, normals); !s)
             return Status::error(s.code(), stage, d.origin, s.cause());
-        d.y = d.polar.layout.source_y;
-        d.image = std::move(normals);
-        d.kind = StageData::Kind::normals;
-    } else if (d.kind == StageData::Kind::image) {
+        const YConvention y = polar.layout.source_y;
+        d.payload = Normals{std::move(normals), y};
+    } else if (d.is<Samples>()) {
         Image normals;
-        if (Status s = decode_normals(d.image.view(), d.info.type, decode, normals); !s)
+        if (Status s = decode_normals(d.get<Samples>().image.view(), d.info.type, decode, normals);
+            !s)
             return Status::error(s.code(), stage, d.origin, s.cause());
-        d.image = std::move(normals);
-        d.kind = StageData::Kind::normals;
-        d.y = decode.y;
+        d.payload = Normals{std::move(normals), decode.y};
     }
-    if (d.kind != StageData::Kind::normals)
+    if (!d.is<Normals>())
         return Status::error(ErrorCode::usage, stage, "",
-                             std::string("needs a normal map, not ") + kind_name(d.kind));
+                             std::string("needs a normal map, not ") + kind_name(d));
     return {};
 }
 

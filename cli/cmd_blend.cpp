@@ -40,9 +40,10 @@ public:
         BlendOptions o = options;
         o.exec = common.exec;
         Image blended;
-        if (Status s = blend_normals(d.image.view(), det.value().view(), o, blended); !s)
+        const Normals& base = d.get<Normals>();
+        if (Status s = blend_normals(base.image.view(), det.value().view(), o, blended); !s)
             return Status::error(s.code(), name(), d.origin + " and " + detail, s.cause());
-        const YConvention y_out = out_y.value_or(d.y);
+        const YConvention y_out = out_y.value_or(base.y);
         ConvertOptions c;
         c.to.y = y_out;
         const std::string target =
@@ -53,9 +54,7 @@ public:
         auto r = convert_normals(blended.view(), alpha.view(), c, &report_);
         if (!r) return Status::error(r.status().code(), name(), d.origin, r.status().cause());
         stored = std::move(r).value();
-        d.image = std::move(blended);
-        d.kind = StageData::Kind::normals;
-        d.y = y_out;
+        d.payload = Normals{std::move(blended), y_out};
         return {};
     }
 
@@ -66,9 +65,10 @@ public:
         return "bumpkit: blend: wrote " + output + " (" + std::to_string(stored.width()) + "x" +
                std::to_string(stored.height()) + ", " + depth_label(type) + ", " +
                std::string(to_string(options.mode)) + ", detail strength " +
-               number(options.detail_strength) + ", y " + std::string(to_string(d.y)) +
-               ")\nstorage error: max " + number(report_.error.max_deg) + " deg, mean " +
-               number(report_.error.mean_deg) + " deg";
+               number(options.detail_strength) + ", y " +
+               std::string(to_string(d.get<Normals>().y)) + ")\nstorage error: max " +
+               number(report_.error.max_deg) + " deg, mean " + number(report_.error.mean_deg) +
+               " deg";
     }
 };
 

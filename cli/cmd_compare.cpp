@@ -125,11 +125,11 @@ public:
         a.protect = {d.origin, a.b};
         if (Status s = check_report_path(a.json, a.heatmap, a.protect); !s) return s;
         Result<int> v = kCheckFailed;
-        if (d.kind == StageData::Kind::image) {
+        if (d.is<Samples>()) {
             a.a = d.origin;
-            v = check(a, {d.image.view(), d.info.type, {a.y, a.reconstruct_z}});
+            v = check(a, {d.get<Samples>().image.view(), d.info.type, {a.y, a.reconstruct_z}});
         } else {
-            if (d.kind == StageData::Kind::shaded)
+            if (d.is<Shaded>())
                 return Status::error(ErrorCode::usage, name(), "",
                                      "compares normal maps in a chain; compare a preview "
                                      "through the file shade writes");
@@ -138,8 +138,9 @@ public:
             // convention unless --y-b says otherwise.
             a.a = d.origin + " (after the chain)";
             a.y = YConvention::up;
-            if (!a.y_b) a.y_b = d.y;
-            v = check(a, {d.image.view(), PixelType::f32, {YConvention::up, false}});
+            const Normals& n = d.get<Normals>();
+            if (!a.y_b) a.y_b = n.y;
+            v = check(a, {n.image.view(), PixelType::f32, {YConvention::up, false}});
         }
         if (!v) return v.status();
         verdict = v.value();

@@ -50,14 +50,13 @@ public:
     }
 
     Status decode(StageData& d, Image& alpha) {
-        if (d.kind == StageData::Kind::image && d.info.attribute("bumpkit:polar:version").empty()) {
+        if (d.is<Samples>() && d.info.attribute("bumpkit:polar:version").empty()) {
             Image normals;
-            if (Status s = decode_layout(d.image.view(), d.info.type, from, normals); !s)
+            if (Status s = decode_layout(d.get<Samples>().image.view(), d.info.type, from, normals);
+                !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
             if (from.swizzle.identity()) alpha = alpha_of(d);
-            d.image = std::move(normals);
-            d.kind = StageData::Kind::normals;
-            d.y = from.y;
+            d.payload = Normals{std::move(normals), from.y};
             return {};
         }
         return to_normals(d, {from.y, false}, common.exec, name());
@@ -67,16 +66,18 @@ public:
         if (Status s = check_report_path(json, output, {d.origin}); !s) return s;
         Image alpha;
         if (Status s = decode(d, alpha); !s) return s;
-        y_out = flip_y ? opposite(d.y) : out_y.value_or(d.y);
+        Normals& n = d.get<Normals>();
+        y_out = flip_y ? opposite(n.y) : out_y.value_or(n.y);
         if (to == kPolar) {
             PolarOptions o;
             o.bits = bits;
             o.b_range = b_range;
             o.source_y = y_out;
             o.exec = common.exec;
-            if (Status s = normals_to_polar(d.image.view(), o, d.polar, &polar_report); !s)
+            PolarMap polar;
+            if (Status s = normals_to_polar(n.image.view(), o, polar, &polar_report); !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
-            d.kind = StageData::Kind::polar;
+            d.payload = Polar{std::move(polar)};
             return {};
         }
         ConvertOptions o;
@@ -92,7 +93,7 @@ public:
         if (!t) return t.status();
         type = t.value();
         o.type = type;
-        auto r = convert_normals(d.image.view(), alpha.view(), o, &report_);
+        auto r = convert_normals(n.image.view(), alpha.view(), o, &report_);
         if (!r) return Status::error(r.status().code(), name(), d.origin, r.status().cause());
         stored = std::move(r).value();
         // Later stages see what a reader of the output gets: the stored codes,
@@ -103,9 +104,9 @@ public:
         if (o.to.swizzle.identity()) {
             if (Status s = decode_layout(stored_samples(stored).view(), type, back, normals); !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
-            d.image = std::move(normals);
+            n.image = std::move(normals);
         }
-        d.y = y_out;
+        n.y = y_out;
         return {};
     }
 

@@ -11,6 +11,7 @@ public:
     std::optional<PixelType> depth;
     std::optional<float> nan_as;
     int compression = -1;
+    Image heights_;  ///< the input, kept for this stage's own (fused) output
 
     const char* name() const override { return "from-height"; }
 
@@ -26,9 +27,10 @@ public:
     std::string settings() const override { return describe(resolved()); }
 
     Status run(StageData& d) override {
-        if (d.kind != StageData::Kind::image)
+        if (!d.is<Samples>())
             return Status::error(ErrorCode::usage, name(), "",
-                                 std::string("needs a height map, not ") + kind_name(d.kind));
+                                 std::string("needs a height map, not ") + kind_name(d));
+        heights_ = std::move(d.get<Samples>().image);
         // Downstream stages get float normals in the Y-up frame; this stage's
         // own output is encoded from the heights with its --y (fused kernel).
         // When no stage follows, only the encoded output is made (write(),
@@ -37,13 +39,10 @@ public:
         if (downstream) {
             HeightToNormalOptions up = resolved();
             up.y = YConvention::up;
-            if (Status s = height_to_normal(d.image.view(), up, normals); !s)
+            if (Status s = height_to_normal(heights_.view(), up, normals); !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
         }
-        d.heights = std::move(d.image);
-        d.image = std::move(normals);
-        d.kind = StageData::Kind::normals;
-        d.y = options.y;
+        d.payload = Normals{std::move(normals), options.y};
         return {};
     }
 
@@ -52,8 +51,7 @@ public:
         auto type = resolve_output_type(depth, d.info.type, target);
         if (!type) return type.status();
         PixelBuffer normals;
-        if (Status s =
-                height_to_normal_encoded(d.heights.view(), resolved(), type.value(), normals);
+        if (Status s = height_to_normal_encoded(heights_.view(), resolved(), type.value(), normals);
             !s)
             return Status::error(s.code(), name(), d.origin, s.cause());
         WriteOptions w = stage_write_options(*this, d, type.value());

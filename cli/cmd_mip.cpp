@@ -111,7 +111,7 @@ public:
         if (Status s = to_normals(d, decode, common.exec, name()); !s) return s;
         MipOptions o = options;
         o.exec = common.exec;
-        if (Status s = mip_chain(d.image.view(), o, chain); !s)
+        if (Status s = mip_chain(d.get<Normals>().image.view(), o, chain); !s)
             return Status::error(s.code(), name(), d.origin, s.cause());
         return {};
     }
@@ -131,7 +131,8 @@ public:
                         quantize(toksvig_map(level.length.view(), shininess).view(), type.value()));
                     continue;
                 }
-                PixelBuffer rgb = encode_normals(level.normals.view(), type.value(), d.y);
+                PixelBuffer rgb =
+                    encode_normals(level.normals.view(), type.value(), d.get<Normals>().y);
                 levels.push_back(length_in_alpha
                                      ? with_alpha(rgb, quantize(level.length.view(), type.value()))
                                      : std::move(rgb));

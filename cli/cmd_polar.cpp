@@ -25,13 +25,14 @@ Status check_polar_output(const std::string& path, PolarBits bits) {
 Status write_polar_map(const Stage& stage, const StageData& d) {
     const std::string target =
         output_format_path(stage.output, stage.common.format.empty() ? "png" : stage.common.format);
-    if (Status s = check_polar_output(target, d.polar.layout.bits); !s) return s;
-    WriteOptions w = stage_write_options(stage, d, d.polar.layout.storage());
-    for (auto& kv : d.polar.layout.metadata())
+    const PolarMap& polar = d.get<Polar>().map;
+    if (Status s = check_polar_output(target, polar.layout.bits); !s) return s;
+    WriteOptions w = stage_write_options(stage, d, polar.layout.storage());
+    for (auto& kv : polar.layout.metadata())
         w.metadata.push_back(kv);
     w.channel_names = polar_channel_names();
     w.format = target.substr(target.size() - 3);
-    return write_image(stage.output, polar_storage(d.polar), w);
+    return write_image(stage.output, polar_storage(polar), w);
 }
 
 namespace {
@@ -45,6 +46,7 @@ public:
     std::optional<PixelType> depth;  // inverse output
     std::optional<YConvention> out_y;
     PolarReport report_;
+    PixelType polar_storage_ = PixelType::u16;  ///< --inverse: the polar map's stored type
 
     const char* name() const override { return "polar"; }
 
@@ -62,42 +64,40 @@ public:
             !output.empty() && !s)
             return s;
         if (Status s = check_report_path(json, output, {d.origin}); !s) return s;
-        if (d.kind == StageData::Kind::image) {
-            if (!d.info.attribute("bumpkit:polar:version")
-                     .empty())  // before decoding: a clear message
-                return Status::error(
-                    ErrorCode::usage, name(), d.origin,
-                    "is already a polar map (use --inverse to turn it back into normals)");
-        }
+        if (d.is<Samples>() && !d.info.attribute("bumpkit:polar:version").empty())
+            return Status::error(  // before decoding: a clear message
+                ErrorCode::usage, name(), d.origin,
+                "is already a polar map (use --inverse to turn it back into normals)");
         if (Status s = to_normals(d, decode, common.exec, name()); !s) return s;
+        const Normals& n = d.get<Normals>();
         PolarOptions o = options;
-        o.source_y = d.y;
+        o.source_y = n.y;
         o.exec = common.exec;
-        if (Status s = normals_to_polar(d.image.view(), o, d.polar, &report_); !s)
+        PolarMap polar;
+        if (Status s = normals_to_polar(n.image.view(), o, polar, &report_); !s)
             return Status::error(s.code(), name(), d.origin, s.cause());
-        d.kind = StageData::Kind::polar;
+        d.payload = Polar{std::move(polar)};
         return {};
     }
 
     Status run_inverse(StageData& d) {
-        if (d.kind == StageData::Kind::image) {
-            auto p =
-                polar_from_stored(d.image, d.info.type, d.info.attributes, d.info.channel_names);
+        if (d.is<Samples>()) {
+            auto p = polar_from_stored(d.get<Samples>().image, d.info.type, d.info.attributes,
+                                       d.info.channel_names);
             if (!p)
                 return Status::error(p.status().code(), "polar --inverse", d.origin,
                                      p.status().cause());
-            d.polar = std::move(p).value();
-            d.kind = StageData::Kind::polar;
+            d.payload = Polar{std::move(p).value()};
         }
-        if (d.kind != StageData::Kind::polar)
+        if (!d.is<Polar>())
             return Status::error(ErrorCode::usage, "polar --inverse", "",
-                                 std::string("needs a polar map, not ") + kind_name(d.kind));
+                                 std::string("needs a polar map, not ") + kind_name(d));
+        const PolarMap& polar = d.get<Polar>().map;
         Image normals;
-        if (Status s = polar_to_normals(d.polar, common.exec, normals); !s)
+        if (Status s = polar_to_normals(polar, common.exec, normals); !s)
             return Status::error(s.code(), "polar --inverse", d.origin, s.cause());
-        d.y = d.polar.layout.source_y;
-        d.image = std::move(normals);
-        d.kind = StageData::Kind::normals;
+        polar_storage_ = polar.layout.storage();
+        d.payload = Normals{std::move(normals), polar.layout.source_y};
         return {};
     }
 
@@ -122,8 +122,9 @@ public:
         if (Status s = write_polar_map(*this, d); !s) return s;
         if (Status s = write_report(json, report_json(d), output, {d.origin}); !s) return s;
         const PolarReport& r = report_;
-        return "bumpkit: polar: wrote " + output + " (" + std::to_string(d.polar.angles.width()) +
-               "x" + std::to_string(d.polar.angles.height()) + ", " +
+        const PolarMap& polar = d.get<Polar>().map;
+        return "bumpkit: polar: wrote " + output + " (" + std::to_string(polar.angles.width()) +
+               "x" + std::to_string(polar.angles.height()) + ", " +
                std::string(to_string(options.bits)) + "+" + std::string(to_string(options.bits)) +
                " bits, b range " + std::string(to_string(r.b_range)) + ")\nstorage error: max " +
                number(r.max_deg) + " deg, mean " + number(r.mean_deg) + " deg, p99 " +
@@ -136,10 +137,11 @@ public:
 
     Result<std::string> write_inverse(const StageData& d) {
         const std::string target = output_format_path(output, common.format);
-        auto type = resolve_output_type(depth, d.polar.layout.storage(), target);
+        auto type = resolve_output_type(depth, polar_storage_, target);
         if (!type) return type.status();
-        const YConvention y = out_y.value_or(d.y);
-        const PixelBuffer encoded = encode_normals(d.image.view(), type.value(), y);
+        const Normals& n = d.get<Normals>();
+        const YConvention y = out_y.value_or(n.y);
+        const PixelBuffer encoded = encode_normals(n.image.view(), type.value(), y);
         WriteOptions w = stage_write_options(*this, d, type.value());
         w.format = common.format.empty() ? "png" : common.format;
         if (Status s = write_image(output, encoded, w); !s) return s;
@@ -149,7 +151,7 @@ public:
                 decode_normals(stored_samples(encoded).view(), type.value(), {y, false}, stored);
             !s)
             return s;
-        const AngularError e = angular_error(d.image.view(), stored.view());
+        const AngularError e = angular_error(n.image.view(), stored.view());
         return "bumpkit: polar --inverse: wrote " + output + " (" + depth_label(w.type) + ", y " +
                std::string(to_string(y)) + ")\nencoding error: max " + number(e.max_deg) +
                " deg, mean " + number(e.mean_deg) + " deg, p99 " + number(e.p99_deg) + " deg";

@@ -66,31 +66,23 @@ public:
         if (!output.empty())
             if (Status s = output_space().status(); !s) return s;
         ShadeInputs in;
-        if (d.kind ==
-            StageData::Kind::image) {  // a file: polar map (by its metadata) or normal map
-            if (!d.info.attribute("bumpkit:polar:version").empty()) {
-                auto p = polar_from_stored(d.image, d.info.type, d.info.attributes,
-                                           d.info.channel_names);
-                if (!p)
-                    return Status::error(p.status().code(), name(), d.origin, p.status().cause());
-                d.polar = std::move(p).value();
-                d.kind = StageData::Kind::polar;
-            } else {
-                Image normals;
-                if (Status s = decode_normals(d.image.view(), d.info.type, decode, normals); !s)
-                    return Status::error(s.code(), name(), d.origin, s.cause());
-                d.image = std::move(normals);
-                d.kind = StageData::Kind::normals;
-            }
+        // A file: a polar map (by its metadata) or a normal map.
+        if (Status s = to_polar(d, name()); !s) return s;
+        if (d.is<Samples>()) {
+            Image normals;
+            if (Status s =
+                    decode_normals(d.get<Samples>().image.view(), d.info.type, decode, normals);
+                !s)
+                return Status::error(s.code(), name(), d.origin, s.cause());
+            d.payload = Normals{std::move(normals), decode.y};
         }
-        if (d.kind == StageData::Kind::polar)
-            in.polar = &d.polar;
-        else if (d.kind == StageData::Kind::normals)
-            in.normals = &d.image;
+        if (d.is<Polar>())
+            in.polar = &d.get<Polar>().map;
+        else if (d.is<Normals>())
+            in.normals = &d.get<Normals>().image;
         else
-            return Status::error(
-                ErrorCode::usage, name(), "",
-                std::string("needs a normal or polar map, not ") + kind_name(d.kind));
+            return Status::error(ErrorCode::usage, name(), "",
+                                 std::string("needs a normal or polar map, not ") + kind_name(d));
         Image albedo_img, gloss_img;
         if (!albedo.empty()) {
             auto a = read_albedo(albedo, albedo_colorspace, common.read, *color_);
@@ -111,8 +103,7 @@ public:
             return Status::error(s.code(), s.what(), s.file().empty() ? d.origin : s.file(),
                                  s.cause());
         if (explain) std::cerr << plan_.explain();
-        d.image = std::move(rendered);
-        d.kind = StageData::Kind::shaded;
+        d.payload = Shaded{std::move(rendered)};
         return {};
     }
 
@@ -135,8 +126,9 @@ public:
         if (!space) return space.status();
         const auto [type, out_space] = space.value();
         PixelBuffer out;
-        if (Status s = color_->convert_to_buffer(d.image.view(), color_->scene_linear(), out_space,
-                                                 is_float(type) ? PixelType::f32 : type, out);
+        if (Status s =
+                color_->convert_to_buffer(d.get<Shaded>().image.view(), color_->scene_linear(),
+                                          out_space, is_float(type) ? PixelType::f32 : type, out);
             !s)
             return s;
         if (type == PixelType::f16)

@@ -29,10 +29,10 @@ public:
     Status load(StageData& d) override {
         if (!input.empty())
             return Status::error(ErrorCode::usage, name(), input, "synth takes no input file");
-        d.image = synth_height(resolved());
-        d.kind = StageData::Kind::image;
-        d.info.width = d.image.width();
-        d.info.height = d.image.height();
+        d.payload = Samples{synth_height(resolved())};
+        const Image& image = d.get<Samples>().image;
+        d.info.width = image.width();
+        d.info.height = image.height();
         d.info.channels = 1;
         d.info.type = depth;  // downstream depth defaults follow --depth
         d.origin.clear();
@@ -51,9 +51,10 @@ public:
         if (!type) return type.status();
         WriteOptions w = stage_write_options(*this, d, type.value());
         w.format = common.format.empty() ? "png" : common.format;
-        if (Status s = write_image(output, quantize(d.image.view(), w.type), w); !s) return s;
-        return "bumpkit: synth: wrote " + output + " (" + std::to_string(d.image.width()) + "x" +
-               std::to_string(d.image.height()) + ", " + depth_label(w.type) + " " +
+        const Image& image = d.get<Samples>().image;
+        if (Status s = write_image(output, quantize(image.view(), w.type), w); !s) return s;
+        return "bumpkit: synth: wrote " + output + " (" + std::to_string(image.width()) + "x" +
+               std::to_string(image.height()) + ", " + depth_label(w.type) + " " +
                std::string(to_string(resolved().pattern)) + ")";
     }
 };

@@ -41,30 +41,29 @@ public:
         if (!output.empty())
             if (auto t = output_type(); !t) return t.status();
         if (Status s = check_report_path(json, output, {d.origin}); !s) return s;
-        if (d.kind == StageData::Kind::image) {
-            if (!d.info.attribute("bumpkit:polar:version").empty())
-                return Status::error(
-                    ErrorCode::usage, name(), d.origin,
-                    "is a polar map (turn it into normals first: polar --inverse)");
-        }
+        if (d.is<Samples>() && !d.info.attribute("bumpkit:polar:version").empty())
+            return Status::error(ErrorCode::usage, name(), d.origin,
+                                 "is a polar map (turn it into normals first: polar --inverse)");
         if (Status s = to_normals(d, decode, common.exec, name()); !s) return s;
         Image heights;
-        if (Status s = normals_to_height(d.image.view(), resolved(), heights, &report_); !s)
+        if (Status s =
+                normals_to_height(d.get<Normals>().image.view(), resolved(), heights, &report_);
+            !s)
             return Status::error(s.code(), name(), d.origin, s.cause());
-        d.image = std::move(heights);
-        d.kind = StageData::Kind::image;  // what from-height reads
+        d.payload = Samples{std::move(heights)};  // what from-height reads
         return {};
     }
 
     std::string report_json(const StageData& d) const {
         const NormalToHeightReport& r = report_;
+        const Image& heights = d.get<Samples>().image;
         return "{\"input\": " + json_string(d.origin) + ", \"output\": " + json_string(output) +
-               ", \"width\": " + std::to_string(d.image.width()) +
-               ", \"height\": " + std::to_string(d.image.height()) +
+               ", \"width\": " + std::to_string(heights.width()) +
+               ", \"height\": " + std::to_string(heights.height()) +
                ", \"solver\": " + json_string(r.solver) +
                ", \"edge\": " + json_string(std::string(to_string(options.edge))) +
                ", \"range\": " + json_string(std::string(to_string(options.range))) +
-               ", \"gain\": " + number(to_height_gain(resolved(), d.image.width())) +
+               ", \"gain\": " + number(to_height_gain(resolved(), heights.width())) +
                ", \"residual_rms\": " + number(r.residual_rms) +
                ", \"residual_relative\": " + number(r.residual_relative) +
                ", \"raw_range\": " + number(r.raw_range) +
@@ -77,11 +76,12 @@ public:
         if (!type) return type.status();
         WriteOptions w = stage_write_options(*this, d, type.value());
         w.format = common.format.empty() ? "png" : common.format;
-        if (Status s = write_image(output, quantize(d.image.view(), type.value()), w); !s) return s;
+        const Image& heights = d.get<Samples>().image;
+        if (Status s = write_image(output, quantize(heights.view(), type.value()), w); !s) return s;
         if (Status s = write_report(json, report_json(d), output, {d.origin}); !s) return s;
         const NormalToHeightReport& r = report_;
-        return "bumpkit: to-height: wrote " + output + " (" + std::to_string(d.image.width()) +
-               "x" + std::to_string(d.image.height()) + ", " + depth_label(w.type) + " grey, " +
+        return "bumpkit: to-height: wrote " + output + " (" + std::to_string(heights.width()) +
+               "x" + std::to_string(heights.height()) + ", " + depth_label(w.type) + " grey, " +
                settings() + ")\nsolver: " + r.solver + "; residual: rms " + number(r.residual_rms) +
                " height/texel (" + number(r.residual_relative) +
                " of the slopes' rms); raw height range " + number(r.raw_range) +

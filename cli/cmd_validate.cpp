@@ -108,10 +108,9 @@ public:
         ValidateArgs a = args;
         a.common = common;
         a.protect = {d.origin};
-        if (d.kind != StageData::Kind::image) a.input = d.origin + " (after the chain)";
+        if (!d.is<Samples>()) a.input = d.origin + " (after the chain)";
         if (Status s = check_report_path(a.json, a.heatmap, a.protect); !s) return s;
-        if (d.kind == StageData::Kind::image &&
-            !d.info.attribute("bumpkit:polar:version").empty()) {
+        if (d.is<Samples>() && !d.info.attribute("bumpkit:polar:version").empty()) {
             // Angles, not vectors: nothing here applies until they are decoded.
             inform(a.common.quiet && !a.strict,
                    "bumpkit: validate: " + a.input +
@@ -120,17 +119,17 @@ public:
             verdict = a.strict ? kCheckFailed : 0;
             return {};
         }
-        if (d.kind == StageData::Kind::shaded)
+        if (d.is<Shaded>())
             return Status::error(ErrorCode::usage, name(), "",
                                  "needs a normal map, not a shaded image");
         Result<int> v = kCheckFailed;
-        if (d.kind == StageData::Kind::image) {
-            v = check(a, d.image.view(), d.info.type);
+        if (d.is<Samples>()) {
+            v = check(a, d.get<Samples>().image.view(), d.info.type);
         } else {
             if (Status s = to_normals(d, {}, common.exec, name()); !s) return s;
             // As the chain would store them: in its Y convention.
-            Image stored = d.image;
-            if (d.y == YConvention::down)
+            Image stored = d.get<Normals>().image;
+            if (d.get<Normals>().y == YConvention::down)
                 for (std::size_t i = 1; i < stored.sample_count(); i += 3)
                     stored.data()[i] = -stored.data()[i];
             v = check(a, stored.view(), PixelType::f32);

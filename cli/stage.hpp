@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "common.hpp"
@@ -17,25 +18,50 @@ namespace bumpkit::cli {
 /// The input placeholder of every stage after the first.
 inline constexpr const char* kChained = "<previous stage>";
 
-struct StageData {
-    enum class Kind {
-        image,    ///< samples of a file as read (heights, or a map still to decode)
-        normals,  ///< 3 channels, signed, Y-up frame
-        polar,    ///< a polar map
-        shaded,   ///< linear RGB(A)
-    };
-    Kind kind = Kind::image;
+/// Samples not yet interpreted: a file as read (heights, or a map still to
+/// decode), or heights a stage made (to-height: what from-height reads).
+struct Samples {
     Image image;
-    PolarMap polar;
-    ImageInfo info;                   ///< header of the chain's input file
-    std::string origin;               ///< the chain's input path
-    YConvention y = YConvention::up;  ///< convention the chain's normals came in
-    std::string history;              ///< "from-height --y down | polar ..." (provenance)
-    Image heights;                    ///< from-height keeps its input for its own output
-    std::string hash;                 ///< the output key (stage_key.hpp), stored in every output
+};
+/// 3 channels, signed, in the Y-up frame; `y` is the convention they came in.
+struct Normals {
+    Image image;
+    YConvention y = YConvention::up;
+};
+/// A polar map (its layout holds the source map's Y convention).
+struct Polar {
+    PolarMap map;
+};
+/// Linear RGB(A), a shaded preview.
+struct Shaded {
+    Image image;
 };
 
-const char* kind_name(StageData::Kind k);
+/// What passes from stage to stage: one of the kinds above, with the chain's
+/// input header, provenance and key.
+struct StageData {
+    std::variant<Samples, Normals, Polar, Shaded> payload;
+    ImageInfo info;       ///< header of the chain's input file
+    std::string origin;   ///< the chain's input path
+    std::string history;  ///< "from-height --y down | polar ..." (provenance)
+    std::string hash;     ///< the output key (stage_key.hpp), stored in every output
+
+    template <class T>
+    bool is() const {
+        return std::holds_alternative<T>(payload);
+    }
+    template <class T>
+    T& get() {
+        return std::get<T>(payload);
+    }
+    template <class T>
+    const T& get() const {
+        return std::get<T>(payload);
+    }
+};
+
+/// "an image", "a normal map", "a polar map", "a shaded image".
+const char* kind_name(const StageData& d);
 
 class Stage {
 public:
@@ -95,18 +121,22 @@ std::string stored_hash(const ImageInfo& info);
 /// The path whose extension picks the output format ("-" is "stdout.<format>").
 std::string output_format_path(const std::string& output, const std::string& format);
 
-/// Turns the data into normals (Kind::normals, Y-up, d.y set): a file's
+/// Turns the data into Normals (Y-up, with the convention they came in): a file's
 /// samples are decoded with `decode` (a polar map, known by its metadata,
 /// through its angles), a polar map through its angles; a shaded image is a
 /// usage error. Errors name `stage` and the chain's input.
 Status to_normals(StageData& d, const NormalDecodeOptions& decode, const Execution& exec,
                   const char* stage);
 
+/// A file's samples that are a polar map (known by its metadata) become
+/// Polar; anything else is left as it is. Errors name `stage` and the input.
+Status to_polar(StageData& d, const char* stage);
+
 /// The alpha (fourth) channel of a file's samples not yet decoded, or an
 /// empty image (no alpha, a polar map, or data a stage already made).
 Image alpha_of(const StageData& d);
 
-/// Writes d.polar to stage.output (PNG for quantized angles, EXR for float,
+/// Writes the Polar data to stage.output (PNG for quantized angles, EXR for float,
 /// with the layout metadata).
 Status write_polar_map(const Stage& stage, const StageData& d);
 

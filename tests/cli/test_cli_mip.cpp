@@ -100,8 +100,9 @@ TEST(CliMip, LastStageOfAChain) {
     auto levels = bumpkit::read_image_subimages(dir + "/n_mips.exr");
     ASSERT_TRUE(levels.ok());
     EXPECT_EQ(levels.value().size(), 6u);
-    EXPECT_NE(levels.value()[0].info.attribute("bumpkit:chain").find("mip filter=kaiser"),
-              std::string::npos);
+    EXPECT_NE(
+        levels.value()[0].info.attribute("bumpkit:chain").find("mip --edge clamp --filter kaiser"),
+        std::string::npos);
 }
 
 TEST(CliMip, NonPowerOfTwoUsesTheFloorConvention) {

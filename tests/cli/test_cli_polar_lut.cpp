@@ -757,9 +757,14 @@ TEST(CliPolar, ByteIdenticalForEveryThreadCountAndSimdSetting) {
                                   {"16", "2", "auto", dir + "/b.png"},
                                   {"float", "1", "off", dir + "/c.exr"}};
     std::vector<Args> runs;
-    for (const Case& c : cases)
-        runs.push_back({"polar", wood_normals(), "-o", c.out, "--y", "down", "--bits", c.bits,
-                        "--threads", c.threads, "--simd", c.simd, "-q"});
+    // The same command line as the reference but for the output-neutral
+    // options (the key and provenance are of the options as given).
+    for (const Case& c : cases) {
+        Args a{"polar",     wood_normals(), "-o",     c.out,  "--y", "down",
+               "--threads", c.threads,      "--simd", c.simd, "-q"};
+        if (c.bits != "16") a.insert(a.end(), {"--bits", c.bits});
+        runs.push_back(a);
+    }
     const auto r = run_all(runs);
     for (std::size_t i = 0; i < cases.size(); ++i) {
         ASSERT_EQ(r[i].exit_code, 0) << join(runs[i]) << ": " << r[i].err;
