@@ -1,7 +1,8 @@
 // bumpkit command line: splits a chain at "then", parses each segment into a
 // stage (or a standalone subcommand), runs it, and turns every failure into
 // one line on stderr and a documented exit code:
-//   0 ok, 1 check failed, 2 usage, 3 input, 4 output, 5 internal.
+//   0 ok, 1 check failed, 2 usage, 3 input (also: out of memory), 4 output,
+//   5 internal.
 #include <algorithm>
 #include <iostream>
 
@@ -21,8 +22,20 @@ int run(int argc, char** argv) {
         return cli::run_batch(std::vector<std::string>(args.begin() + 1, args.end()));
     cli::ParsedCommand p = cli::parse_command(cli::split_chain(args));
     if (p.exit_code >= 0) return p.exit_code;
-    if (p.action) return p.action();
+    if (p.action) {
+        // Out of memory names the subcommand's first operand.
+        const auto operand = std::find_if(args.begin() + 1, args.end(),
+                                          [](const std::string& a) { return a.rfind('-', 0) != 0; });
+        if (operand != args.end()) cli::set_current_file(*operand);
+        return p.action();
+    }
     if (p.stages.empty()) return 0;
+    // fd 1 was closed at start and is /dev/null now: image data would vanish.
+    if (cli::stdout_closed_at_start())
+        for (const auto& stage : p.stages)
+            if (stage->output == "-")
+                return cli::report(Status::error(ErrorCode::output, "write", "-",
+                                                 "standard output is closed"));
     if (p.stages.front()->input.empty() && std::string(p.stages.front()->name()) != "synth")
         return cli::report(Status::error(ErrorCode::usage, p.stages.front()->name(), "",
                                          "an input file is required"));
@@ -38,7 +51,7 @@ int main(int argc, char** argv) {
     try {
         code = run(argc, argv);
     } catch (const std::bad_alloc&) {
-        code = cli::report(Status::error(ErrorCode::internal, "bumpkit", "", "out of memory"));
+        code = cli::report(cli::out_of_memory());
     } catch (const std::exception& e) {
         code = cli::report(Status::error(ErrorCode::internal, "bumpkit", "", e.what()));
     }

@@ -1,6 +1,8 @@
 // Command-line parsing shared by main and batch.
 #include "parse_chain.hpp"
 
+#include "guard.hpp"
+
 #include <algorithm>
 #include <iostream>
 
@@ -103,6 +105,11 @@ ParsedCommand parse_command(const std::vector<std::vector<std::string>>& segment
             p.stages.push_back(std::move(stage));
         }
     }
+    // The file an out-of-memory error names (a batch parses each entry's
+    // chain on the thread that runs it).
+    if (!p.stages.empty())
+        set_current_file(p.stages.front()->input.empty() ? p.stages.back()->output
+                                                         : p.stages.front()->input);
     return p;
 }
 

@@ -592,10 +592,17 @@ Status encode_checked(const std::string& path, std::span<const PixelBuffer> imag
             return Status::error(ErrorCode::internal, "write", path,
                                  "buffer type does not match --depth");
     }
+    // libjpeg would print its own message and exit() on a larger image.
+    if (const std::string ext = lower_extension(format_path(path, o)); ext == ".jpg" || ext == ".jpeg")
+        for (const PixelBuffer& px : images)
+            if (px.width() > 65500 || px.height() > 65500)
+                return output_error(path, "JPEG stores at most 65500 pixels a side (this image is " +
+                                              std::to_string(px.width()) + "x" +
+                                              std::to_string(px.height()) + ")");
     try {
         return encode(format_path(path, o), images, o, bytes);
     } catch (const std::bad_alloc&) {
-        return output_error(path, "out of memory while encoding");
+        return Status::error(ErrorCode::input, "write", path, "out of memory while encoding");
     } catch (const std::exception& e) {
         return output_error(path, one_line(e.what()));
     }

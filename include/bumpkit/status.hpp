@@ -18,7 +18,9 @@ namespace bumpkit {
 enum class ErrorCode : int {
     ok = 0,
     usage = 2,     ///< bad options or option combinations
-    input = 3,     ///< an input file is missing, unreadable or has bad content
+    input = 3,     ///< an input file is missing, unreadable or has bad content; also out
+                   ///< of memory, wherever it happens (the image is too large for the
+                   ///< memory the process may have, as when --max-memory refuses it)
     output = 4,    ///< an output cannot be written
     internal = 5,  ///< a bug or an unexpected library failure
 };

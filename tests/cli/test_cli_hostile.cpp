@@ -312,20 +312,6 @@ TEST(CliHostile, ReadmeListsEveryCorpusFile) {
     EXPECT_GT(files, 60);
 }
 
-namespace {
-
-/// Names in `dir` that look like bumpkit's temporary files.
-std::vector<std::string> temp_files(const std::string& dir) {
-    std::vector<std::string> out;
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(dir, ec))
-        if (e.path().filename().string().find(".bumpkit-tmp-") != std::string::npos)
-            out.push_back(e.path().filename().string());
-    return out;
-}
-
-}  // namespace
-
 // SIGKILL while bumpkit writes a large output: the previous output is intact,
 // the temporary file is the only trace, and later runs neither mistake it for
 // an output nor trip over it.

@@ -74,6 +74,15 @@ std::string changes(const Snapshot& before, const Snapshot& after) {
     return out;
 }
 
+std::vector<std::string> temp_files(const std::string& dir) {
+    std::vector<std::string> out;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+        if (e.path().filename().string().find(".bumpkit-tmp-") != std::string::npos)
+            out.push_back(e.path().filename().string());
+    return out;
+}
+
 std::vector<RunResult> run_all(const std::vector<Args>& runs) {
     std::vector<std::future<RunResult>> pending;
     pending.reserve(runs.size());

@@ -37,6 +37,9 @@ Snapshot snapshot(const std::string& dir);
 /// "" when equal, else which names were added, removed or changed.
 std::string changes(const Snapshot& before, const Snapshot& after);
 
+/// Names of the ".<name>.bumpkit-tmp-*" files in a folder.
+std::vector<std::string> temp_files(const std::string& dir);
+
 /// Runs every command line at once (bumpkit's start-up dominates short runs).
 std::vector<RunResult> run_all(const std::vector<Args>& runs);
 

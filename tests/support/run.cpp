@@ -40,7 +40,8 @@ int run_timeout_ms() {
 
 // Reads both pipes until EOF while feeding stdin, so no pipe fills up.
 // Returns false when the deadline passed first.
-bool pump(int in_fd, const std::string& input, int out_fd, int err_fd, RunResult& r) {
+bool pump(int in_fd, const std::string& input, int out_fd, int err_fd, RunResult& r,
+          long out_keep_bytes = -1, int err_keep_lines = -1) {
     using clock = std::chrono::steady_clock;
     const auto deadline = clock::now() + std::chrono::milliseconds(run_timeout_ms());
     std::size_t written = 0;
@@ -79,10 +80,29 @@ bool pump(int in_fd, const std::string& input, int out_fd, int err_fd, RunResult
                 continue;
             }
             const ssize_t k = ::read(fds[i].fd, buf, sizeof buf);
-            std::string& dst = fds[i].fd == out_fd ? r.out : r.err;
-            if (k > 0) {
-                dst.append(buf, static_cast<std::size_t>(k));
-            } else {
+            const bool is_out = fds[i].fd == out_fd;
+            std::string& dst = is_out ? r.out : r.err;
+            if (k > 0) dst.append(buf, static_cast<std::size_t>(k));
+            // A reader that stops early (head -c N, head -n N) closes its end.
+            bool enough = false;
+            if (k > 0 && is_out && out_keep_bytes >= 0 &&
+                dst.size() >= static_cast<std::size_t>(out_keep_bytes)) {
+                dst.resize(static_cast<std::size_t>(out_keep_bytes));
+                enough = true;
+            }
+            if (k > 0 && !is_out && err_keep_lines >= 0) {
+                std::size_t end = 0;
+                int lines = 0;
+                while (lines < err_keep_lines && (end = dst.find('\n', end)) != std::string::npos) {
+                    ++end;
+                    ++lines;
+                }
+                if (lines == err_keep_lines) {
+                    dst.resize(lines == 0 ? 0 : end);
+                    enough = true;
+                }
+            }
+            if (k <= 0 || enough) {
                 ::close(fds[i].fd);
                 (fds[i].fd == out_fd ? out_fd : err_fd) = -1;
             }
@@ -99,6 +119,12 @@ bool pump(int in_fd, const std::string& input, int out_fd, int err_fd, RunResult
 // in CI). The pipes are close-on-exec, so one child never holds another's
 // pipe open; the dup2 file actions clear the flag on the child's 0, 1, 2.
 RunResult run_bumpkit(const std::vector<std::string>& args, const std::string& stdin_data) {
+    RunIo io;
+    io.stdin_data = stdin_data;
+    return run_bumpkit_io(args, io);
+}
+
+RunResult run_bumpkit_io(const std::vector<std::string>& args, const RunIo& io) {
     std::string exe = BUMPKIT_EXE;
     std::vector<std::string> copy = args;
     std::vector<char*> argv;
@@ -107,28 +133,47 @@ RunResult run_bumpkit(const std::vector<std::string>& args, const std::string& s
         argv.push_back(a.data());
     argv.push_back(nullptr);
 
-    int in[2], out[2], err[2];
-    if (::pipe2(in, O_CLOEXEC) != 0 || ::pipe2(out, O_CLOEXEC) != 0 || ::pipe2(err, O_CLOEXEC) != 0)
-        throw std::runtime_error("pipe");
+    // p[k]: the pipe of fd k; for stdin the child reads p[0][0], else writes p[k][1].
+    int p[3][2] = {{-1, -1}, {-1, -1}, {-1, -1}};
+    const Stream kinds[3] = {io.in, io.out, io.err};
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, in[0], 0);
-    posix_spawn_file_actions_adddup2(&actions, out[1], 1);
-    posix_spawn_file_actions_adddup2(&actions, err[1], 2);
-    pid_t pid = -1;
-    const int rc = ::posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    ::close(in[0]);
-    ::close(out[1]);
-    ::close(err[1]);
-    if (rc != 0) {
-        ::close(in[1]);
-        ::close(out[0]);
-        ::close(err[0]);
-        throw std::runtime_error("posix_spawn " + exe + ": " + std::strerror(rc));
+    for (int k = 0; k < 3; ++k) {
+        if (kinds[k] == Stream::closed) {
+            posix_spawn_file_actions_addclose(&actions, k);
+            continue;
+        }
+        if (::pipe2(p[k], O_CLOEXEC) != 0) throw std::runtime_error("pipe");
+        posix_spawn_file_actions_adddup2(&actions, p[k][k == 0 ? 0 : 1], k);
     }
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    sigset_t all;
+    sigfillset(&all);
+    posix_spawnattr_setsigdefault(&attr, &all);
+    sigset_t none;
+    sigemptyset(&none);
+    posix_spawnattr_setsigmask(&attr, &none);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+    pid_t pid = -1;
+    const int rc = ::posix_spawn(&pid, exe.c_str(), &actions, &attr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    posix_spawnattr_destroy(&attr);
+    // The child's ends, and the test's ends of broken pipes.
+    for (int k = 0; k < 3; ++k) {
+        if (kinds[k] == Stream::closed) continue;
+        ::close(p[k][k == 0 ? 0 : 1]);
+        int& mine = p[k][k == 0 ? 1 : 0];
+        if (kinds[k] == Stream::broken || rc != 0) {
+            ::close(mine);
+            mine = -1;
+        }
+    }
+    if (rc != 0) throw std::runtime_error("posix_spawn " + exe + ": " + std::strerror(rc));
+    if (io.on_start) io.on_start(pid);
     RunResult r;
-    const bool finished = pump(in[1], stdin_data, out[0], err[0], r);
+    const bool finished =
+        pump(p[0][1], io.stdin_data, p[1][0], p[2][0], r, io.out_keep_bytes, io.err_keep_lines);
     if (!finished) {
         ::kill(pid, SIGKILL);
         std::string line = "bumpkit";

@@ -1,6 +1,9 @@
 // Test support: run the bumpkit binary and capture what it did.
 #pragma once
 
+#include <sys/types.h>
+
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -15,6 +18,27 @@ struct RunResult {
 /// Runs the bumpkit executable under test (BUMPKIT_EXE) with `args`, no
 /// shell involved. `stdin_data` is piped to its standard input.
 RunResult run_bumpkit(const std::vector<std::string>& args, const std::string& stdin_data = {});
+
+/// How run_bumpkit_io sets up one standard stream of the child.
+enum class Stream {
+    pipe,    ///< a pipe to the test (stdin: gets `stdin_data`; stdout, stderr: captured)
+    closed,  ///< not open at all in the child
+    broken,  ///< a pipe whose reader is already gone: every write fails with EPIPE
+};
+
+struct RunIo {
+    Stream in = Stream::pipe, out = Stream::pipe, err = Stream::pipe;
+    std::string stdin_data;
+    long out_keep_bytes = -1;  ///< the reader closes stdout after this many bytes (head -c)
+    int err_keep_lines = -1;   ///< the reader closes stderr after this many lines (head -n)
+    /// Called once with the child's pid right after it started (from the
+    /// calling thread, before any output is read).
+    std::function<void(pid_t)> on_start;
+};
+
+/// run_bumpkit with the child's standard streams set up as `io` says. The
+/// child starts with every signal at its default action.
+RunResult run_bumpkit_io(const std::vector<std::string>& args, const RunIo& io);
 
 /// A fresh empty directory under the test temp folder, removed at exit.
 std::string temp_dir(const std::string& name);
