@@ -29,7 +29,7 @@ std::atomic<bool> g_running{false};
 std::atomic<bool> g_drained{false};
 
 std::mutex g_file_mutex;
-std::string g_last_file;                // the file any thread set last
+std::string g_last_file;                  // the file any thread set last
 thread_local std::string t_current_file;  // the file this thread works on
 
 // Any of 0, 1, 2 that is closed is opened on /dev/null (open() takes the
@@ -155,6 +155,19 @@ void on_exit() {
     std::_Exit(code);
 }
 
+// Signals whose default action ends the process and that can be caught
+// (SIGPIPE and SIGXFSZ are ignored instead); real-time signals come on top.
+constexpr int kTerminatingSignals[] = {
+    SIGHUP,    SIGINT,  SIGQUIT, SIGILL,  SIGTRAP, SIGABRT,   SIGBUS,  SIGFPE, SIGUSR1,
+    SIGSEGV,   SIGUSR2, SIGALRM, SIGTERM, SIGXCPU, SIGVTALRM, SIGPROF, SIGIO,  SIGSYS,
+#ifdef SIGSTKFLT
+    SIGSTKFLT,
+#endif
+#ifdef SIGPWR
+    SIGPWR,
+#endif
+};
+
 void install_signal_handlers() {
     struct sigaction ignore {};
     ignore.sa_handler = SIG_IGN;
@@ -174,16 +187,7 @@ void install_signal_handlers() {
             old.sa_handler == SIG_DFL)
             ::sigaction(sig, &clean, nullptr);
     };
-    for (int sig : {SIGHUP, SIGINT, SIGQUIT, SIGILL, SIGTRAP, SIGABRT, SIGBUS, SIGFPE, SIGUSR1,
-                    SIGSEGV, SIGUSR2, SIGALRM, SIGTERM, SIGXCPU, SIGVTALRM, SIGPROF, SIGIO,
-                    SIGSYS,
-#ifdef SIGSTKFLT
-                    SIGSTKFLT,
-#endif
-#ifdef SIGPWR
-                    SIGPWR,
-#endif
-         })
+    for (int sig : kTerminatingSignals)
         install(sig);
     for (int sig = SIGRTMIN; sig <= SIGRTMAX; ++sig)
         install(sig);

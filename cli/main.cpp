@@ -24,8 +24,9 @@ int run(int argc, char** argv) {
     if (p.exit_code >= 0) return p.exit_code;
     if (p.action) {
         // Out of memory names the subcommand's first operand.
-        const auto operand = std::find_if(args.begin() + 1, args.end(),
-                                          [](const std::string& a) { return a.rfind('-', 0) != 0; });
+        const auto operand = std::find_if(args.begin() + 1, args.end(), [](const std::string& a) {
+            return a.rfind('-', 0) != 0;
+        });
         if (operand != args.end()) cli::set_current_file(*operand);
         return p.action();
     }
@@ -34,8 +35,8 @@ int run(int argc, char** argv) {
     if (cli::stdout_closed_at_start())
         for (const auto& stage : p.stages)
             if (stage->output == "-")
-                return cli::report(Status::error(ErrorCode::output, "write", "-",
-                                                 "standard output is closed"));
+                return cli::report(
+                    Status::error(ErrorCode::output, "write", "-", "standard output is closed"));
     if (p.stages.front()->input.empty() && std::string(p.stages.front()->name()) != "synth")
         return cli::report(Status::error(ErrorCode::usage, p.stages.front()->name(), "",
                                          "an input file is required"));

@@ -593,12 +593,13 @@ Status encode_checked(const std::string& path, std::span<const PixelBuffer> imag
                                  "buffer type does not match --depth");
     }
     // libjpeg would print its own message and exit() on a larger image.
-    if (const std::string ext = lower_extension(format_path(path, o)); ext == ".jpg" || ext == ".jpeg")
+    if (const std::string ext = lower_extension(format_path(path, o));
+        ext == ".jpg" || ext == ".jpeg")
         for (const PixelBuffer& px : images)
             if (px.width() > 65500 || px.height() > 65500)
-                return output_error(path, "JPEG stores at most 65500 pixels a side (this image is " +
-                                              std::to_string(px.width()) + "x" +
-                                              std::to_string(px.height()) + ")");
+                return output_error(
+                    path, "JPEG stores at most 65500 pixels a side (this image is " +
+                              std::to_string(px.width()) + "x" + std::to_string(px.height()) + ")");
     try {
         return encode(format_path(path, o), images, o, bytes);
     } catch (const std::bad_alloc&) {

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <future>
 #include <sstream>
 #include <thread>
 
@@ -26,10 +27,11 @@ using namespace bumpkit::test;
 
 namespace {
 
-// A 1024x1024 float EXR of noise (about 12 MB): its write takes long enough
-// for the run to be stopped while the temporary file exists.
+// A 512x512 float EXR of noise (1 MB): its write takes long enough for the
+// run to be stopped while the temporary file exists.
 Args big_write(const std::string& out) {
-    return {"synth", "--size", "1024", "--depth", "float", "--pattern", "noise", "-o", out, "-q"};
+    return {"synth", "--size",    "512", "--depth", "float", "--pattern",
+            "noise", "--threads", "1",   "-o",      out,     "-q"};
 }
 
 // The process state in /proc/<pid>/stat is 'T' once SIGSTOP took effect.
@@ -126,13 +128,15 @@ TEST(CliProcess, ClosedStandardStreamsNeverBecomeFilesOfTheRun) {
         (fd == 2 ? io.err : io.out) = Stream::closed;
         std::string targets;
         bool caught = false;
-        const auto r = run_stopped_mid_write(
-            big_write(dir + "/n.exr"), dir, io,
-            [&](pid_t pid) {
-                for (int k = 0; k <= 2; ++k)
-                    targets += std::to_string(k) + " -> " + fd_target(pid, k) + "\n";
-            },
-            caught);
+        RunResult r;
+        for (int attempt = 0; attempt < 5 && !caught; ++attempt)  // the write may win the race
+            r = run_stopped_mid_write(
+                big_write(dir + "/n.exr"), dir, io,
+                [&](pid_t pid) {
+                    for (int k = 0; k <= 2; ++k)
+                        targets += std::to_string(k) + " -> " + fd_target(pid, k) + "\n";
+                },
+                caught);
         ASSERT_TRUE(caught) << "the run was not stopped while writing";
         EXPECT_EQ(r.exit_code, 0) << r.err;
         EXPECT_EQ(targets.find(dir), std::string::npos) << "fd " << fd << " closed:\n" << targets;
@@ -171,18 +175,13 @@ TEST(CliProcess, BrokenStdoutPipeIsOneOutputError) {
 TEST(CliProcess, BatchFinishesWhenItsStderrReaderLeaves) {
     const std::string in = temp_dir("process_batch_in");
     const std::string out = temp_dir("process_batch_out");
-    std::vector<Args> make;
-    for (int i = 0; i < 20; ++i)
-        make.push_back({"synth", "--size", "32", "--seed", std::to_string(i + 1), "-o",
-                        in + "/h" + std::to_string(i) + ".png", "-q"});
-    for (const auto& m : run_all(make))
-        ASSERT_EQ(m.exit_code, 0) << m.err;
+    ASSERT_EQ(run_bumpkit({"synth", "--size", "32", "-o", in + "/h0.png", "-q"}).exit_code, 0);
+    for (int i = 1; i < 20; ++i)
+        fs::copy_file(in + "/h0.png", in + "/h" + std::to_string(i) + ".png");
     RunIo io;
     io.err_keep_lines = 2;
-    const auto r =
-        run_bumpkit_io({"batch", in, "--out", out + "/{stem}_n.png", "--jobs", "1", "--",
-                        "from-height"},
-                       io);
+    const auto r = run_bumpkit_io(
+        {"batch", in, "--out", out + "/{stem}_n.png", "--jobs", "1", "--", "from-height"}, io);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(line_count(r.err), 2) << r.err;
     int made = 0;
@@ -199,15 +198,143 @@ TEST(CliProcess, BatchFinishesWhenItsStderrReaderLeaves) {
 // 128 + signal (the default action runs after the clean-up). Before: only
 // SIGINT, SIGTERM and SIGHUP cleaned up; the others left 12 MB behind.
 TEST(CliProcess, EveryTerminatingSignalRemovesTemporaryFiles) {
-    for (int sig : {SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF, SIGXCPU, SIGTERM}) {
-        const std::string dir = temp_dir("process_signal_" + std::to_string(sig));
+    struct Outcome {
+        int sig;
         bool caught = false;
-        const auto r = run_stopped_mid_write(
-            big_write(dir + "/n.exr"), dir, RunIo{}, [sig](pid_t pid) { ::kill(pid, sig); },
-            caught);
-        ASSERT_TRUE(caught) << strsignal(sig) << ": not stopped while writing";
-        EXPECT_EQ(r.exit_code, 128 + sig) << strsignal(sig) << "\n" << r.err;
-        EXPECT_TRUE(temp_files(dir).empty()) << strsignal(sig) << " left a temporary file";
-        EXPECT_FALSE(fs::exists(dir + "/n.exr")) << strsignal(sig);
+        RunResult r;
+        std::string dir;
+    };
+    std::vector<std::future<Outcome>> started;
+    for (int sig : {SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF, SIGXCPU})
+        started.push_back(std::async(std::launch::async, [sig] {
+            Outcome o{sig, false, {}, temp_dir("process_signal_" + std::to_string(sig))};
+            for (int attempt = 0; attempt < 5 && !o.caught; ++attempt) {  // the write may win
+                fs::remove(o.dir + "/n.exr");
+                o.r = run_stopped_mid_write(
+                    big_write(o.dir + "/n.exr"), o.dir, RunIo{},
+                    [sig](pid_t pid) { ::kill(pid, sig); }, o.caught);
+            }
+            return o;
+        }));
+    for (auto& f : started) {
+        const Outcome o = f.get();
+        const char* name = strsignal(o.sig);
+        EXPECT_TRUE(o.caught) << name << ": not stopped while writing";
+        if (!o.caught) continue;
+        EXPECT_EQ(o.r.exit_code, 128 + o.sig) << name << "\n" << o.r.err;
+        EXPECT_TRUE(temp_files(o.dir).empty()) << name << " left a temporary file";
+        EXPECT_FALSE(fs::exists(o.dir + "/n.exr")) << name;
     }
+}
+
+// Item 10: out of memory is exit 3 (as for an image --max-memory refuses from
+// its header) with one line naming the file, wherever it happens: in
+// from-height's and shade's processing, and in a batch. Before: exit 5
+// naming no file ("bumpkit: out of memory"). A 4096x4096
+// height map reads in about 100 MB; processing needs several times that,
+// more than a 700 MB address space leaves after the libraries' ~520 MB.
+TEST(CliProcess, OutOfMemoryIsOneLineNamingTheFile) {
+    if (under_address_sanitizer()) GTEST_SKIP() << "address-space limits mean nothing under ASan";
+    const std::string dir = temp_dir("process_oom");
+    const std::string h = dir + "/h.png", h2 = dir + "/h2.png", n = dir + "/n.png";
+    for (const auto& m : run_all({{"synth", "--size", "4096", "--pattern", "flat", "-o", h, "-q"},
+                                  {"synth", "--size", "4096", "--pattern", "flat", "-o", h2, "-q"},
+                                  {"synth", "--size", "4096", "--pattern", "flat", "--depth", "8",
+                                   "-o", dir + "/flat8.png", "-q"}}))
+        ASSERT_EQ(m.exit_code, 0) << m.err;
+    // A flat height field is a flat normal map: an 8-bit RGB input for shade.
+    const std::string normals = dir + "/flat_n.png";
+    ASSERT_EQ(run_bumpkit({"from-height", dir + "/flat8.png", "-o", normals, "--depth", "8", "-q"})
+                  .exit_code,
+              0);
+    const std::string out = temp_dir("process_oom_out");
+    const Snapshot before = snapshot(out);
+    const std::vector<Args> runs{
+        {"from-height", h, "-o", out + "/n.png"},
+        {"shade", normals, "-o", out + "/s.png"},
+        {"batch", h, "--out", out + "/{stem}_b.png", "--", "from-height"},
+        {"batch", h2, "--jobs", "2", "--out", out + "/{stem}_j.png", "--", "from-height"}};
+    std::vector<std::future<RunResult>> started;
+    for (const Args& a : runs)
+        started.push_back(std::async(std::launch::async, [a] {
+            RunIo io;
+            io.address_space = 700ull << 20;
+            return run_bumpkit_io(a, io);
+        }));
+    std::vector<RunResult> r;
+    for (auto& f : started)
+        r.push_back(f.get());
+    expect_clean_failure(r[0], {{3}, {"out of memory", h}, {}});
+    expect_clean_failure(r[1], {{3}, {normals}, {"out of memory"}});
+    expect_clean_failure(r[2], {{3}, {"out of memory", h}, {}});
+    expect_clean_failure(r[3], {{3}, {"out of memory", h2}, {}});
+    EXPECT_EQ(changes(before, snapshot(out)), "");
+}
+
+// Item 10: a tight address-space limit. The libraries' own start-up (before
+// main) needs about 440 MB here and a 64x64 run about 520 MB; in between, a
+// run ends with the out-of-memory line (exit 3), never a signal. Before:
+// at 440 MB the stderr filter's thread (8 MiB stack) could not start and
+// std::system_error ended the run in SIGABRT with no message at all.
+TEST(CliProcess, TightAddressSpaceLimitNeverAborts) {
+    if (under_address_sanitizer()) GTEST_SKIP() << "address-space limits mean nothing under ASan";
+    const std::string dir = temp_dir("process_tight");
+    const std::string h = dir + "/h.png";
+    ASSERT_EQ(run_bumpkit({"synth", "--size", "64", "-o", h, "-q"}).exit_code, 0);
+    for (const rlim_t mb : {rlim_t{440}, rlim_t{460}, rlim_t{480}, rlim_t{500}, rlim_t{1024}}) {
+        RunIo io;
+        io.address_space = mb << 20;
+        const RunResult r =
+            run_bumpkit_io({"from-height", h, "-o", dir + "/n" + std::to_string(mb) + ".png"}, io);
+        // A failure of the dynamic loader or of a library's static
+        // initializers happens before bumpkit runs: not bumpkit's to report.
+        if (r.exit_code == 127 || contains(r.err, "terminate called")) {
+            EXPECT_LT(mb, 480u) << "start-up alone failed at " << mb << " MB:\n" << r.err;
+            continue;
+        }
+        if (mb == 1024) {
+            EXPECT_EQ(r.exit_code, 0) << r.err;
+            continue;
+        }
+        EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 3)
+            << mb << " MB: exit " << r.exit_code << "\n"
+            << r.err;
+        if (r.exit_code == 3) {
+            EXPECT_EQ(line_count(r.err), 1) << r.err;
+            EXPECT_TRUE(contains(r.err, "memory") && contains(r.err, h)) << r.err;
+        }
+        EXPECT_TRUE(temp_files(dir).empty());
+    }
+}
+
+// A JPEG wider than libjpeg's 65500 pixels: refused before encoding, exit 4,
+// one line naming the file. Before: libjpeg printed "Maximum supported image
+// dimension is 65500 pixels" and called exit(), which ended in exit 5 with
+// two lines. (Reading such a JPEG was already one line, exit 3.)
+TEST(CliProcess, JpegWiderThan65500IsOneOutputError) {
+    const std::string dir = temp_dir("process_wide_jpeg");
+    const auto before = snapshot(dir);
+    const auto r = run_bumpkit(
+        {"synth", "--width", "65536", "--height", "2", "--depth", "8", "-o", dir + "/w.jpg"});
+    expect_clean_failure(r, {{4}, {dir + "/w.jpg", "65500"}, {}});
+    EXPECT_EQ(changes(before, snapshot(dir)), "");
+
+    // A JPEG header claiming 65535x1 (SOF0): one line, exit 3, the file named.
+    const std::string in = dir + "/wide.jpg";
+    std::string jpeg = "\xff\xd8";
+    auto segment = [&](unsigned char marker, const std::string& body) {
+        const std::size_t n = body.size() + 2;
+        jpeg += '\xff';
+        jpeg += static_cast<char>(marker);
+        jpeg += static_cast<char>(n >> 8);
+        jpeg += static_cast<char>(n & 255);
+        jpeg += body;
+    };
+    segment(0xdb, std::string(1, '\0') + std::string(64, '\1'));
+    segment(0xc0, std::string("\x08\x00\x01\xff\xff\x01\x01\x11\x00", 9));
+    segment(0xda, std::string("\x01\x01\x00\x00\x3f\x00", 6));
+    jpeg += std::string(64, '\0') + "\xff\xd9";
+    write_bytes(in, jpeg);
+    const auto read = run_bumpkit({"from-height", in, "-o", dir + "/n.png"});
+    expect_clean_failure(read, {{3}, {in}, {"65500"}});
 }

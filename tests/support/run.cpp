@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -156,7 +157,33 @@ RunResult run_bumpkit_io(const std::vector<std::string>& args, const RunIo& io) 
     posix_spawnattr_setsigmask(&attr, &none);
     posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
     pid_t pid = -1;
-    const int rc = ::posix_spawn(&pid, exe.c_str(), &actions, &attr, argv.data(), environ);
+    int rc = 0;
+    if (io.address_space == 0) {
+        rc = ::posix_spawn(&pid, exe.c_str(), &actions, &attr, argv.data(), environ);
+    } else {
+        // posix_spawn cannot set a limit. Between fork and exec the child
+        // calls only async-signal-safe functions (no allocation: see above).
+        const rlimit limit{static_cast<rlim_t>(io.address_space),
+                           static_cast<rlim_t>(io.address_space)};
+        pid = ::fork();
+        if (pid == 0) {
+            for (int k = 0; k < 3; ++k) {
+                if (kinds[k] == Stream::closed)
+                    ::close(k);
+                else
+                    ::dup2(p[k][k == 0 ? 0 : 1], k);  // the copy is not close-on-exec
+            }
+            struct sigaction dfl {};
+            dfl.sa_handler = SIG_DFL;
+            for (int sig = 1; sig < NSIG; ++sig)
+                ::sigaction(sig, &dfl, nullptr);
+            ::sigprocmask(SIG_SETMASK, &none, nullptr);
+            ::setrlimit(RLIMIT_AS, &limit);
+            ::execve(exe.c_str(), argv.data(), environ);
+            ::_exit(127);
+        }
+        rc = pid < 0 ? errno : 0;
+    }
     posix_spawn_file_actions_destroy(&actions);
     posix_spawnattr_destroy(&attr);
     // The child's ends, and the test's ends of broken pipes.

@@ -31,6 +31,10 @@ struct RunIo {
     std::string stdin_data;
     long out_keep_bytes = -1;  ///< the reader closes stdout after this many bytes (head -c)
     int err_keep_lines = -1;   ///< the reader closes stderr after this many lines (head -n)
+    /// An address-space limit (RLIMIT_AS, bytes) for the child alone; 0: none.
+    /// (A ScopedLimit would also bind the test process, whose own threads
+    /// may need more.)
+    unsigned long long address_space = 0;
     /// Called once with the child's pid right after it started (from the
     /// calling thread, before any output is read).
     std::function<void(pid_t)> on_start;
