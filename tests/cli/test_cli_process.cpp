@@ -27,11 +27,10 @@ using namespace bumpkit::test;
 
 namespace {
 
-// A 512x512 float EXR of noise (1 MB): its write takes long enough for the
-// run to be stopped while the temporary file exists.
+// A 4096x4096 flat PGM (16 MB, uncompressed: cheap to make, long to
+// write): the run can be stopped while its temporary file exists.
 Args big_write(const std::string& out) {
-    return {"synth", "--size",    "512", "--depth", "float", "--pattern",
-            "noise", "--threads", "1",   "-o",      out,     "-q"};
+    return {"synth", "--size", "4096", "--pattern", "flat", "--threads", "1", "-o", out, "-q"};
 }
 
 // The process state in /proc/<pid>/stat is 'T' once SIGSTOP took effect.
@@ -131,7 +130,7 @@ TEST(CliProcess, ClosedStandardStreamsNeverBecomeFilesOfTheRun) {
         RunResult r;
         for (int attempt = 0; attempt < 5 && !caught; ++attempt)  // the write may win the race
             r = run_stopped_mid_write(
-                big_write(dir + "/n.exr"), dir, io,
+                big_write(dir + "/n.pgm"), dir, io,
                 [&](pid_t pid) {
                     for (int k = 0; k <= 2; ++k)
                         targets += std::to_string(k) + " -> " + fd_target(pid, k) + "\n";
@@ -144,7 +143,7 @@ TEST(CliProcess, ClosedStandardStreamsNeverBecomeFilesOfTheRun) {
         const std::string expected = fd == 1 ? "1 -> /dev/null" : "2 -> pipe:";
         EXPECT_NE(targets.find(expected), std::string::npos) << targets;
         EXPECT_TRUE(temp_files(dir).empty());
-        EXPECT_TRUE(fs::exists(dir + "/n.exr"));
+        EXPECT_TRUE(fs::exists(dir + "/n.pgm"));
     }
 }
 
@@ -209,9 +208,9 @@ TEST(CliProcess, EveryTerminatingSignalRemovesTemporaryFiles) {
         started.push_back(std::async(std::launch::async, [sig] {
             Outcome o{sig, false, {}, temp_dir("process_signal_" + std::to_string(sig))};
             for (int attempt = 0; attempt < 5 && !o.caught; ++attempt) {  // the write may win
-                fs::remove(o.dir + "/n.exr");
+                fs::remove(o.dir + "/n.pgm");
                 o.r = run_stopped_mid_write(
-                    big_write(o.dir + "/n.exr"), o.dir, RunIo{},
+                    big_write(o.dir + "/n.pgm"), o.dir, RunIo{},
                     [sig](pid_t pid) { ::kill(pid, sig); }, o.caught);
             }
             return o;
@@ -223,7 +222,7 @@ TEST(CliProcess, EveryTerminatingSignalRemovesTemporaryFiles) {
         if (!o.caught) continue;
         EXPECT_EQ(o.r.exit_code, 128 + o.sig) << name << "\n" << o.r.err;
         EXPECT_TRUE(temp_files(o.dir).empty()) << name << " left a temporary file";
-        EXPECT_FALSE(fs::exists(o.dir + "/n.exr")) << name;
+        EXPECT_FALSE(fs::exists(o.dir + "/n.pgm")) << name;
     }
 }
 
@@ -238,10 +237,10 @@ TEST(CliProcess, OutOfMemoryIsOneLineNamingTheFile) {
     const std::string dir = temp_dir("process_oom");
     const std::string h = dir + "/h.png", h2 = dir + "/h2.png", n = dir + "/n.png";
     for (const auto& m : run_all({{"synth", "--size", "4096", "--pattern", "flat", "-o", h, "-q"},
-                                  {"synth", "--size", "4096", "--pattern", "flat", "-o", h2, "-q"},
                                   {"synth", "--size", "4096", "--pattern", "flat", "--depth", "8",
                                    "-o", dir + "/flat8.png", "-q"}}))
         ASSERT_EQ(m.exit_code, 0) << m.err;
+    fs::copy_file(h, h2);
     // A flat height field is a flat normal map: an 8-bit RGB input for shade.
     const std::string normals = dir + "/flat_n.png";
     ASSERT_EQ(run_bumpkit({"from-height", dir + "/flat8.png", "-o", normals, "--depth", "8", "-q"})
