@@ -14,6 +14,7 @@
 #include "batch_plan.hpp"
 #include "batch_report.hpp"
 #include "batch_scheduler.hpp"
+#include "guard.hpp"
 #include "parse_chain.hpp"
 
 namespace bumpkit::cli {
@@ -203,7 +204,14 @@ int run(BatchArgs& a, const std::vector<std::vector<std::string>>& segments) {
                 const fs::path dir = fs::path(e.output).parent_path();
                 if (!dir.empty()) fs::create_directories(dir, ec);  // mirror the input tree
                 Status s = check_chain(stages.value());
-                if (s) s = execute_chain(stages.value(), key_text, o.summaries);
+                // Out of memory in one entry fails that entry (exit 3, the
+                // file named), not the batch: the other entries go on.
+                try {
+                    if (s) s = execute_chain(stages.value(), key_text, o.summaries);
+                } catch (const std::bad_alloc&) {
+                    set_current_file(e.input);
+                    s = out_of_memory();
+                }
                 o.status = s;
                 o.state = s ? Outcome::State::done : Outcome::State::failed;
                 if (!s && s.file().empty())
