@@ -320,3 +320,34 @@ TEST(CliBuildSteps, SkipsAndRefusalsAreSaid) {
     EXPECT_EQ(nl.exit_code, 2) << nl.err;
     EXPECT_FALSE(fs::exists(dir + "/b.ninja"));
 }
+
+// An input replaced while its run is going gives an output made from the old
+// bytes; its key holds the hash of the bytes actually read, so the next run
+// finds it out of date (time stamps would call it up to date: the output is
+// newer than the replaced input).
+TEST(CliBuildSteps, AnInputReplacedDuringTheRunIsRebuiltNextTime) {
+    const std::string dir = bumpkit::test::temp_dir("steps_replaced");
+    const std::string in = dir + "/h.png", mid = dir + "/mid.png", out = dir + "/out.png";
+    synth(in, 1, "64");
+    synth(dir + "/other.png", 2, "64");
+    // The chain reads h.png first, writes mid.png, then renders for a while.
+    const Args run{"from-height", in,          "-o",        mid,          "then",
+                   "shade",       "--size",    "2048x2048", "--geometry", "sphere",
+                   "--method",    "reference", "-o",        out,          "--if-changed"};
+    RunResult result;
+    std::thread t([&] { result = run_bumpkit(run); });
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (!fs::exists(mid) && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const bool replaced_in_time = !fs::exists(out);
+    fs::rename(dir + "/other.png", in);  // atomically, as a sync tool would
+    t.join();
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    ASSERT_TRUE(replaced_in_time) << "the render finished before the input was replaced";
+    const RunResult again = run_bumpkit(run);
+    ASSERT_EQ(again.exit_code, 0) << again.err;
+    EXPECT_EQ(again.out.find("up to date"), std::string::npos)
+        << "an output made from the old bytes was taken as up to date";
+    const RunResult third = run_bumpkit(run);
+    EXPECT_NE(third.out.find("up to date"), std::string::npos) << third.out;
+}
