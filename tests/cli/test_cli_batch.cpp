@@ -8,19 +8,13 @@
 #include <thread>
 
 #include "bumpkit/bumpkit.hpp"
+#include "contract.hpp"
 #include "run.hpp"
 
 namespace fs = std::filesystem;
 using bumpkit::test::run_bumpkit;
 
 namespace {
-
-std::string slurp(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
 
 // A small asset tree: in/a.png, in/b.png, in/sub/c.png (+ a text file ignored).
 std::string make_tree(const std::string& name) {
@@ -93,7 +87,9 @@ TEST(CliBatch, ByteIdenticalForAnyJobCount) {
     ASSERT_EQ(run_bumpkit(one).exit_code, 0);
     ASSERT_EQ(run_bumpkit(three).exit_code, 0);
     for (const char* f : {"/a.png", "/b.png", "/sub/c.png"})
-        EXPECT_TRUE(slurp(dir + "/one" + f) == slurp(dir + "/three" + f)) << f;
+        EXPECT_TRUE(bumpkit::test::read_bytes(dir + "/one" + f) ==
+                    bumpkit::test::read_bytes(dir + "/three" + f))
+            << f;
 }
 
 TEST(CliBatch, FailuresDoNotStopTheBatch) {
@@ -103,7 +99,7 @@ TEST(CliBatch, FailuresDoNotStopTheBatch) {
     EXPECT_EQ(r.exit_code, 3) << r.err;  // the failure's code
     EXPECT_NE(r.err.find("broken.png"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("3 written, 0 up to date, 1 failed"), std::string::npos) << r.err;
-    const std::string json = slurp(dir + "/report.json");
+    const std::string json = bumpkit::test::read_bytes(dir + "/report.json");
     EXPECT_NE(json.find("\"status\": \"failed\""), std::string::npos);
     EXPECT_NE(json.find("\"status\": \"done\""), std::string::npos);
     EXPECT_FALSE(fs::exists(dir + "/out/broken_n.png"));
@@ -171,7 +167,7 @@ TEST(CliBatch, EmitsANinjaFileThatBuildsTheSameOutputs) {
     const std::string dir = make_tree("batch_ninja");
     const auto r = run_bumpkit(batch(dir, {"--emit-ninja", dir + "/build.ninja", "--dry-run"}));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    const std::string ninja = slurp(dir + "/build.ninja");
+    const std::string ninja = bumpkit::test::read_bytes(dir + "/build.ninja");
     std::size_t edges = 0;
     for (std::size_t p = ninja.find("\nbuild "); p != std::string::npos;
          p = ninja.find("\nbuild ", p + 1))
@@ -184,8 +180,9 @@ TEST(CliBatch, EmitsANinjaFileThatBuildsTheSameOutputs) {
     ASSERT_EQ(std::system(("ninja -f " + dir + "/build.ninja -C " + dir + " >/dev/null").c_str()),
               0);
     // The same bytes as the batch itself makes.
-    const std::string ninja_a = slurp(dir + "/out/a_n.png");
+    const std::string ninja_a = bumpkit::test::read_bytes(dir + "/out/a_n.png");
     fs::remove_all(dir + "/out");
     ASSERT_EQ(run_bumpkit(batch(dir)).exit_code, 0);
-    EXPECT_TRUE(slurp(dir + "/out/a_n.png") == ninja_a) << "Ninja and batch outputs differ";
+    EXPECT_TRUE(bumpkit::test::read_bytes(dir + "/out/a_n.png") == ninja_a)
+        << "Ninja and batch outputs differ";
 }

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "bumpkit/bumpkit.hpp"
+#include "contract.hpp"
 #include "run.hpp"
 
 namespace fs = std::filesystem;
@@ -20,13 +21,6 @@ using bumpkit::test::RunResult;
 using Args = std::vector<std::string>;
 
 namespace {
-
-std::string slurp(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
 
 void synth(const std::string& path, int seed, const std::string& size = "32",
            const std::string& depth = "16") {
@@ -69,7 +63,7 @@ int shell(const std::string& dir, const std::string& command, std::string* outpu
     const std::string log = dir + "/.shell.log";
     const int rc =
         std::system(("cd '" + dir + "' && " + command + " > '" + log + "' 2>&1").c_str());
-    if (output) *output = slurp(log);
+    if (output) *output = bumpkit::test::read_bytes(log);
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
@@ -191,7 +185,7 @@ TEST(CliBuildSteps, OutputNeutralOptionsLeaveTheBytesAlone) {
         b.insert(b.end(), {"-o", out});
         const RunResult rv = run_bumpkit(b);
         ASSERT_EQ(rv.exit_code, 0) << s.base.front() << ": " << rv.err;
-        EXPECT_TRUE(slurp(out) == slurp(ref))
+        EXPECT_TRUE(bumpkit::test::read_bytes(out) == bumpkit::test::read_bytes(ref))
             << s.base.front() << ": an output-neutral option changed the output's bytes";
     }
 }
@@ -218,7 +212,7 @@ TEST(CliBuildSteps, NinjaEdgesAreCompleteAndAgreeWithBatch) {
     Args emit = batch;
     emit.insert(emit.begin() + 3, {"--emit-ninja", dir + "/build.ninja", "--dry-run"});
     ASSERT_EQ(run_bumpkit(emit).exit_code, 0);
-    const std::string ninja = slurp(dir + "/build.ninja");
+    const std::string ninja = bumpkit::test::read_bytes(dir + "/build.ninja");
     EXPECT_NE(ninja.find("restat = 1"), std::string::npos);
     EXPECT_NE(ninja.find("in/h2.png " + dir + "/alb2.png | " + std::string(BUMPKIT_EXE)),
               std::string::npos)
@@ -243,11 +237,11 @@ TEST(CliBuildSteps, NinjaEdgesAreCompleteAndAgreeWithBatch) {
                            "8", "-q"})
                   .exit_code,
               0);
-    const std::string p2_before = slurp(dir + "/out/p2.png");
+    const std::string p2_before = bumpkit::test::read_bytes(dir + "/out/p2.png");
     ASSERT_EQ(shell(dir, "ninja -f build.ninja", &log), 0) << log;
     EXPECT_NE(log.find("[1/1]"), std::string::npos) << "one edge ran: " << log;
     EXPECT_NE(log.find("out/p2.png"), std::string::npos) << log;
-    EXPECT_NE(slurp(dir + "/out/p2.png"), p2_before);
+    EXPECT_NE(bumpkit::test::read_bytes(dir + "/out/p2.png"), p2_before);
     for (const char* f : {"p1", "p3"})
         EXPECT_EQ(fs::last_write_time(dir + "/out/" + f + ".png"), t0[f]) << f;
     ASSERT_EQ(shell(dir, "ninja -f build.ninja", &log), 0) << log;
@@ -281,7 +275,9 @@ TEST(CliBuildSteps, ConcurrentShardsBuildTheUnshardedBatch) {
     EXPECT_EQ(total, 12) << "each output written once";
     for (int i = 1; i <= 12; ++i) {
         const std::string f = "/h" + std::to_string(i) + ".png";
-        EXPECT_TRUE(slurp(dir + "/whole" + f) == slurp(dir + "/sharded" + f)) << f;
+        EXPECT_TRUE(bumpkit::test::read_bytes(dir + "/whole" + f) ==
+                    bumpkit::test::read_bytes(dir + "/sharded" + f))
+            << f;
     }
     // Bad shard specs are usage errors.
     const RunResult bad =
