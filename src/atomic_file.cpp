@@ -1,7 +1,9 @@
 // Atomic file replacement: temporary file, checked writes, rename.
 #include "atomic_file.hpp"
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -9,6 +11,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 
 #include "bumpkit/io.hpp"
 
@@ -43,12 +46,14 @@ void unregister_temp(int slot) {
     if (slot >= 0) g_slots[slot].state.store(0);
 }
 
+constexpr char kTempMark[] = ".bumpkit-tmp-";
+
 std::string temp_name_for(const fs::path& target) {
     static std::atomic<unsigned> counter{0};
     // Hidden, marked and unique per process and call; never a valid output name.
     std::string name(1, '.');  // (built with append: GCC 12 warns falsely on "." + string)
     name.append(target.filename().string());
-    name.append(".bumpkit-tmp-");
+    name.append(kTempMark);
     name.append(std::to_string(::getpid()));
     name.append("-");
     name.append(std::to_string(counter.fetch_add(1)));
@@ -75,11 +80,57 @@ int write_all(int fd, const unsigned char* p, std::size_t n) {
     return 0;
 }
 
+// The pid of a temp-file name ".<name>.bumpkit-tmp-<pid>-<n>", or 0 when the
+// name does not match that pattern exactly.
+pid_t temp_file_pid(const std::string& name) {
+    const auto mark = name.rfind(kTempMark);
+    if (name.size() < 2 || name[0] != '.' || mark == std::string::npos || mark < 2) return 0;
+    std::size_t i = mark + sizeof kTempMark - 1;
+    auto digits = [&](std::size_t& at) {
+        const std::size_t from = at;
+        while (at < name.size() && name[at] >= '0' && name[at] <= '9')
+            ++at;
+        return at > from && at - from <= 18;
+    };
+    const std::size_t pid_at = i;
+    if (!digits(i) || i >= name.size() || name[i] != '-') return 0;
+    const std::size_t pid_end = i++;
+    if (!digits(i) || i != name.size()) return 0;
+    const long long pid = std::stoll(name.substr(pid_at, pid_end - pid_at));
+    if (pid <= 0 || pid > std::numeric_limits<pid_t>::max()) return 0;
+    return static_cast<pid_t>(pid);
+}
+
 }  // namespace
 
 void remove_pending_temp_files() noexcept {
+    // Files first, then the private scratch folders that held them.
     for (Slot& s : g_slots)
         if (s.state.load() == 2) ::unlink(s.path);
+    for (Slot& s : g_slots)
+        if (s.state.load() == 2) ::rmdir(s.path);
+}
+
+std::size_t remove_stale_temp_files(const std::string& folder) noexcept {
+    std::size_t removed = 0;
+    try {
+        DIR* dir = ::opendir(folder.empty() ? "." : folder.c_str());
+        if (dir == nullptr) return 0;
+        const int dfd = ::dirfd(dir);
+        while (const dirent* e = ::readdir(dir)) {
+            const std::string name = e->d_name;
+            const pid_t pid = temp_file_pid(name);
+            if (pid == 0 || pid == ::getpid()) continue;
+            if (::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to judge)
+            struct stat st {};
+            if (::fstatat(dfd, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(st.st_mode))
+                continue;
+            if (::unlinkat(dfd, name.c_str(), 0) == 0) ++removed;
+        }
+        ::closedir(dir);
+    } catch (...) {  // std::bad_alloc from a name: stop, report what was removed
+    }
+    return removed;
 }
 
 namespace detail {
@@ -98,6 +149,8 @@ Status write_files_atomically(const std::vector<FileBytes>& files) {
     struct Pending {
         std::string temp;
         int slot;
+        std::string backup;  // hard link to the old target ("" when there was none)
+        int backup_slot = -1;
     };
     std::vector<Pending> pending;
     auto discard = [&](std::size_t from) {
@@ -106,18 +159,26 @@ Status write_files_atomically(const std::vector<FileBytes>& files) {
             unregister_temp(pending[i].slot);
         }
     };
+    auto drop_backups = [&] {
+        for (Pending& p : pending) {
+            if (p.backup.empty()) continue;
+            ::unlink(p.backup.c_str());
+            unregister_temp(p.backup_slot);
+        }
+    };
     for (const FileBytes& f : files) {
         const fs::path target(f.path);
         const std::string temp = (target.parent_path() / temp_name_for(target)).string();
         const int slot = register_temp(temp);
-        const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        const int fd =
+            ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
         if (fd < 0) {
             const int err = errno;
             unregister_temp(slot);
             discard(0);
             return os_error(f.path, "cannot create a file in its folder", err);
         }
-        pending.push_back({temp, slot});
+        pending.push_back({temp, slot, {}, -1});
         int err = write_all(fd, f.bytes, f.size);
         if (::close(fd) != 0 && err == 0) err = errno;
         if (err != 0) {
@@ -125,16 +186,45 @@ Status write_files_atomically(const std::vector<FileBytes>& files) {
             return os_error(f.path, "writing failed", err);
         }
     }
+    // All or none: an old target is kept as a hard link beside it until every
+    // new file is in place, so a failed rename puts the old set back exactly.
+    if (files.size() > 1) {
+        for (std::size_t i = 0; i < files.size(); ++i) {
+            struct stat st {};
+            if (::lstat(files[i].path.c_str(), &st) != 0 || S_ISDIR(st.st_mode)) continue;
+            const fs::path target(files[i].path);
+            std::string backup = (target.parent_path() / temp_name_for(target)).string();
+            const int slot = register_temp(backup);
+            if (::link(files[i].path.c_str(), backup.c_str()) != 0) {
+                const int err = errno;
+                unregister_temp(slot);
+                drop_backups();
+                discard(0);
+                return os_error(files[i].path, "cannot keep the old file until the new set is written",
+                                err);
+            }
+            pending[i].backup = std::move(backup);
+            pending[i].backup_slot = slot;
+        }
+    }
     for (std::size_t i = 0; i < files.size(); ++i) {
         if (::rename(pending[i].temp.c_str(), files[i].path.c_str()) != 0) {
             const int err = errno;
-            for (std::size_t k = 0; k < i; ++k)  // all or none
-                ::unlink(files[k].path.c_str());
+            for (std::size_t k = 0; k < i; ++k) {  // back to the old set
+                if (pending[k].backup.empty()) {
+                    ::unlink(files[k].path.c_str());
+                } else if (::rename(pending[k].backup.c_str(), files[k].path.c_str()) == 0) {
+                    unregister_temp(pending[k].backup_slot);
+                    pending[k].backup.clear();
+                }
+            }
+            drop_backups();
             discard(i);
             return os_error(files[i].path, "writing failed", err);
         }
         unregister_temp(pending[i].slot);
     }
+    drop_backups();
     return {};
 }
 

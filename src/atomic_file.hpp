@@ -17,8 +17,9 @@ namespace bumpkit::detail {
 /// temporary file is registered for remove_pending_temp_files().
 Status write_file_atomically(const std::string& path, const unsigned char* bytes, std::size_t size);
 
-/// Registers a scratch file for remove_pending_temp_files() while alive
-/// (removed by a signal or an unexpected exit); the owner removes it.
+/// Registers a scratch file, or an empty scratch folder, for
+/// remove_pending_temp_files() while alive (removed by a signal or an
+/// unexpected exit); the owner removes it.
 class PendingFile {
 public:
     explicit PendingFile(const std::string& path);
@@ -39,9 +40,11 @@ struct FileBytes {
 
 /// Writes several files, all or none: every file to its temporary first
 /// (any failure removes them all and leaves the targets untouched), then
-/// renames them in order. Should a rename fail (rare: the temporaries sit in
-/// the targets' folders), the files renamed before it are removed too, so no
-/// target of the set is left; targets that existed before are then lost.
+/// keeps each existing target as a hard link beside it, renames the new
+/// files in order and only then drops the old ones. Should a rename fail
+/// (rare: the temporaries sit in the targets' folders), the old files are
+/// renamed back and the new ones removed: the targets are byte for byte what
+/// they were, and none that did not exist before is left.
 Status write_files_atomically(const std::vector<FileBytes>& files);
 
 }  // namespace bumpkit::detail

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cstring>
 #include <vector>
 
 namespace bumpkit::detail {
@@ -82,6 +83,37 @@ std::string png_layout_problem(const ReadAt& read, std::uint64_t size) {
         pos += length + 12;
     }
     return {};
+}
+
+std::size_t drop_png_compressed_text(std::vector<unsigned char>& png) {
+    if (!is_png_signature(png.data(), png.size())) return 0;
+    std::size_t in = kPngSignature.size(), out = in, dropped = 0;
+    while (in + 12 <= png.size()) {
+        const std::uint64_t length = be32(png.data() + in);
+        if (length + 12 > png.size() - in) break;  // not sound: left to the decoder
+        const std::size_t chunk = static_cast<std::size_t>(length) + 12;
+        const unsigned char* type = png.data() + in + 4;
+        const unsigned char* data = type + 4;
+        const bool end = std::equal(type, type + 4, "IEND");
+        bool drop = std::equal(type, type + 4, "zTXt");
+        if (std::equal(type, type + 4, "iTXt")) {
+            // keyword, NUL, compression flag: the flag is 1 for compressed text
+            const auto* nul = std::find(data, data + length, 0);
+            drop = nul + 1 >= data + length || nul[1] != 0;
+        }
+        if (drop) {
+            ++dropped;
+        } else {
+            std::memmove(png.data() + out, png.data() + in, chunk);
+            out += chunk;
+        }
+        in += chunk;
+        if (end) break;
+    }
+    if (dropped == 0) return 0;
+    std::memmove(png.data() + out, png.data() + in, png.size() - in);  // anything after IEND
+    png.resize(out + png.size() - in);
+    return dropped;
 }
 
 std::string exr_header_problem(const ReadAt& read, std::uint64_t size) {

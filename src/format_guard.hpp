@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace bumpkit::detail {
 
@@ -28,6 +29,13 @@ bool is_png_signature(const unsigned char* bytes, std::size_t n) noexcept;
 /// cause, e.g. "truncated PNG: chunk 'tEXt' at byte 33 claims 2147483647
 /// bytes, the file ends 27 bytes later". Pixel data is not decoded.
 std::string png_layout_problem(const ReadAt& read, std::uint64_t size);
+
+/// Removes the zTXt chunks and the compressed iTXt chunks of a PNG whose
+/// layout png_layout_problem() found sound; returns how many it removed.
+/// libpng inflates every compressed text chunk in full and OIIO keeps a copy
+/// of each: a 927 KB file of 300 zTXt chunks inflating to 3 MB each cost
+/// 1.98 GB and 20 s. bumpkit writes and reads tEXt only.
+std::size_t drop_png_compressed_text(std::vector<unsigned char>& png);
 
 /// "" when every attribute of an OpenEXR header (each header of a multi-part
 /// file) fits in the file of `size` bytes, else the cause. OpenEXR 3.1

@@ -4,21 +4,22 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <span>
 #include <system_error>
 
 #include "atomic_file.hpp"
+#include "bumpkit/content_hash.hpp"
 #include "bumpkit/io.hpp"
 #include "format_guard.hpp"
 
@@ -68,26 +69,56 @@ TypeDesc type_desc(PixelType t) {
     }
 }
 
-// Checks that the path is a non-empty regular file before OIIO sees it, so
-// the common mistakes get a precise cause.
-Status load_stdin();
+// The most bytes an input may have: they are read whole into memory.
+std::uint64_t input_byte_limit(const ReadOptions& o) {
+    if (o.max_memory > 0) return o.max_memory;
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+    if (pages > 0 && page > 0)
+        return static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page) / 2;
+    return std::uint64_t{1} << 32;
+}
 
-Status check_input_file(const std::string& path) {
-    if (path == "-") return load_stdin();
-    std::error_code ec;
-    const auto st = fs::status(path, ec);
-    if (!fs::exists(st)) return input_error(path, "no such file");
-    if (fs::is_directory(st)) return input_error(path, "is a directory, not an image file");
-    if (!fs::is_regular_file(st)) return input_error(path, "not a regular file");
-    if (fs::file_size(path, ec) == 0) return input_error(path, "empty file (0 bytes)");
-    return {};
+std::string mib(std::uint64_t bytes) {
+    return std::to_string((bytes + (1u << 20) - 1) >> 20) + " MiB";
+}
+
+// The bytes of one input, read once: the structural checks and the decoder
+// both see these, never the file again.
+struct InputBytes {
+    std::vector<unsigned char> bytes;
+    std::uint64_t hash = 0;
+};
+
+// Reads all of `fd` (at most `limit` bytes; more is an error), in blocks,
+// so memory grows with what arrives. `expected` reserves room up front for
+// regular files.
+Status read_all(int fd, const std::string& path, std::uint64_t limit, std::size_t expected,
+                std::vector<unsigned char>& out) {
+    out.clear();
+    out.reserve(expected);
+    std::vector<unsigned char> block(std::size_t{1} << 16);
+    for (;;) {
+        const ssize_t k = ::read(fd, block.data(), block.size());
+        if (k < 0 && errno == EINTR) continue;
+        if (k < 0) {
+            const int err = errno;
+            out = {};
+            return input_error(path, std::string("reading failed: ") + std::strerror(err));
+        }
+        if (k == 0) return {};
+        if (out.size() + static_cast<std::size_t>(k) > limit) {
+            out = {};
+            return input_error(path, std::string(path == "-" ? "standard input" : "the file") +
+                                         " is larger than --max-memory " + mib(limit));
+        }
+        out.insert(out.end(), block.data(), block.data() + k);
+    }
 }
 
 // Standard input ("-"), read once and kept: it can be consumed only once.
 struct StdinImage {
-    std::vector<unsigned char> bytes;
-    std::string extension;  // from the magic bytes
-    std::unique_ptr<OIIO::Filesystem::IOMemReader> reader;
+    InputBytes data;
+    Status status;
     bool loaded = false;
 };
 
@@ -96,48 +127,55 @@ StdinImage& stdin_image() {
     return s;
 }
 
-Status load_stdin() {
+Status load_stdin(const ReadOptions& o) {
     StdinImage& s = stdin_image();
-    if (s.loaded) return {};
+    if (s.loaded) return s.status;
     s.loaded = true;
-    unsigned char buf[65536];
-    for (;;) {
-        const ssize_t k = ::read(0, buf, sizeof buf);
-        if (k < 0 && errno == EINTR) continue;
-        if (k <= 0) break;
-        s.bytes.insert(s.bytes.end(), buf, buf + k);
+    s.status = read_all(0, "-", input_byte_limit(o), 0, s.data.bytes);
+    if (s.status.ok() && s.data.bytes.empty())
+        s.status = input_error("-", "standard input is empty");
+    if (s.status.ok()) s.data.hash = content_hash(s.data.bytes.data(), s.data.bytes.size());
+    return s.status;
+}
+
+// Reads a file's bytes through one descriptor, after checking that it is a
+// non-empty regular file (so the common mistakes get a precise cause).
+Status load_file(const std::string& path, const ReadOptions& o, InputBytes& in) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0) {
+        const int err = errno;
+        if (err == ENOENT || err == ENOTDIR) return input_error(path, "no such file");
+        return input_error(path, std::string("cannot open: ") + std::strerror(err));
     }
-    const auto& b = s.bytes;
-    auto starts = [&](std::initializer_list<unsigned char> magic) {
-        return b.size() >= magic.size() && std::equal(magic.begin(), magic.end(), b.begin());
-    };
-    if (b.empty()) return input_error("-", "standard input is empty");
-    if (starts({0x89, 'P', 'N', 'G'}))
-        s.extension = ".png";
-    else if (starts({0x76, 0x2f, 0x31, 0x01}))
-        s.extension = ".exr";
-    else if (starts({'I', 'I', 42, 0}) || starts({'M', 'M', 0, 42}))
-        s.extension = ".tif";
-    else if (starts({0xff, 0xd8, 0xff}))
-        s.extension = ".jpg";
+    struct stat st {};
+    Status status;
+    if (::fstat(fd, &st) != 0)
+        status = input_error(path, std::string("cannot open: ") + std::strerror(errno));
+    else if (S_ISDIR(st.st_mode))
+        status = input_error(path, "is a directory, not an image file");
+    else if (!S_ISREG(st.st_mode))
+        status = input_error(path, "not a regular file");
+    else if (st.st_size == 0)
+        status = input_error(path, "empty file (0 bytes)");
+    else if (static_cast<std::uint64_t>(st.st_size) > input_byte_limit(o))
+        status = input_error(path, "the file is larger than --max-memory " +
+                                       mib(input_byte_limit(o)));
     else
-        return input_error("-",
-                           "cannot tell the format of standard input (PNG, EXR, TIFF or JPEG)");
-    s.reader = std::make_unique<OIIO::Filesystem::IOMemReader>(s.bytes.data(), s.bytes.size());
-    return {};
+        status = read_all(fd, path, input_byte_limit(o), static_cast<std::size_t>(st.st_size),
+                          in.bytes);
+    ::close(fd);
+    if (status.ok() && in.bytes.empty()) status = input_error(path, "empty file (0 bytes)");
+    if (status.ok()) in.hash = content_hash(in.bytes.data(), in.bytes.size());
+    return status;
 }
 
 std::string lower_extension(const std::string& path);
 
-// The OIIO plugin for a file, from its first bytes (TGA, which has no
+// The OIIO plugin for an input, from its first bytes (TGA, which has no
 // signature, from its name); "" when it is none bumpkit reads.
-std::string sniff_format(const std::string& path) {
-    unsigned char b[16] = {};
-    std::size_t n = 0;
-    if (std::ifstream f(path, std::ios::binary); f) {
-        f.read(reinterpret_cast<char*>(b), sizeof b);
-        n = static_cast<std::size_t>(f.gcount());
-    }
+std::string sniff_format(const std::string& path, const std::vector<unsigned char>& bytes) {
+    const unsigned char* b = bytes.data();
+    const std::size_t n = bytes.size();
     auto starts = [&](std::initializer_list<unsigned char> magic) {
         return n >= magic.size() && std::equal(magic.begin(), magic.end(), b);
     };
@@ -145,6 +183,7 @@ std::string sniff_format(const std::string& path) {
     if (starts({0x76, 0x2f, 0x31, 0x01})) return "openexr";
     if (starts({'I', 'I', 42, 0}) || starts({'M', 'M', 0, 42})) return "tiff";
     if (starts({0xff, 0xd8, 0xff})) return "jpeg";
+    if (path == "-") return {};  // standard input: the four formats above
     if (starts({'B', 'M'})) return "bmp";
     if (starts({'D', 'D', 'S', ' '})) return "dds";
     if (starts({'#', '?'})) return "hdr";
@@ -153,86 +192,80 @@ std::string sniff_format(const std::string& path) {
     return {};
 }
 
-// Refuses files whose container layout a decoder would trust too far (see
-// format_guard.hpp); only PNG needs it with the decoders OIIO 2.4 uses.
-Status check_layout(const std::string& path) {
-    if (path == "-") {
-        const auto& b = stdin_image().bytes;
-        const detail::ReadAt read = [&](std::uint64_t off, unsigned char* dst,
-                                        std::size_t n) -> std::size_t {
-            if (off >= b.size()) return 0;
-            n = std::min<std::size_t>(n, b.size() - off);
-            std::copy_n(b.data() + off, n, dst);
-            return n;
-        };
-        std::string problem;
-        if (detail::is_png_signature(b.data(), b.size()))
-            problem = detail::png_layout_problem(read, b.size());
-        else if (stdin_image().extension == ".exr")
-            problem = detail::exr_header_problem(read, b.size());
-        return problem.empty() ? Status{} : input_error(path, problem);
-    }
-    std::ifstream f(path, std::ios::binary);
-    std::error_code ec;
-    const auto size = fs::file_size(path, ec);
-    if (!f || ec) return {};
+// Refuses inputs whose container layout a decoder would trust too far (see
+// format_guard.hpp), and drops PNG text chunks whose inflation is unbounded.
+Status check_layout(const std::string& path, const std::string& format,
+                    std::vector<unsigned char>& b) {
     const detail::ReadAt read = [&](std::uint64_t off, unsigned char* dst,
                                     std::size_t n) -> std::size_t {
-        f.clear();
-        f.seekg(static_cast<std::streamoff>(off));
-        f.read(reinterpret_cast<char*>(dst), static_cast<std::streamsize>(n));
-        return static_cast<std::size_t>(f.gcount());
+        if (off >= b.size()) return 0;
+        n = std::min<std::size_t>(n, b.size() - static_cast<std::size_t>(off));
+        std::copy_n(b.data() + off, n, dst);
+        return n;
     };
-    unsigned char sig[8];
     std::string problem;
-    const bool whole = read(0, sig, sizeof sig) == sizeof sig;
-    if (whole && detail::is_png_signature(sig, sizeof sig))
-        problem = detail::png_layout_problem(read, size);
-    else if (whole && sig[0] == 0x76 && sig[1] == 0x2f && sig[2] == 0x31 && sig[3] == 0x01)
-        problem = detail::exr_header_problem(read, size);
-    else if (lower_extension(path) == ".tga")
-        problem = detail::tga_colormap_problem(read, size);
+    if (format == "png") {
+        problem = detail::png_layout_problem(read, b.size());
+        if (problem.empty()) detail::drop_png_compressed_text(b);
+    } else if (format == "openexr") {
+        problem = detail::exr_header_problem(read, b.size());
+    } else if (format == "targa") {
+        problem = detail::tga_colormap_problem(read, b.size());
+    }
     return problem.empty() ? Status{} : input_error(path, problem);
 }
 
-ImageInput::unique_ptr open_input(const std::string& path, Status& status) {
-    if (status = check_layout(path); !status.ok()) return nullptr;
+// An input opened on its bytes in memory. Members are destroyed in reverse:
+// the decoder before the proxy before the bytes.
+struct OpenInput {
+    InputBytes own;  // a file's bytes (standard input's live in stdin_image())
+    const InputBytes* data = nullptr;
+    std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;
+    ImageInput::unique_ptr in;
+};
+
+// Reads the input's bytes once, checks them and opens a decoder on them.
+// Every plugin bumpkit uses reads through an IOProxy in OIIO 2.4 (png,
+// openexr, tiff, jpeg, bmp, dds, hdr, pnm, targa: supports("ioproxy")); one
+// that did not would be refused here rather than handed the file by name.
+Status open_input(const std::string& path, const ReadOptions& o, OpenInput& oi) {
+    if (path == "-") {
+        if (Status s = load_stdin(o); !s) return s;
+        oi.data = &stdin_image().data;  // checked in place: the same result every time
+    } else if (Status s = load_file(path, o, oi.own); !s) {
+        return s;
+    } else {
+        oi.data = &oi.own;
+    }
+    InputBytes& d = path == "-" ? stdin_image().data : oi.own;
+    const std::string format = sniff_format(path, d.bytes);
+    if (format.empty()) {
+        if (path == "-")
+            return input_error("-",
+                               "cannot tell the format of standard input (PNG, EXR, TIFF or JPEG)");
+        return input_error(path,
+                           "not a readable image: the content is not PNG, OpenEXR, "
+                           "TIFF, JPEG, BMP, DDS, HDR or PNM (and the name does not "
+                           "end in .tga)");
+    }
+    if (Status s = check_layout(path, format, d.bytes); !s) return s;
     ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // never premultiply on read
-    ImageInput::unique_ptr in;
-    if (path == "-") {
-        StdinImage& s = stdin_image();
-        // OIIO 2.4 needs the proxy set on the reader before open (passing it
-        // to ImageInput::open is not enough for PNG).
-        s.reader->seek(0);
-        in = ImageInput::create("stdin" + s.extension, false, &config, s.reader.get());
-        ImageSpec spec;
-        if (in &&
-            !(in->set_ioproxy(s.reader.get()) && in->open("stdin" + s.extension, spec, config))) {
-            status = input_error(path, "not a readable image: " + one_line(in->geterror()));
-            return nullptr;
-        }
-    } else {
-        const std::string format = sniff_format(path);
-        if (format.empty()) {
-            status = input_error(path,
-                                 "not a readable image: the content is not PNG, OpenEXR, "
-                                 "TIFF, JPEG, BMP, DDS, HDR or PNM (and the name does not "
-                                 "end in .tga)");
-            return nullptr;
-        }
-        // Only the plugin of the recognised format: OIIO's own fallback would
-        // hand an unrecognised file to every plugin it has (GDAL, FFmpeg,
-        // DICOM, ...), each a parser exposed to untrusted bytes.
-        in = ImageInput::create(format, false, &config);
-        ImageSpec spec;
-        if (in && !in->open(path, spec, config)) {
-            status = input_error(path, "not a readable image: " + one_line(in->geterror()));
-            return nullptr;
-        }
-    }
-    if (!in) status = input_error(path, "not a readable image: " + one_line(OIIO::geterror()));
-    return in;
+    oi.proxy = std::make_unique<OIIO::Filesystem::IOMemReader>(d.bytes.data(), d.bytes.size());
+    // Only the plugin of the recognised format: OIIO's own fallback would
+    // hand an unrecognised file to every plugin it has (GDAL, FFmpeg, DICOM,
+    // ...), each a parser exposed to untrusted bytes. OIIO 2.4 needs the
+    // proxy set on the reader before open (passing it to ImageInput::open is
+    // not enough for PNG).
+    oi.in = ImageInput::create(format, false, &config, oi.proxy.get());
+    if (!oi.in) return input_error(path, "not a readable image: " + one_line(OIIO::geterror()));
+    if (!oi.in->supports("ioproxy"))
+        return input_error(path, "not a readable image: this decoder cannot read from memory");
+    ImageSpec spec;
+    const std::string name = path == "-" ? "stdin" : path;
+    if (!(oi.in->set_ioproxy(oi.proxy.get()) && oi.in->open(name, spec, config)))
+        return input_error(path, "not a readable image: " + one_line(oi.in->geterror()));
+    return {};
 }
 
 Result<ImageInfo> info_from_spec(const std::string& path, const ImageInput& in,
@@ -299,7 +332,11 @@ Status check_output_path(const std::string& path, const std::vector<std::string>
     for (const std::string& p : protected_paths)
         if (same_file(p, path)) return output_error(path, "refusing to overwrite an input file");
     std::error_code ec;
-    if (fs::is_directory(path, ec)) return output_error(path, "is a directory");
+    const auto st = fs::status(path, ec);
+    if (fs::is_directory(st)) return output_error(path, "is a directory");
+    // Renaming over a FIFO or a device would replace it with a regular file.
+    if (fs::exists(st) && !fs::is_regular_file(st))
+        return output_error(path, "is a FIFO/device, not a regular file");
     fs::path dir = fs::path(path).parent_path();
     if (dir.empty()) dir = ".";
     if (!fs::is_directory(dir, ec)) return output_error(path, "folder does not exist");
@@ -385,31 +422,60 @@ bool write_subimages(ImageOutput& out, const std::string& name, std::span<const 
 // Several subimages cannot be encoded in memory with OIIO 2.4: appending a
 // TIFF directory re-reads the file, which its output proxies do not allow
 // (fixed upstream in OIIO PR #4300), and multi-part EXR output ignores the
-// proxy. They are encoded into a scratch file in the system temp folder,
-// read back, and the scratch file removed; the target itself is still
-// written by write_file_atomically.
+// proxy. They are encoded by name into a scratch file in a private folder
+// (mkdtemp, mode 0700) beside the target, never in the system temp folder:
+// no other user can place a link there or swap the content, and a full
+// $TMPDIR does not matter. The scratch file is created with O_EXCL and
+// O_NOFOLLOW, OIIO's writer must have written that very file (same inode),
+// and it is read back through the descriptor that created it. The target
+// itself is still written by write_file_atomically.
 Status encode_through_scratch_file(const std::string& target, std::span<const PixelBuffer> images,
                                    const WriteOptions& o, std::vector<unsigned char>& bytes) {
-    static std::atomic<unsigned> counter{0};
-    std::error_code ec;
-    const std::string scratch = (fs::temp_directory_path(ec) /
-                                 ("bumpkit-encode-" + std::to_string(::getpid()) + "-" +
-                                  std::to_string(counter.fetch_add(1)) + lower_extension(target)))
-                                    .string();
-    const detail::PendingFile pending(scratch);
+    fs::path dir = fs::path(target).parent_path();
+    if (dir.empty()) dir = ".";
+    std::string folder = (dir / ".bumpkit-scratch-XXXXXX").string();
+    if (::mkdtemp(folder.data()) == nullptr)
+        return output_error(target, std::string("cannot create a scratch folder in its folder: ") +
+                                        std::strerror(errno));
+    const std::string ext = lower_extension(target);
+    const std::string scratch = folder + "/scratch" + ext;
+    const detail::PendingFile pending_folder(folder);  // removed on a signal too
+    const detail::PendingFile pending_file(scratch);
+    struct Cleanup {
+        const std::string &file, &folder;
+        int fd = -1;
+        ~Cleanup() {
+            ::unlink(file.c_str());
+            ::rmdir(folder.c_str());
+            if (fd >= 0) ::close(fd);
+        }
+    } cleanup{scratch, folder};
+    cleanup.fd = ::open(scratch.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+    if (cleanup.fd < 0)
+        return output_error(target, std::string("cannot create a scratch file in its folder: ") +
+                                        std::strerror(errno));
     auto out = ImageOutput::create(scratch);
     if (!out)
         return output_error(target, "no writer for this format: " + one_line(OIIO::geterror()));
-    const bool ok = write_subimages(*out, scratch, images, o, lower_extension(target));
+    const bool ok = write_subimages(*out, scratch, images, o, ext);
     const std::string error = one_line(out->geterror());
     out.reset();
-    const auto size = fs::file_size(scratch, ec);
-    bytes.resize(ec ? 0 : static_cast<std::size_t>(size));
-    std::ifstream in(scratch, std::ios::binary);
-    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    const bool read = !ec && in.good();
-    fs::remove(scratch, ec);
-    if (!ok || !read || bytes.empty()) return output_error(target, "encoding failed: " + error);
+    if (!ok) return output_error(target, "encoding failed: " + error);
+    struct stat by_fd {}, by_name {};
+    if (::fstat(cleanup.fd, &by_fd) != 0 || ::lstat(scratch.c_str(), &by_name) != 0 ||
+        by_fd.st_dev != by_name.st_dev || by_fd.st_ino != by_name.st_ino ||
+        !S_ISREG(by_fd.st_mode) || by_fd.st_size <= 0)
+        return output_error(target, "encoding failed: the scratch file was replaced or is empty");
+    bytes.resize(static_cast<std::size_t>(by_fd.st_size));
+    for (std::size_t at = 0; at < bytes.size();) {
+        const ssize_t k = ::pread(cleanup.fd, bytes.data() + at, bytes.size() - at,
+                                  static_cast<off_t>(at));
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0)
+            return output_error(target, "encoding failed: reading the scratch file back: " +
+                                            std::string(k < 0 ? std::strerror(errno) : "short"));
+        at += static_cast<std::size_t>(k);
+    }
     return {};
 }
 
@@ -440,7 +506,9 @@ Status encode(const std::string& target, std::span<const PixelBuffer> images, co
 // an error (a truncated TIFF strip), so an error message also fails the read.
 // TIFF is read one scanline at a time: its whole-image path decodes strips
 // without checking zlib errors (a corrupt deflate stream read as zeros, with
-// no error at all), while libtiff's scanline path reports them.
+// no error at all), while libtiff's scanline path reports them. That path
+// returns zeros for 64-bit float samples, though (OIIO 2.4), so a double
+// TIFF is read once by scanlines, to check it, and once whole, for values.
 bool read_pixels(ImageInput& in, const ImageInfo& info, float* data, int subimage = 0) {
     bool ok = true;
     if (info.format == "tiff") {
@@ -449,6 +517,8 @@ bool read_pixels(ImageInput& in, const ImageInfo& info, float* data, int subimag
         for (int y = 0; ok && y < info.height; ++y)
             ok = in.read_scanline(y + in.spec().y, 0, TypeDesc::FLOAT,
                                   data + static_cast<std::size_t>(y) * row);
+        if (ok && in.spec().format.basetype == TypeDesc::DOUBLE)
+            ok = in.read_image(subimage, 0, 0, info.channels, TypeDesc::FLOAT, data);
     } else {
         ok = in.read_image(subimage, 0, 0, info.channels, TypeDesc::FLOAT, data);
     }
@@ -474,12 +544,10 @@ std::string ImageInfo::attribute(const std::string& name) const {
 }
 
 Result<ImageInfo> read_image_info(const std::string& path, const ReadOptions& o) {
-    if (Status s = check_input_file(path); !s) return s;
     try {
-        Status status;
-        auto in = open_input(path, status);
-        if (!in) return status;
-        return info_from_spec(path, *in, o);
+        OpenInput oi;
+        if (Status s = open_input(path, o, oi); !s) return s;
+        return info_from_spec(path, *oi.in, o);
     } catch (const std::exception& e) {
         return input_error(path, one_line(e.what()));
     }
@@ -503,15 +571,14 @@ Result<LoadedImage> read_current(const std::string& path, ImageInput& in, const 
 // Reads subimage 0 (all = false) or every subimage.
 Result<std::vector<LoadedImage>> read_images(const std::string& path, const ReadOptions& o,
                                              bool all) {
-    if (Status s = check_input_file(path); !s) return s;
     try {
-        Status status;
-        auto in = open_input(path, status);
-        if (!in) return status;
+        OpenInput oi;
+        if (Status s = open_input(path, o, oi); !s) return s;
         std::vector<LoadedImage> images;
-        for (int i = 0; i == 0 || (all && in->seek_subimage(i, 0)); ++i) {
-            auto img = read_current(path, *in, o, i);
+        for (int i = 0; i == 0 || (all && oi.in->seek_subimage(i, 0)); ++i) {
+            auto img = read_current(path, *oi.in, o, i);
             if (!img) return img.status();
+            img.value().info.content_hash = oi.data->hash;
             images.push_back(std::move(img).value());
         }
         return images;

@@ -8,14 +8,21 @@
 // - Integer samples read as code / max, so 8- and 16-bit inputs keep every
 //   bit; the original sample type is reported in ImageInfo::type.
 // - The first subimage and MIP level is read.
+// - Each read takes the input's bytes once, into memory: the structural checks
+//   (format_guard) and the decoder see the same bytes, so swapping the file
+//   in between changes nothing. PNG zTXt and compressed iTXt chunks are
+//   dropped before the decoder sees them (bumpkit's own metadata is tEXt).
 // - The path "-" reads standard input (PNG, EXR, TIFF or JPEG, told by their
 //   magic bytes; read once per process) or writes standard output
 //   (WriteOptions::format names the format).
 // - Writes are atomic: a temporary file in the target folder, renamed over the
 //   target only after the image was completely written. A failed write leaves
-//   no partial file and leaves an existing target untouched.
+//   no partial file and leaves an existing target untouched. A target that is
+//   a FIFO or a device is refused. Nothing is written to the system temp
+//   folder.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -42,6 +49,9 @@ struct ImageInfo {
     std::vector<std::string> channel_names;
     /// String-valued metadata of the file (name, value), e.g. provenance.
     std::vector<std::pair<std::string, std::string>> attributes;
+    /// XXH3-64 of the exact bytes the image was decoded from (file or
+    /// standard input); 0 from read_image_info.
+    std::uint64_t content_hash = 0;
 
     /// The value of attribute `name`, or "" when absent.
     std::string attribute(const std::string& name) const;
@@ -50,7 +60,9 @@ struct ImageInfo {
 struct ReadOptions {
     std::uint64_t max_pixels =
         kDefaultMaxPixels;  ///< checked from the header, before any pixel is read
-    /// Refuse inputs whose estimated_memory() exceeds this many bytes (0 = no limit).
+    /// Refuse inputs whose estimated_memory() exceeds this many bytes (0 = no
+    /// limit), and files or standard input larger than this (they are read
+    /// whole into memory; with 0, larger than half the physical memory).
     std::uint64_t max_memory = 0;
 };
 
@@ -136,6 +148,13 @@ Status write_file(const std::string& path, const std::string& bytes,
 /// to call from a signal handler or an exit handler (no locks, no
 /// allocation): the CLI calls it on SIGINT/SIGTERM and on unexpected exits.
 void remove_pending_temp_files() noexcept;
+
+/// Removes the temporary files that writes of processes no longer running
+/// left in `folder` (not its subfolders): regular files named exactly
+/// ".<name>.bumpkit-tmp-<pid>-<n>" whose <pid> is no live process
+/// (kill(pid, 0) fails with ESRCH). Never touches this process's or another
+/// live process's temporaries, nor any other file. Returns how many it removed.
+std::size_t remove_stale_temp_files(const std::string& folder) noexcept;
 
 /// True when both paths name the same existing file, or the same path.
 bool same_file(const std::string& a, const std::string& b);
