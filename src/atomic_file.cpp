@@ -200,8 +200,8 @@ Status write_files_atomically(const std::vector<FileBytes>& files) {
                 unregister_temp(slot);
                 drop_backups();
                 discard(0);
-                return os_error(files[i].path, "cannot keep the old file until the new set is written",
-                                err);
+                return os_error(files[i].path,
+                                "cannot keep the old file until the new set is written", err);
             }
             pending[i].backup = std::move(backup);
             pending[i].backup_slot = slot;

@@ -158,11 +158,11 @@ Status load_file(const std::string& path, const ReadOptions& o, InputBytes& in) 
     else if (st.st_size == 0)
         status = input_error(path, "empty file (0 bytes)");
     else if (static_cast<std::uint64_t>(st.st_size) > input_byte_limit(o))
-        status = input_error(path, "the file is larger than --max-memory " +
-                                       mib(input_byte_limit(o)));
+        status =
+            input_error(path, "the file is larger than --max-memory " + mib(input_byte_limit(o)));
     else
-        status = read_all(fd, path, input_byte_limit(o), static_cast<std::size_t>(st.st_size),
-                          in.bytes);
+        status =
+            read_all(fd, path, input_byte_limit(o), static_cast<std::size_t>(st.st_size), in.bytes);
     ::close(fd);
     if (status.ok() && in.bytes.empty()) status = input_error(path, "empty file (0 bytes)");
     if (status.ok()) in.hash = content_hash(in.bytes.data(), in.bytes.size());
@@ -276,6 +276,11 @@ Result<ImageInfo> info_from_spec(const std::string& path, const ImageInput& in,
                                      std::to_string(spec.height) + ")");
     if (spec.depth > 1) return input_error(path, "volume images are not supported");
     if (spec.deep) return input_error(path, "deep images are not supported");
+    if (in.format_name() == std::string("tiff") && spec.tile_width > 0 &&
+        spec.format.basetype == TypeDesc::DOUBLE)
+        return input_error(path,
+                           "tiled TIFF of 64-bit float samples is not supported (OpenImageIO 2.4 "
+                           "reads it wrong); store it in strips or as 32-bit float");
     if (spec.nchannels < 1 || spec.nchannels > kMaxChannels)
         return input_error(path, std::to_string(spec.nchannels) + " channels (at most " +
                                      std::to_string(kMaxChannels) + " are read)");
@@ -461,15 +466,16 @@ Status encode_through_scratch_file(const std::string& target, std::span<const Pi
     const std::string error = one_line(out->geterror());
     out.reset();
     if (!ok) return output_error(target, "encoding failed: " + error);
-    struct stat by_fd {}, by_name {};
+    struct stat by_fd {
+    }, by_name{};
     if (::fstat(cleanup.fd, &by_fd) != 0 || ::lstat(scratch.c_str(), &by_name) != 0 ||
         by_fd.st_dev != by_name.st_dev || by_fd.st_ino != by_name.st_ino ||
         !S_ISREG(by_fd.st_mode) || by_fd.st_size <= 0)
         return output_error(target, "encoding failed: the scratch file was replaced or is empty");
     bytes.resize(static_cast<std::size_t>(by_fd.st_size));
     for (std::size_t at = 0; at < bytes.size();) {
-        const ssize_t k = ::pread(cleanup.fd, bytes.data() + at, bytes.size() - at,
-                                  static_cast<off_t>(at));
+        const ssize_t k =
+            ::pread(cleanup.fd, bytes.data() + at, bytes.size() - at, static_cast<off_t>(at));
         if (k < 0 && errno == EINTR) continue;
         if (k <= 0)
             return output_error(target, "encoding failed: reading the scratch file back: " +
@@ -508,19 +514,44 @@ Status encode(const std::string& target, std::span<const PixelBuffer> images, co
 // without checking zlib errors (a corrupt deflate stream read as zeros, with
 // no error at all), while libtiff's scanline path reports them. That path
 // returns zeros for 64-bit float samples, though (OIIO 2.4), so a double
-// TIFF is read once by scanlines, to check it, and once whole, for values.
+// TIFF is read once whole, for the values, and once by scanlines, to check
+// it. Tiled TIFFs have no scanlines: they are read tile by tile.
 bool read_pixels(ImageInput& in, const ImageInfo& info, float* data, int subimage = 0) {
+    if (info.format != "tiff")
+        return in.read_image(subimage, 0, 0, info.channels, TypeDesc::FLOAT, data) &&
+               !in.has_error() && in.geterror(false).empty();
+    const ImageSpec& spec = in.spec();
+    const auto row = static_cast<std::size_t>(info.width) * static_cast<std::size_t>(info.channels);
+    // 64-bit samples (in strips; tiled ones are refused in info_from_spec):
+    // the values from the whole-image read, then the checking pass into a
+    // scratch buffer.
+    const bool values_whole = spec.format.basetype == TypeDesc::DOUBLE;
+    if (values_whole && !in.read_image(subimage, 0, 0, info.channels, TypeDesc::FLOAT, data))
+        return false;
     bool ok = true;
-    if (info.format == "tiff") {
-        const auto row =
-            static_cast<std::size_t>(info.width) * static_cast<std::size_t>(info.channels);
-        for (int y = 0; ok && y < info.height; ++y)
-            ok = in.read_scanline(y + in.spec().y, 0, TypeDesc::FLOAT,
-                                  data + static_cast<std::size_t>(y) * row);
-        if (ok && in.spec().format.basetype == TypeDesc::DOUBLE)
-            ok = in.read_image(subimage, 0, 0, info.channels, TypeDesc::FLOAT, data);
+    if (spec.tile_width > 0) {
+        // Tiled: one tile at a time (libtiff's tile path checks the data too;
+        // there are no scanlines to read), copied without the edge padding.
+        const int tw = spec.tile_width, th = std::max(spec.tile_height, 1);
+        std::vector<float> tile(static_cast<std::size_t>(tw) * static_cast<std::size_t>(th) *
+                                static_cast<std::size_t>(info.channels));
+        for (int ty = 0; ok && ty < info.height; ty += th)
+            for (int tx = 0; ok && tx < info.width; tx += tw) {
+                ok = in.read_tile(tx + spec.x, ty + spec.y, spec.z, TypeDesc::FLOAT, tile.data());
+                const int w = std::min(tw, info.width - tx), h = std::min(th, info.height - ty);
+                for (int y = 0; ok && !values_whole && y < h; ++y)
+                    std::copy_n(tile.data() + static_cast<std::size_t>(y) *
+                                                  static_cast<std::size_t>(tw * info.channels),
+                                static_cast<std::size_t>(w * info.channels),
+                                data + static_cast<std::size_t>(ty + y) * row +
+                                    static_cast<std::size_t>(tx * info.channels));
+            }
     } else {
-        ok = in.read_image(subimage, 0, 0, info.channels, TypeDesc::FLOAT, data);
+        std::vector<float> scratch(values_whole ? row : 0);
+        for (int y = 0; ok && y < info.height; ++y)
+            ok = in.read_scanline(
+                y + spec.y, 0, TypeDesc::FLOAT,
+                values_whole ? scratch.data() : data + static_cast<std::size_t>(y) * row);
     }
     return ok && !in.has_error() && in.geterror(false).empty();
 }

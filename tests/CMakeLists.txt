@@ -20,6 +20,7 @@ add_executable(bumpkit_unit_tests
   unit/test_format_guard.cpp
   unit/test_height_to_normal.cpp
   unit/test_io.cpp
+  unit/test_io_reliability.cpp
   unit/test_lut.cpp
   unit/test_mip.cpp
   unit/test_polar.cpp
@@ -31,6 +32,8 @@ add_executable(bumpkit_unit_tests
 target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 # White-box tests of internal pieces (format_guard.hpp).
 target_include_directories(bumpkit_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# test_io_reliability.cpp compares bumpkit's reads with OpenImageIO's own.
+target_link_libraries(bumpkit_unit_tests PRIVATE PkgConfig::OIIO)
 add_dependencies(bumpkit_unit_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_unit_tests DISCOVERY_TIMEOUT 60)
 
