@@ -89,6 +89,12 @@ struct InputBytes {
     std::uint64_t hash = 0;
 };
 
+std::string sniff_format(const std::string& path, const std::vector<unsigned char>& bytes);
+
+Status unknown_stdin_format() {
+    return input_error("-", "cannot tell the format of standard input (PNG, EXR, TIFF or JPEG)");
+}
+
 // Reads all of `fd` (at most `limit` bytes; more is an error), in blocks,
 // so memory grows with what arrives. `expected` reserves room up front for
 // regular files.
@@ -106,6 +112,16 @@ Status read_all(int fd, const std::string& path, std::uint64_t limit, std::size_
             return input_error(path, std::string("reading failed: ") + std::strerror(err));
         }
         if (k == 0) return {};
+        // Standard input of no format bumpkit reads is refused from its first
+        // bytes, not read to the end (cat /dev/zero | bumpkit from-height -).
+        if (path == "-" && out.size() < 16 && out.size() + static_cast<std::size_t>(k) >= 16) {
+            std::vector<unsigned char> head(out);
+            head.insert(head.end(), block.data(), block.data() + k);
+            if (sniff_format("-", head).empty()) {
+                out = {};
+                return unknown_stdin_format();
+            }
+        }
         if (out.size() + static_cast<std::size_t>(k) > limit) {
             out = {};
             return input_error(path, std::string(path == "-" ? "standard input" : "the file") +
@@ -240,9 +256,7 @@ Status open_input(const std::string& path, const ReadOptions& o, OpenInput& oi) 
     InputBytes& d = path == "-" ? stdin_image().data : oi.own;
     const std::string format = sniff_format(path, d.bytes);
     if (format.empty()) {
-        if (path == "-")
-            return input_error("-",
-                               "cannot tell the format of standard input (PNG, EXR, TIFF or JPEG)");
+        if (path == "-") return unknown_stdin_format();
         return input_error(path,
                            "not a readable image: the content is not PNG, OpenEXR, "
                            "TIFF, JPEG, BMP, DDS, HDR or PNM (and the name does not "

@@ -3,6 +3,7 @@
 
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "bumpkit/status.hpp"
 #include "format_guard.hpp"
@@ -171,4 +172,27 @@ TEST(FormatGuard, ExrLongNamesAreWalkedToo) {
     EXPECT_NE(exr_problem(f).find("claims 1769234796 bytes"), std::string::npos) << exr_problem(f);
     EXPECT_NE(exr_problem(kExrMagic + std::string(300, 'n') + '\0').find("longer than 255"),
               std::string::npos);
+}
+
+TEST(FormatGuard, CompressedTextChunksAreDroppedAndNothingElse) {
+    using bumpkit::detail::drop_png_compressed_text;
+    const std::string ihdr = chunk("IHDR", std::string(13, '\1'));
+    const std::string text = chunk("tEXt", std::string("Software\0bumpkit", 16));
+    const std::string plain_itxt = chunk("iTXt", std::string("Key\0\0\0\0\0plain", 13));
+    const std::string ztxt = chunk("zTXt", std::string("Key\0\0zlibdata", 13));
+    const std::string zipped_itxt = chunk("iTXt", std::string("Key\0\1\0\0\0zlib", 12));
+    const std::string cut_itxt = chunk("iTXt", "KeyWithoutNul");  // malformed: dropped too
+    const std::string idat = chunk("IDAT", "pixels"), iend = chunk("IEND", "");
+    const std::string in = kSig + ihdr + ztxt + text + zipped_itxt + idat + plain_itxt + cut_itxt +
+                           ztxt + iend + "trailing";
+    std::vector<unsigned char> png(in.begin(), in.end());
+    EXPECT_EQ(drop_png_compressed_text(png), 4u);
+    EXPECT_EQ(std::string(png.begin(), png.end()),
+              kSig + ihdr + text + idat + plain_itxt + iend + "trailing");
+    EXPECT_EQ(problem(std::string(png.begin(), png.end())), "");
+    // Nothing to drop: unchanged; not a PNG: unchanged.
+    EXPECT_EQ(drop_png_compressed_text(png), 0u);
+    std::vector<unsigned char> other(ztxt.begin(), ztxt.end());
+    EXPECT_EQ(drop_png_compressed_text(other), 0u);
+    EXPECT_EQ(std::string(other.begin(), other.end()), ztxt);
 }

@@ -289,11 +289,12 @@ TEST(IoInput, OneOpenPerReadAndTheContentHashOfItsBytes) {
 // (it was read whole without a limit).
 TEST(IoInput, StandardInputIsBoundedByMaxMemory) {
     const std::string dir = test::temp_dir("io_stdin_bound");
-    // One byte more than 1 MiB: the whole input is consumed before the
-    // refusal, so the pipe never breaks.
+    // A PNG signature, then zeros up to one byte more than 1 MiB: the whole
+    // input is consumed before the refusal, so the pipe never breaks.
+    std::string input((std::size_t{1} << 20) + 1, '\0');
+    input.replace(0, 8, "\x89PNG\r\n\x1a\n");
     const test::RunResult r =
-        test::run_bumpkit({"from-height", "-", "-o", dir + "/o.png", "--max-memory", "1"},
-                          std::string((std::size_t{1} << 20) + 1, '\0'));
+        test::run_bumpkit({"from-height", "-", "-o", dir + "/o.png", "--max-memory", "1"}, input);
     test::expect_clean_failure(r, {{3}, {"standard input is larger than --max-memory 1 MiB"}, {}});
     EXPECT_TRUE(listing(dir).empty());
 }
