@@ -9,21 +9,14 @@
 #include <thread>
 
 #include "bumpkit/bumpkit.hpp"
+#include "gradient.hpp"
 #include "run.hpp"
 
 namespace fs = std::filesystem;
 using namespace bumpkit;
+using test::gradient;
 
 namespace {
-
-PixelBuffer gradient(PixelType t, int w, int h, int c) {
-    Image img(w, h, c);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            for (int k = 0; k < c; ++k)
-                img.at(x, y, k) = static_cast<float>((x * 7 + y * 13 + k * 5) % 256) / 255.0f;
-    return quantize(img.view(), t);
-}
 
 Status write(const std::string& path, const PixelBuffer& px, PixelType t) {
     WriteOptions o;

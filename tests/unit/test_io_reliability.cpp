@@ -20,10 +20,13 @@
 #include "bumpkit/bumpkit.hpp"
 #include "bumpkit/content_hash.hpp"
 #include "contract.hpp"
+#include "gradient.hpp"
 #include "run.hpp"
+#include "scoped_env.hpp"
 
 namespace fs = std::filesystem;
 using namespace bumpkit;
+using test::gradient;
 
 namespace {
 
@@ -38,13 +41,11 @@ std::vector<std::string> listing(const std::string& dir) {
     return names;
 }
 
-PixelBuffer gradient(PixelType t, int w, int h, int c) {
-    Image img(w, h, c);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            for (int k = 0; k < c; ++k)
-                img.at(x, y, k) = static_cast<float>((x * 7 + y * 13 + k * 5) % 256) / 255.0f;
-    return quantize(img.view(), t);
+// An 8-bit gradient image file.
+Status write_u8(const std::string& path, int w, int h, int c) {
+    WriteOptions o;
+    o.type = PixelType::u8;
+    return write_image(path, gradient(PixelType::u8, w, h, c), o);
 }
 
 ImageFile image_file(const std::string& path, PixelType t, std::vector<PixelBuffer> images) {
@@ -54,25 +55,6 @@ ImageFile image_file(const std::string& path, PixelType t, std::vector<PixelBuff
     f.options.type = t;
     return f;
 }
-
-// Sets an environment variable for one scope.
-class ScopedEnv {
-public:
-    ScopedEnv(const char* name, const std::string& value) : name_(name) {
-        if (const char* old = std::getenv(name)) old_ = old;
-        ::setenv(name, value.c_str(), 1);
-    }
-    ~ScopedEnv() {
-        if (old_.empty())
-            ::unsetenv(name_);
-        else
-            ::setenv(name_, old_.c_str(), 1);
-    }
-
-private:
-    const char* name_;
-    std::string old_;
-};
 
 // The pid of a process that has exited and been reaped.
 pid_t dead_pid() {
@@ -104,7 +86,7 @@ TEST(IoScratch, MultiSubimageWritesNeverTouchTheTempFolder) {
         fs::create_symlink(other + "/victim.txt", stem + ".exr");
         fs::create_symlink(other + "/missing/x.tif", stem + ".tif");
     }
-    const ScopedEnv env("TMPDIR", tmp);
+    const test::ScopedEnv env("TMPDIR", tmp);
     std::vector<ImageFile> files;
     files.push_back(
         image_file(out + "/m.exr", PixelType::f16,
@@ -231,9 +213,7 @@ TEST(IoDecode, EverySampleTypeDecodesAsOiioReadImage) {
 TEST(IoInput, OneOpenPerReadAndTheContentHashOfItsBytes) {
     const std::string dir = test::temp_dir("io_one_open");
     const std::string png = dir + "/n.png", tif = dir + "/m.tif";
-    WriteOptions o;
-    o.type = PixelType::u8;
-    ASSERT_TRUE(write_image(png, gradient(PixelType::u8, 16, 16, 3), o).ok());
+    ASSERT_TRUE(write_u8(png, 16, 16, 3).ok());
     ASSERT_TRUE(write_images({image_file(tif, PixelType::u16,
                                          {gradient(PixelType::u16, 8, 8, 3),
                                           gradient(PixelType::u16, 4, 4, 3)})})
@@ -335,9 +315,7 @@ TEST(IoWrite, FifoOutputIsRefused) {
     const std::string dir = test::temp_dir("io_fifo_out");
     const std::string fifo = dir + "/o.png";
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-    WriteOptions o;
-    o.type = PixelType::u8;
-    const Status s = write_image(fifo, gradient(PixelType::u8, 4, 4, 3), o);
+    const Status s = write_u8(fifo, 4, 4, 3);
     EXPECT_EQ(s.code(), ErrorCode::output);
     EXPECT_NE(s.message().find("is a FIFO/device, not a regular file"), std::string::npos)
         << s.message();
@@ -349,7 +327,7 @@ TEST(IoWrite, FifoOutputIsRefused) {
     EXPECT_EQ(listing(dir), std::vector<std::string>{"o.png"});
     // The CLI: exit 4, one line naming the file.
     const std::string in = dir + "/h.png";
-    ASSERT_TRUE(write_image(in, gradient(PixelType::u8, 8, 8, 1), o).ok());
+    ASSERT_TRUE(write_u8(in, 8, 8, 1).ok());
     const test::RunResult r = test::run_bumpkit({"from-height", in, "-o", fifo});
     test::expect_clean_failure(r, {{4}, {"o.png", "is a FIFO/device, not a regular file"}, {}});
 }
@@ -437,9 +415,7 @@ std::string zlib_stored(const std::string& text) {
 TEST(IoInput, CompressedPngTextIsNotInflated) {
     const std::string dir = test::temp_dir("io_ztxt");
     const std::string plain = dir + "/plain.png", texts = dir + "/texts.png";
-    WriteOptions o;
-    o.type = PixelType::u8;
-    ASSERT_TRUE(write_image(plain, gradient(PixelType::u8, 8, 8, 3), o).ok());
+    ASSERT_TRUE(write_u8(plain, 8, 8, 3).ok());
     const std::string bytes = read_bytes(plain);
     const std::size_t after_ihdr = 8 + 12 + 13;
     ASSERT_EQ(bytes.substr(12, 4), "IHDR");
