@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <memory>
 
 #include "bumpkit/io.hpp"
 
@@ -22,24 +23,32 @@ namespace fs = std::filesystem;
 
 // Temporary files being written, for remove_pending_temp_files(), which may
 // run in a signal handler: a fixed table, no locks, no allocation there.
-// State 0 = free, 1 = being filled, 2 = active.
+// State 0 = free, 1 = being filled, 2 = remove `path`, 3 = restore: rename
+// `path` (the old file kept aside) back to `target`.
 struct Slot {
     std::atomic<int> state{0};
     char path[4096] = {};
+    char target[4096] = {};
 };
 Slot g_slots[64];
 
-int register_temp(const std::string& path) {
-    if (path.size() >= sizeof(Slot::path)) return -1;
+int register_slot(const std::string& path, const std::string* target) {
+    if (path.size() >= sizeof(Slot::path) || (target && target->size() >= sizeof(Slot::target)))
+        return -1;
     for (int i = 0; i < 64; ++i) {
         int expected = 0;
         if (g_slots[i].state.compare_exchange_strong(expected, 1)) {
             std::memcpy(g_slots[i].path, path.c_str(), path.size() + 1);
-            g_slots[i].state.store(2);
+            if (target) std::memcpy(g_slots[i].target, target->c_str(), target->size() + 1);
+            g_slots[i].state.store(target ? 3 : 2);
             return i;
         }
     }
     return -1;  // table full: the file is still removed on ordinary failures
+}
+
+int register_temp(const std::string& path) {
+    return register_slot(path, nullptr);
 }
 
 void unregister_temp(int slot) {
@@ -104,7 +113,13 @@ pid_t temp_file_pid(const std::string& name) {
 }  // namespace
 
 void remove_pending_temp_files() noexcept {
-    // Files first, then the private scratch folders that held them.
+    // Old files of a multi-file write back in place, then the temporary
+    // files, then the private scratch folders that held them.
+    for (Slot& s : g_slots)
+        if (s.state.load() == 3) {
+            ::rename(s.path, s.target);
+            ::unlink(s.path);  // rename does nothing when both are links to one file
+        }
     for (Slot& s : g_slots)
         if (s.state.load() == 2) ::unlink(s.path);
     for (Slot& s : g_slots)
@@ -137,6 +152,12 @@ namespace detail {
 
 PendingFile::PendingFile(const std::string& path) : slot_(register_temp(path)) {}
 PendingFile::~PendingFile() {
+    unregister_temp(slot_);
+}
+
+PendingRestore::PendingRestore(const std::string& kept, const std::string& target)
+    : slot_(register_slot(kept, &target)) {}
+PendingRestore::~PendingRestore() {
     unregister_temp(slot_);
 }
 
@@ -207,23 +228,44 @@ Status write_files_atomically(const std::vector<FileBytes>& files) {
             pending[i].backup_slot = slot;
         }
     }
+    // A signal from here on puts the old set back too: before each rename, a
+    // kept old file is registered to be renamed back, and a target that did
+    // not exist to be removed (harmless if the signal comes first).
+    std::vector<std::unique_ptr<PendingRestore>> restore(files.size());
+    std::vector<std::unique_ptr<PendingFile>> remove_new(files.size());
+    auto drop_undo = [&] {
+        restore.clear();
+        remove_new.clear();
+    };
     for (std::size_t i = 0; i < files.size(); ++i) {
+        if (files.size() > 1) {
+            if (pending[i].backup.empty()) {
+                remove_new[i] = std::make_unique<PendingFile>(files[i].path);
+            } else {
+                restore[i] = std::make_unique<PendingRestore>(pending[i].backup, files[i].path);
+                if (restore[i]->registered()) {  // it now owns the kept file
+                    unregister_temp(pending[i].backup_slot);
+                    pending[i].backup_slot = -1;
+                }
+            }
+        }
         if (::rename(pending[i].temp.c_str(), files[i].path.c_str()) != 0) {
             const int err = errno;
             for (std::size_t k = 0; k < i; ++k) {  // back to the old set
                 if (pending[k].backup.empty()) {
                     ::unlink(files[k].path.c_str());
                 } else if (::rename(pending[k].backup.c_str(), files[k].path.c_str()) == 0) {
-                    unregister_temp(pending[k].backup_slot);
                     pending[k].backup.clear();
                 }
             }
+            drop_undo();
             drop_backups();
             discard(i);
             return os_error(files[i].path, "writing failed", err);
         }
         unregister_temp(pending[i].slot);
     }
+    drop_undo();
     drop_backups();
     return {};
 }

@@ -31,6 +31,21 @@ private:
     int slot_;
 };
 
+/// Registers an old file kept aside (`kept`) for remove_pending_temp_files()
+/// to rename back over `target` while alive (a signal during a multi-file
+/// write restores the old set); the owner renames or removes it.
+class PendingRestore {
+public:
+    PendingRestore(const std::string& kept, const std::string& target);
+    ~PendingRestore();
+    PendingRestore(const PendingRestore&) = delete;
+    PendingRestore& operator=(const PendingRestore&) = delete;
+    bool registered() const noexcept { return slot_ >= 0; }
+
+private:
+    int slot_;
+};
+
 /// One file of write_files_atomically.
 struct FileBytes {
     std::string path;
@@ -44,7 +59,8 @@ struct FileBytes {
 /// files in order and only then drops the old ones. Should a rename fail
 /// (rare: the temporaries sit in the targets' folders), the old files are
 /// renamed back and the new ones removed: the targets are byte for byte what
-/// they were, and none that did not exist before is left.
+/// they were, and none that did not exist before is left. A signal during the
+/// renames (remove_pending_temp_files) restores the old set the same way.
 Status write_files_atomically(const std::vector<FileBytes>& files);
 
 }  // namespace bumpkit::detail

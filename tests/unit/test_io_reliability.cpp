@@ -310,6 +310,29 @@ TEST(IoWrite, FailedMultiFileWriteRestoresTheOldSet) {
     EXPECT_EQ(listing(dir).size(), 5u);
 }
 
+// Item 3: a signal during the renames of a multi-file write
+// (remove_pending_temp_files from the CLI's handler) puts the old files back
+// too: a replaced target gets its old bytes, one not yet replaced keeps them,
+// and no kept copy is left behind.
+TEST(IoWrite, SignalDuringMultiFileWriteRestoresTheOldFiles) {
+    const std::string dir = test::temp_dir("io_rollback_signal");
+    const std::string a = dir + "/a.png", b = dir + "/b.png";
+    write_bytes(a, "old a");
+    write_bytes(b, "old b");
+    const std::string kept_a = dir + "/.a.png.bumpkit-tmp-1-0",
+                      kept_b = dir + "/.b.png.bumpkit-tmp-1-1";
+    ASSERT_EQ(::link(a.c_str(), kept_a.c_str()), 0);
+    ASSERT_EQ(::link(b.c_str(), kept_b.c_str()), 0);
+    write_bytes(dir + "/new", "new a");
+    fs::rename(dir + "/new", a);  // a replaced, b not yet
+    const detail::PendingRestore restore_a(kept_a, a), restore_b(kept_b, b);
+    ASSERT_TRUE(restore_a.registered() && restore_b.registered());
+    remove_pending_temp_files();
+    EXPECT_EQ(read_bytes(a), "old a");
+    EXPECT_EQ(read_bytes(b), "old b");
+    EXPECT_EQ(listing(dir), (std::vector<std::string>{"a.png", "b.png"}));
+}
+
 // Item 11: renaming over a FIFO would replace it with a regular file.
 TEST(IoWrite, FifoOutputIsRefused) {
     const std::string dir = test::temp_dir("io_fifo_out");
