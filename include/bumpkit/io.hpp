@@ -124,8 +124,13 @@ struct ImageFile {
 
 /// Writes several files, all or none: every file is checked and encoded in
 /// memory first, then written to temporaries that are renamed over the
-/// targets only when all were written (see write_image). Standard output is
-/// refused. read_image reads the first subimage; read_image_subimages all.
+/// targets only when all were written (see write_image). The old targets are
+/// kept aside (hard links) until every new file is in place: a failed rename,
+/// or a signal during the renames, puts the old set back byte for byte and
+/// removes the files that did not exist before. Standard output is refused.
+/// Several subimages in one file are encoded through a scratch file in a
+/// private folder (mkdtemp) beside the target, never in the system temp
+/// folder. read_image reads the first subimage; read_image_subimages all.
 Status write_images(const std::vector<ImageFile>& files);
 
 /// Every subimage of a file (levels of a MIP file written by write_images),
