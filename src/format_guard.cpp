@@ -98,8 +98,8 @@ std::size_t drop_png_compressed_text(std::vector<unsigned char>& png) {
         bool drop = std::equal(type, type + 4, "zTXt");
         if (std::equal(type, type + 4, "iTXt")) {
             // keyword, NUL, compression flag: the flag is 1 for compressed text
-            const auto* nul = std::find(data, data + length, 0);
-            drop = nul + 1 >= data + length || nul[1] != 0;
+            const auto key = static_cast<std::size_t>(std::find(data, data + length, 0) - data);
+            drop = key + 1 >= length || data[key + 1] != 0;
         }
         if (drop) {
             ++dropped;

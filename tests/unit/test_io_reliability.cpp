@@ -5,6 +5,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/inotify.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -56,10 +57,13 @@ ImageFile image_file(const std::string& path, PixelType t, std::vector<PixelBuff
     return f;
 }
 
-// The pid of a process that has exited and been reaped.
+// The pid of a process that has exited and been reaped (spawned, not
+// forked: see tests/support/run.cpp on forking threaded processes).
 pid_t dead_pid() {
-    const pid_t child = ::fork();
-    if (child == 0) ::_exit(0);
+    pid_t child = 0;
+    char arg0[] = "true";
+    char* argv[] = {arg0, nullptr};
+    if (::posix_spawn(&child, "/bin/true", nullptr, nullptr, argv, environ) != 0) return 0;
     int status = 0;
     ::waitpid(child, &status, 0);
     return child;
@@ -358,7 +362,9 @@ TEST(IoWrite, FifoOutputIsRefused) {
 // Item 11: stale temporaries of dead processes, and nothing else.
 TEST(IoWrite, RemoveStaleTempFilesRemovesOnlyDeadProcessesTemporaries) {
     const std::string dir = test::temp_dir("io_stale");
-    const std::string dead = std::to_string(dead_pid());
+    const pid_t dead_child = dead_pid();
+    ASSERT_GT(dead_child, 0);
+    const std::string dead = std::to_string(dead_child);
     const std::string self = std::to_string(::getpid());
     const std::vector<std::string> stale = {".n.png.bumpkit-tmp-" + dead + "-0",
                                             ".m.bumpkit-tmp-1.png.bumpkit-tmp-" + dead + "-12"};
