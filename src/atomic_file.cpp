@@ -1,7 +1,9 @@
 // Atomic file replacement: temporary file, checked writes, rename.
 #include "atomic_file.hpp"
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -9,6 +11,8 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <limits>
+#include <memory>
 
 #include "bumpkit/io.hpp"
 
@@ -19,36 +23,46 @@ namespace fs = std::filesystem;
 
 // Temporary files being written, for remove_pending_temp_files(), which may
 // run in a signal handler: a fixed table, no locks, no allocation there.
-// State 0 = free, 1 = being filled, 2 = active.
+// State 0 = free, 1 = being filled, 2 = remove `path`, 3 = restore: rename
+// `path` (the old file kept aside) back to `target`.
 struct Slot {
     std::atomic<int> state{0};
     char path[4096] = {};
+    char target[4096] = {};
 };
 Slot g_slots[64];
 
-int register_temp(const std::string& path) {
-    if (path.size() >= sizeof(Slot::path)) return -1;
+int register_slot(const std::string& path, const std::string* target) {
+    if (path.size() >= sizeof(Slot::path) || (target && target->size() >= sizeof(Slot::target)))
+        return -1;
     for (int i = 0; i < 64; ++i) {
         int expected = 0;
         if (g_slots[i].state.compare_exchange_strong(expected, 1)) {
             std::memcpy(g_slots[i].path, path.c_str(), path.size() + 1);
-            g_slots[i].state.store(2);
+            if (target) std::memcpy(g_slots[i].target, target->c_str(), target->size() + 1);
+            g_slots[i].state.store(target ? 3 : 2);
             return i;
         }
     }
     return -1;  // table full: the file is still removed on ordinary failures
 }
 
+int register_temp(const std::string& path) {
+    return register_slot(path, nullptr);
+}
+
 void unregister_temp(int slot) {
     if (slot >= 0) g_slots[slot].state.store(0);
 }
+
+constexpr char kTempMark[] = ".bumpkit-tmp-";
 
 std::string temp_name_for(const fs::path& target) {
     static std::atomic<unsigned> counter{0};
     // Hidden, marked and unique per process and call; never a valid output name.
     std::string name(1, '.');  // (built with append: GCC 12 warns falsely on "." + string)
     name.append(target.filename().string());
-    name.append(".bumpkit-tmp-");
+    name.append(kTempMark);
     name.append(std::to_string(::getpid()));
     name.append("-");
     name.append(std::to_string(counter.fetch_add(1)));
@@ -75,17 +89,75 @@ int write_all(int fd, const unsigned char* p, std::size_t n) {
     return 0;
 }
 
+// The pid of a temp-file name ".<name>.bumpkit-tmp-<pid>-<n>", or 0 when the
+// name does not match that pattern exactly.
+pid_t temp_file_pid(const std::string& name) {
+    const auto mark = name.rfind(kTempMark);
+    if (name.size() < 2 || name[0] != '.' || mark == std::string::npos || mark < 2) return 0;
+    std::size_t i = mark + sizeof kTempMark - 1;
+    auto digits = [&](std::size_t& at) {
+        const std::size_t from = at;
+        while (at < name.size() && name[at] >= '0' && name[at] <= '9')
+            ++at;
+        return at > from && at - from <= 18;
+    };
+    const std::size_t pid_at = i;
+    if (!digits(i) || i >= name.size() || name[i] != '-') return 0;
+    const std::size_t pid_end = i++;
+    if (!digits(i) || i != name.size()) return 0;
+    const long long pid = std::stoll(name.substr(pid_at, pid_end - pid_at));
+    if (pid <= 0 || pid > std::numeric_limits<pid_t>::max()) return 0;
+    return static_cast<pid_t>(pid);
+}
+
 }  // namespace
 
 void remove_pending_temp_files() noexcept {
+    // Old files of a multi-file write back in place, then the temporary
+    // files, then the private scratch folders that held them.
+    for (Slot& s : g_slots)
+        if (s.state.load() == 3) {
+            ::rename(s.path, s.target);
+            ::unlink(s.path);  // rename does nothing when both are links to one file
+        }
     for (Slot& s : g_slots)
         if (s.state.load() == 2) ::unlink(s.path);
+    for (Slot& s : g_slots)
+        if (s.state.load() == 2) ::rmdir(s.path);
+}
+
+std::size_t remove_stale_temp_files(const std::string& folder) noexcept {
+    std::size_t removed = 0;
+    try {
+        DIR* dir = ::opendir(folder.empty() ? "." : folder.c_str());
+        if (dir == nullptr) return 0;
+        const int dfd = ::dirfd(dir);
+        while (const dirent* e = ::readdir(dir)) {
+            const std::string name = e->d_name;
+            const pid_t pid = temp_file_pid(name);
+            if (pid == 0 || pid == ::getpid()) continue;
+            if (::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to judge)
+            struct stat st {};
+            if (::fstatat(dfd, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(st.st_mode))
+                continue;
+            if (::unlinkat(dfd, name.c_str(), 0) == 0) ++removed;
+        }
+        ::closedir(dir);
+    } catch (...) {  // std::bad_alloc from a name: stop, report what was removed
+    }
+    return removed;
 }
 
 namespace detail {
 
 PendingFile::PendingFile(const std::string& path) : slot_(register_temp(path)) {}
 PendingFile::~PendingFile() {
+    unregister_temp(slot_);
+}
+
+PendingRestore::PendingRestore(const std::string& kept, const std::string& target)
+    : slot_(register_slot(kept, &target)) {}
+PendingRestore::~PendingRestore() {
     unregister_temp(slot_);
 }
 
@@ -98,6 +170,8 @@ Status write_files_atomically(const std::vector<FileBytes>& files) {
     struct Pending {
         std::string temp;
         int slot;
+        std::string backup;  // hard link to the old target ("" when there was none)
+        int backup_slot = -1;
     };
     std::vector<Pending> pending;
     auto discard = [&](std::size_t from) {
@@ -106,18 +180,26 @@ Status write_files_atomically(const std::vector<FileBytes>& files) {
             unregister_temp(pending[i].slot);
         }
     };
+    auto drop_backups = [&] {
+        for (Pending& p : pending) {
+            if (p.backup.empty()) continue;
+            ::unlink(p.backup.c_str());
+            unregister_temp(p.backup_slot);
+        }
+    };
     for (const FileBytes& f : files) {
         const fs::path target(f.path);
         const std::string temp = (target.parent_path() / temp_name_for(target)).string();
         const int slot = register_temp(temp);
-        const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        const int fd =
+            ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
         if (fd < 0) {
             const int err = errno;
             unregister_temp(slot);
             discard(0);
             return os_error(f.path, "cannot create a file in its folder", err);
         }
-        pending.push_back({temp, slot});
+        pending.push_back({temp, slot, {}, -1});
         int err = write_all(fd, f.bytes, f.size);
         if (::close(fd) != 0 && err == 0) err = errno;
         if (err != 0) {
@@ -125,16 +207,66 @@ Status write_files_atomically(const std::vector<FileBytes>& files) {
             return os_error(f.path, "writing failed", err);
         }
     }
+    // All or none: an old target is kept as a hard link beside it until every
+    // new file is in place, so a failed rename puts the old set back exactly.
+    if (files.size() > 1) {
+        for (std::size_t i = 0; i < files.size(); ++i) {
+            struct stat st {};
+            if (::lstat(files[i].path.c_str(), &st) != 0 || S_ISDIR(st.st_mode)) continue;
+            const fs::path target(files[i].path);
+            std::string backup = (target.parent_path() / temp_name_for(target)).string();
+            const int slot = register_temp(backup);
+            if (::link(files[i].path.c_str(), backup.c_str()) != 0) {
+                const int err = errno;
+                unregister_temp(slot);
+                drop_backups();
+                discard(0);
+                return os_error(files[i].path,
+                                "cannot keep the old file until the new set is written", err);
+            }
+            pending[i].backup = std::move(backup);
+            pending[i].backup_slot = slot;
+        }
+    }
+    // A signal from here on puts the old set back too: before each rename, a
+    // kept old file is registered to be renamed back, and a target that did
+    // not exist to be removed (harmless if the signal comes first).
+    std::vector<std::unique_ptr<PendingRestore>> restore(files.size());
+    std::vector<std::unique_ptr<PendingFile>> remove_new(files.size());
+    auto drop_undo = [&] {
+        restore.clear();
+        remove_new.clear();
+    };
     for (std::size_t i = 0; i < files.size(); ++i) {
+        if (files.size() > 1) {
+            if (pending[i].backup.empty()) {
+                remove_new[i] = std::make_unique<PendingFile>(files[i].path);
+            } else {
+                restore[i] = std::make_unique<PendingRestore>(pending[i].backup, files[i].path);
+                if (restore[i]->registered()) {  // it now owns the kept file
+                    unregister_temp(pending[i].backup_slot);
+                    pending[i].backup_slot = -1;
+                }
+            }
+        }
         if (::rename(pending[i].temp.c_str(), files[i].path.c_str()) != 0) {
             const int err = errno;
-            for (std::size_t k = 0; k < i; ++k)  // all or none
-                ::unlink(files[k].path.c_str());
+            for (std::size_t k = 0; k < i; ++k) {  // back to the old set
+                if (pending[k].backup.empty()) {
+                    ::unlink(files[k].path.c_str());
+                } else if (::rename(pending[k].backup.c_str(), files[k].path.c_str()) == 0) {
+                    pending[k].backup.clear();
+                }
+            }
+            drop_undo();
+            drop_backups();
             discard(i);
             return os_error(files[i].path, "writing failed", err);
         }
         unregister_temp(pending[i].slot);
     }
+    drop_undo();
+    drop_backups();
     return {};
 }
 

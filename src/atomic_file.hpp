@@ -17,14 +17,30 @@ namespace bumpkit::detail {
 /// temporary file is registered for remove_pending_temp_files().
 Status write_file_atomically(const std::string& path, const unsigned char* bytes, std::size_t size);
 
-/// Registers a scratch file for remove_pending_temp_files() while alive
-/// (removed by a signal or an unexpected exit); the owner removes it.
+/// Registers a scratch file, or an empty scratch folder, for
+/// remove_pending_temp_files() while alive (removed by a signal or an
+/// unexpected exit); the owner removes it.
 class PendingFile {
 public:
     explicit PendingFile(const std::string& path);
     ~PendingFile();
     PendingFile(const PendingFile&) = delete;
     PendingFile& operator=(const PendingFile&) = delete;
+
+private:
+    int slot_;
+};
+
+/// Registers an old file kept aside (`kept`) for remove_pending_temp_files()
+/// to rename back over `target` while alive (a signal during a multi-file
+/// write restores the old set); the owner renames or removes it.
+class PendingRestore {
+public:
+    PendingRestore(const std::string& kept, const std::string& target);
+    ~PendingRestore();
+    PendingRestore(const PendingRestore&) = delete;
+    PendingRestore& operator=(const PendingRestore&) = delete;
+    bool registered() const noexcept { return slot_ >= 0; }
 
 private:
     int slot_;
@@ -39,9 +55,12 @@ struct FileBytes {
 
 /// Writes several files, all or none: every file to its temporary first
 /// (any failure removes them all and leaves the targets untouched), then
-/// renames them in order. Should a rename fail (rare: the temporaries sit in
-/// the targets' folders), the files renamed before it are removed too, so no
-/// target of the set is left; targets that existed before are then lost.
+/// keeps each existing target as a hard link beside it, renames the new
+/// files in order and only then drops the old ones. Should a rename fail
+/// (rare: the temporaries sit in the targets' folders), the old files are
+/// renamed back and the new ones removed: the targets are byte for byte what
+/// they were, and none that did not exist before is left. A signal during the
+/// renames (remove_pending_temp_files) restores the old set the same way.
 Status write_files_atomically(const std::vector<FileBytes>& files);
 
 }  // namespace bumpkit::detail

@@ -8,14 +8,21 @@
 // - Integer samples read as code / max, so 8- and 16-bit inputs keep every
 //   bit; the original sample type is reported in ImageInfo::type.
 // - The first subimage and MIP level is read.
+// - Each read takes the input's bytes once, into memory: the structural checks
+//   (format_guard) and the decoder see the same bytes, so swapping the file
+//   in between changes nothing. PNG zTXt and compressed iTXt chunks are
+//   dropped before the decoder sees them (bumpkit's own metadata is tEXt).
 // - The path "-" reads standard input (PNG, EXR, TIFF or JPEG, told by their
 //   magic bytes; read once per process) or writes standard output
 //   (WriteOptions::format names the format).
 // - Writes are atomic: a temporary file in the target folder, renamed over the
 //   target only after the image was completely written. A failed write leaves
-//   no partial file and leaves an existing target untouched.
+//   no partial file and leaves an existing target untouched. A target that is
+//   a FIFO or a device is refused. Nothing is written to the system temp
+//   folder.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -53,7 +60,9 @@ struct ImageInfo {
 struct ReadOptions {
     std::uint64_t max_pixels =
         kDefaultMaxPixels;  ///< checked from the header, before any pixel is read
-    /// Refuse inputs whose estimated_memory() exceeds this many bytes (0 = no limit).
+    /// Refuse inputs whose estimated_memory() exceeds this many bytes (0 = no
+    /// limit), and files or standard input larger than this (they are read
+    /// whole into memory; with 0, larger than half the physical memory).
     std::uint64_t max_memory = 0;
 };
 
@@ -115,8 +124,13 @@ struct ImageFile {
 
 /// Writes several files, all or none: every file is checked and encoded in
 /// memory first, then written to temporaries that are renamed over the
-/// targets only when all were written (see write_image). Standard output is
-/// refused. read_image reads the first subimage; read_image_subimages all.
+/// targets only when all were written (see write_image). The old targets are
+/// kept aside (hard links) until every new file is in place: a failed rename,
+/// or a signal during the renames, puts the old set back byte for byte and
+/// removes the files that did not exist before. Standard output is refused.
+/// Several subimages in one file are encoded through a scratch file in a
+/// private folder (mkdtemp) beside the target, never in the system temp
+/// folder. read_image reads the first subimage; read_image_subimages all.
 Status write_images(const std::vector<ImageFile>& files);
 
 /// Every subimage of a file (levels of a MIP file written by write_images),
@@ -139,6 +153,13 @@ Status write_file(const std::string& path, const std::string& bytes,
 /// to call from a signal handler or an exit handler (no locks, no
 /// allocation): the CLI calls it on SIGINT/SIGTERM and on unexpected exits.
 void remove_pending_temp_files() noexcept;
+
+/// Removes the temporary files that writes of processes no longer running
+/// left in `folder` (not its subfolders): regular files named exactly
+/// ".<name>.bumpkit-tmp-<pid>-<n>" whose <pid> is no live process
+/// (kill(pid, 0) fails with ESRCH). Never touches this process's or another
+/// live process's temporaries, nor any other file. Returns how many it removed.
+std::size_t remove_stale_temp_files(const std::string& folder) noexcept;
 
 /// True when both paths name the same existing file, or the same path.
 bool same_file(const std::string& a, const std::string& b);
