@@ -20,10 +20,6 @@ Status Stage::load(StageData& d) {
     auto loaded = read_image(input, common.read);
     if (!loaded) return loaded.status();
     d.info = loaded.value().info;
-    if (d.info.content_hash == 0 && input != "-") {
-        auto h = hash_file(input);
-        if (h) d.info.content_hash = h.value();
-    }
     d.payload = Samples{std::move(loaded.value().pixels)};
     d.origin = input;
     return {};

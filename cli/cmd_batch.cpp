@@ -10,6 +10,7 @@
 // batch_report.cpp; this file joins them to the command line.
 #include <filesystem>
 #include <iostream>
+#include <set>
 
 #include "batch_plan.hpp"
 #include "batch_report.hpp"
@@ -171,6 +172,19 @@ int run(BatchArgs& a, const std::vector<std::vector<std::string>>& segments) {
         if (a.dry_run) return 0;
     }
 
+    // Temporary files that killed runs left in the folders this batch writes
+    // (their processes are gone) are removed, so they do not pile up.
+    {
+        std::set<std::string> folders;
+        for (const Entry& e : entries)
+            folders.insert(fs::path(e.output).parent_path().string());
+        std::size_t stale = 0;
+        for (const std::string& dir : folders)
+            stale += remove_stale_temp_files(dir.empty() ? "." : dir);
+        if (stale && !a.quiet)
+            std::cerr << "bumpkit: batch: removed " << stale
+                      << " temporary files left by runs that were killed\n";
+    }
     const int cores = resolve_threads(0);
     const int jobs = std::max(1, a.jobs > 0 ? a.jobs : cores);
     SchedulerOptions sched;

@@ -370,6 +370,14 @@ TEST(CliHostile, KilledWhileWritingLeavesThePreviousOutputIntact) {
     EXPECT_EQ(again.exit_code, 0) << again.err;
     EXPECT_EQ(read_bytes(out), previous) << "deterministic: the same bytes again";
     EXPECT_EQ(temp_files(dir), leftovers);
+    // A batch that writes into the folder removes the dead run's leftover.
+    const auto clean =
+        run_bumpkit({"batch", out, "--out", dir + "/{stem}_x.png", "--", "from-height"});
+    EXPECT_EQ(clean.exit_code, 0) << clean.err;
+    EXPECT_NE(clean.err.find("removed 1 temporary files left by runs that were killed"),
+              std::string::npos)
+        << clean.err;
+    EXPECT_TRUE(temp_files(dir).empty());
 }
 
 // The harness itself: a run past its deadline is killed and named, so a hang
