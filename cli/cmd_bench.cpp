@@ -195,7 +195,7 @@ void add_bench(Registry& r) {
     sub->add_option("--corpus-map", a->corpus_maps,
                     "A normal map to add to the corpus (repeatable)");
     sub->add_option("--corpus-size", a->size, "Size of the synthetic corpus maps")
-        ->check(CLI::Range(16, 4096))
+        ->check(Range(16, 4096))
         ->capture_default_str();
     sub->add_option("--scenes", a->scenes,
                     "With --corpus: plane-dir, plane-point, sphere-dir, sphere-point (default all)")
@@ -212,7 +212,7 @@ void add_bench(Registry& r) {
                     "Polar map angle bits: 8, 10, 12, 16, float (default 8,12,16,float)")
         ->delimiter(',');
     sub->add_option("--repetitions", a->repetitions, "Timed repetitions per configuration")
-        ->check(CLI::Range(1, 1000))
+        ->check(Range(1, 1000))
         ->capture_default_str();
     sub->add_flag("--all-rows", a->all_rows, "Also print the per-map rows");
     sub->add_option("--json", a->json, "Write every row as JSON");

@@ -21,6 +21,9 @@ public:
     PixelType type = PixelType::u16;
 
     const char* name() const override { return "blend"; }
+    // Peak RSS over start-up at 2048x2048 RGB 16-bit: 401 MiB, 2.1 x the
+    // reader's estimate for the base (the detail is read and decoded too).
+    Status load(StageData& d) override { return load_with_estimate(*this, d, 2.25); }
 
     std::string parameters() const override {
         return "mode=" + std::string(to_string(options.mode)) +
@@ -88,7 +91,7 @@ void add_blend(Registry& r) {
              "2012)");
     sub->add_option("--detail-strength", stage->options.detail_strength,
                     "Scale of the detail's slopes: 0 = base only, 1 = as it is (default 1)")
-        ->check(CLI::Range(0.0, kMaxDetailStrength));
+        ->check(Range(0.0, kMaxDetailStrength));
     add_enum(sub, "--y", stage->y, "Green convention of the maps");
     add_optional_enum(sub, "--detail-y", stage->detail_y,
                       "Green convention of the detail when it differs from the base's");

@@ -115,6 +115,9 @@ public:
     CompareArgs args;
 
     const char* name() const override { return "compare"; }
+    // Peak RSS over start-up at 2048x2048 RGB 16-bit: 216 MiB, 1.1 x the
+    // reader's estimate for A (B is read and decoded too).
+    Status load(StageData& d) override { return load_with_estimate(*this, d, 1.5); }
     std::string parameters() const override { return "as=" + std::string(to_string(args.as)); }
     bool writes_output() const override { return false; }
     std::vector<std::string> extra_inputs() const override { return {args.b}; }
@@ -166,13 +169,13 @@ void add_compare(Registry& r) {
     sub->add_option_function<double>(
            "--tolerance", [args](double v) { args->tolerance = v; },
            "Largest error that passes: degrees (normals) or 8-bit levels (image)")
-        ->check(CLI::Range(0.0, 1e9));
+        ->check(Range(0.0, 1e9));
     sub->add_option("--heatmap", args->heatmap,
                     "Per-texel error image (.exr: the values; else 8-bit, 255 at the scale)");
     sub->add_option_function<double>(
            "--heatmap-scale", [args](double v) { args->heatmap_scale = v; },
            "Error drawn white in an 8-bit heatmap (default: the tolerance, else the maximum)")
-        ->check(CLI::Range(0.0, 1e9));
+        ->check(Range(0.0, 1e9));
     sub->add_option("--json", args->json, "Write the statistics as JSON");
     add_common_options(sub, stage->common);
     sub->callback([stage, &r] { r.stage = std::make_unique<CompareStage>(*stage); });

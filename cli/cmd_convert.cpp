@@ -32,8 +32,13 @@ public:
     PixelBuffer stored;
     ConvertReport report_;
     PolarReport polar_report;
+    StoreClamp clamped_;  // of the written file (half/float, --keep-length)
 
     const char* name() const override { return "convert"; }
+    // Peak RSS over start-up at 2048x2048 RGB 16-bit: 305 MiB, 1.6 x the
+    // reader's estimate (the decoded normals, the stored buffer and its
+    // decoded copy for later stages).
+    Status load(StageData& d) override { return load_with_estimate(*this, d, 1.75); }
 
     std::string parameters() const override {
         std::string p = "from=" + std::string(to_string(from.encoding)) +
@@ -95,6 +100,7 @@ public:
         auto r = convert_normals(d.image.view(), alpha.view(), o, &report_);
         if (!r) return Status::error(r.status().code(), name(), d.origin, r.status().cause());
         stored = std::move(r).value();
+        clamped_ = clamp_to_storable(stored);  // --keep-length lengths beyond half's range
         // Later stages see what a reader of the output gets: the stored codes,
         // decoded (without the swizzle, which only moves channels).
         NormalLayout back = o.to;
@@ -120,6 +126,7 @@ public:
                ", \"fallback_zero\": " + std::to_string(r.zero) +
                ", \"fallback_nonfinite\": " + std::to_string(r.nonfinite) +
                ", \"below_horizon\": " + std::to_string(r.below_horizon) +
+               ", \"clamped_to_largest\": " + std::to_string(clamped_.clamped) +
                ", \"max_deg\": " + number(r.error.max_deg) +
                ", \"mean_deg\": " + number(r.error.mean_deg) +
                ", \"p99_deg\": " + number(r.error.p99_deg) + "}\n";
@@ -157,7 +164,8 @@ public:
                " NaN/Inf stored as +Z, " + std::to_string(r.below_horizon) +
                " below the horizon moved to it\nstorage error: max " + number(r.error.max_deg) +
                " deg, mean " + number(r.error.mean_deg) + " deg, p99 " + number(r.error.p99_deg) +
-               " deg over " + std::to_string(r.error.texels) + " texels";
+               " deg over " + std::to_string(r.error.texels) + " texels" +
+               stored_note(clamped_, type);
     }
 };
 

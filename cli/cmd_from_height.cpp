@@ -1,4 +1,7 @@
 // bumpkit from-height IN -o OUT: height map -> normal map (a chainable stage).
+#include <algorithm>
+#include <cfloat>
+
 #include "stage.hpp"
 
 namespace bumpkit::cli {
@@ -9,7 +12,7 @@ public:
     HeightToNormalOptions options;
     std::optional<double> strength, texel_strength;
     std::optional<PixelType> depth;
-    std::optional<float> nan_as;
+    std::optional<double> nan_as;  // any finite double; stored as float, clamped to FLT_MAX
     int compression = -1;
 
     const char* name() const override { return "from-height"; }
@@ -18,7 +21,8 @@ public:
         HeightToNormalOptions o = options;
         if (strength) o.strength = *strength;
         o.texel_strength = texel_strength;
-        o.nan_as = nan_as;
+        if (nan_as)
+            o.nan_as = static_cast<float>(std::clamp(*nan_as, -double{FLT_MAX}, double{FLT_MAX}));
         o.exec = common.exec;
         return o;
     }
@@ -29,6 +33,10 @@ public:
         if (d.kind != StageData::Kind::image)
             return Status::error(ErrorCode::usage, name(), "",
                                  std::string("needs a height map, not ") + kind_name(d.kind));
+        if (options.keep_alpha && !output.empty() &&
+            !format_stores_alpha(output_format_path(output, common.format)))
+            return Status::error(ErrorCode::usage, "--keep-alpha", output,
+                                 "this format (JPEG) stores no alpha channel");
         // Downstream stages get float normals in the Y-up frame; this stage's
         // own output is encoded from the heights with its --y (fused kernel).
         HeightToNormalOptions up = resolved();
@@ -77,10 +85,10 @@ void add_from_height(Registry& r) {
                                      "Height range (0..1) divided by the width the texture covers; "
                                      "resolution independent (default " +
                                          std::to_string(kDefaultStrength) + ")")
-                         ->check(CLI::Range(0.0, kMaxStrength));
+                         ->check(Range(0.0, kMaxStrength));
     sub->add_option("--texel-strength", stage->texel_strength,
                     "Gain per texel, as other tools define strength (overrides --strength)")
-        ->check(CLI::Range(0.0, kMaxStrength))
+        ->check(Range(0.0, kMaxStrength))
         ->excludes(strength);
     add_enum(sub, "--edge", o.edge, "Samples outside the image");
     add_enum(sub, "--y", o.y, "Green channel: up = OpenGL, down = DirectX");
@@ -90,9 +98,10 @@ void add_from_height(Registry& r) {
     add_optional_enum(sub, "--depth", stage->depth,
                       "Output samples; default: the input's depth where the format stores it");
     sub->add_option("--nan-as", stage->nan_as,
-                    "Replace NaN/Inf heights by this value (default: error)");
+                    "Replace NaN/Inf heights by this value (default: error)")
+        ->check(finite_number());
     sub->add_option("--compression", stage->compression, "PNG zlib level / TIFF zip level (0-9)")
-        ->check(CLI::Range(0, 9));
+        ->check(Range(0, 9));
     sub->callback([stage, &r] { r.stage = std::make_unique<FromHeightStage>(*stage); });
 }
 

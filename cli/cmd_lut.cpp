@@ -77,7 +77,7 @@ void add_lut(Registry& r) {
     sub->add_option("-o,--output", args->output, "Table to write (.exr, .bin, .h, .json)")
         ->required();
     sub->add_option("--size", args->size, "Entries over a full turn (a power of two)")
-        ->check(CLI::Range(kMinLutSize, kMaxLutSize))
+        ->check(Range(kMinLutSize, kMaxLutSize))
         ->capture_default_str();
     add_enum(sub, "--interp", args->interp, "How the consumer reads between entries");
     sub->add_option_function<std::string>(
@@ -86,7 +86,7 @@ void add_lut(Registry& r) {
         ->type_name("FORMAT")
         ->check(CLI::IsMember({"exr", "bin", "c", "json"}));
     sub->add_option("--shininess", args->shininess, "Exponent for the reported specular error")
-        ->check(CLI::Range(1.0, 100000.0))
+        ->check(Range(1.0, 100000.0))
         ->capture_default_str();
     sub->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
     sub->callback([args, &r] { r.action = [args] { return run_lut(*args); }; });

@@ -73,6 +73,11 @@ public:
     MipChain chain;
 
     const char* name() const override { return "mip"; }
+    // Peak RSS over start-up at 2048x2048 RGB 16-bit: 241 MiB (box and
+    // Kaiser), 265 MiB with --gloss: 1.25 and 1.4 x the reader's estimate.
+    Status load(StageData& d) override {
+        return load_with_estimate(*this, d, gloss.empty() ? 1.5 : 1.75);
+    }
 
     std::string parameters() const override {
         std::string p = "filter=" + std::string(to_string(options.filter)) +
@@ -215,19 +220,19 @@ void add_mip(Registry& r) {
     add_enum(sub, "--layout", stage->layout, "One multi-subimage file or one file per level");
     sub->add_option("--levels", stage->options.levels,
                     "Levels to write, the input included (default 0: down to 1x1)")
-        ->check(CLI::Range(0, 32));
+        ->check(Range(0, 32));
     sub->add_option("--kaiser-width", stage->options.kaiser_width,
                     "Kaiser radius in output texels (default 3)")
-        ->check(CLI::Range(0.5, 8.0));
+        ->check(Range(0.5, 8.0));
     sub->add_option("--kaiser-alpha", stage->options.kaiser_alpha,
                     "Kaiser window parameter (default 4)")
-        ->check(CLI::Range(0.0, 64.0));
+        ->check(Range(0.0, 64.0));
     sub->add_option("--gloss", stage->gloss,
                     "Also write the Toksvig factor |Na| / (|Na| + s (1 - |Na|)) per level, in "
                     "the same layout");
     sub->add_option("--shininess", stage->shininess,
                     "Base specular power s of the Toksvig factor (default 32)")
-        ->check(CLI::Range(0.0, 1e6));
+        ->check(Range(0.0, 1e6));
     sub->add_flag("--length-in-alpha", stage->length_in_alpha,
                   "Store |Na| (the lost length) in the alpha channel of each level");
     add_enum(sub, "--y", stage->decode.y, "Green convention of the input normal map");

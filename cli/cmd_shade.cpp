@@ -111,6 +111,12 @@ public:
             gloss_img = std::move(g.value().pixels);  // data: never colour-converted
             in.gloss = &gloss_img;
         }
+        if (Status s = check_render_size(
+                d.kind == StageData::Kind::polar ? d.polar.angles.width() : d.image.width(),
+                d.kind == StageData::Kind::polar ? d.polar.angles.height() : d.image.height(), 3,
+                d.origin);
+            !s)
+            return s;
         ShadeOptions o = options;
         o.exec = common.exec;
         Image rendered;
@@ -121,6 +127,45 @@ public:
         d.image = std::move(rendered);
         d.kind = StageData::Kind::shaded;
         return {};
+    }
+
+    // Working set measured at 2048x2048 (docs/reliability.md): the input's
+    // estimate plus about 50 bytes per output texel (linear RGBA, geometry,
+    // resampled albedo/gloss, the encoded output): 64 are counted.
+    static constexpr std::uint64_t kBytesPerOutputTexel = 64;
+
+    // The render's size (--size, else the map's for plane, else 512x512) and
+    // memory against --max-pixels and --max-memory, before anything of that
+    // size is allocated: an oversized --size is a usage error.
+    Status check_render_size(int map_w, int map_h, int channels, const std::string& file) const {
+        const ShadeScene& s = scene.scene;
+        const bool plane = s.geometry == Geometry::plane;
+        const int w = s.width > 0 ? s.width : (plane ? map_w : 512);
+        const int h = s.height > 0 ? s.height : (plane ? map_h : 512);
+        const std::uint64_t bytes =
+            stage_memory_estimate(map_w, map_h, channels, 1.0) +
+            static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) * kBytesPerOutputTexel;
+        if (Status st = check_made_size("--size", w, h, bytes, common.read); !st)
+            return s.width > 0 ? st
+                               : Status::error(ErrorCode::input, "read", file,
+                                               std::to_string(map_w) + "x" + std::to_string(map_h) +
+                                                   " " + st.cause());
+        return {};
+    }
+
+    // The whole estimate is checked from the header, before the map is read.
+    Status load(StageData& d) override {
+        if (Status s = build_scene(scene); !s) return s;
+        if (input != "-") {
+            ReadOptions header = common.read;
+            header.max_memory = 0;
+            if (auto info = read_image_info(input, header); info)
+                if (Status s = check_render_size(info.value().width, info.value().height,
+                                                 info.value().channels, input);
+                    !s)
+                    return s;
+        }
+        return Stage::load(d);
     }
 
     // The output's sample type and colour space (checked before rendering).
@@ -148,13 +193,14 @@ public:
             return s;
         if (type == PixelType::f16)
             out.reset(PixelType::f16, out.width(), out.height(), out.channels());
+        const StoreClamp clamped = clamp_to_storable(out);  // no Inf/NaN into the file
         WriteOptions w = stage_write_options(*this, d, type);
         w.metadata.emplace_back("oiio:ColorSpace", out_space);
         w.format = common.format.empty() ? "png" : common.format;
         if (Status s = write_image(output, out, w); !s) return s;
         return "bumpkit: shade: wrote " + output + " (" + std::to_string(plan_.width) + "x" +
                std::to_string(plan_.height) + ", " + depth_label(w.type) + " " + out_space +
-               ", method " + std::string(to_string(plan_.method)) + ")";
+               ", method " + std::string(to_string(plan_.method)) + clamp_note(clamped, type) + ")";
     }
 };
 
@@ -184,12 +230,12 @@ void add_shade(Registry& r) {
         ->check(CLI::IsMember({"8", "16", "half", "float"}));
     add_enum(sub, "--method", a->options.method, "Tangent-space transform");
     sub->add_option("--lut-size", a->options.lut_size, "polar-lut: table entries (power of two)")
-        ->check(CLI::Range(kMinLutSize, kMaxLutSize))
+        ->check(Range(kMinLutSize, kMaxLutSize))
         ->capture_default_str();
     add_enum(sub, "--lut-interp", a->options.lut_interp, "polar-lut: table lookup");
     sub->add_option("--tolerance", a->options.tolerance_levels,
                     "auto: allowed error vs reference, 8-bit levels")
-        ->check(CLI::Range(0.0, 255.0))
+        ->check(Range(0.0, 255.0))
         ->capture_default_str();
     sub->add_option("--auto-table", a->options.auto_table,
                     "auto: measurements from `bumpkit bench --save` (default: the built-in table)");

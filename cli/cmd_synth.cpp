@@ -29,7 +29,17 @@ public:
     Status load(StageData& d) override {
         if (!input.empty())
             return Status::error(ErrorCode::usage, name(), input, "synth takes no input file");
-        d.image = synth_height(resolved());
+        // The size options make the image: refused (usage) past --max-pixels
+        // or --max-memory before it is allocated. Peak RSS over start-up at
+        // 2048x2048: 21 MiB (16-bit PNG), 56 MiB (float EXR); the estimate is
+        // the reader's for one channel (160 MiB).
+        const SynthOptions o = resolved();
+        if (Status s =
+                check_made_size(size > 0 ? "--size" : "--width x --height", o.width, o.height,
+                                stage_memory_estimate(o.width, o.height, 1, 1.0), common.read);
+            !s)
+            return s;
+        d.image = synth_height(o);
         d.kind = StageData::Kind::image;
         d.info.width = d.image.width();
         d.info.height = d.image.height();
@@ -68,13 +78,12 @@ void add_synth(Registry& r) {
     add_stage_io(sub, *stage, "Height map to write");
     add_enum(sub, "--pattern", stage->options.pattern, "Height pattern");
     sub->add_option("--width", stage->options.width, "Width in texels")
-        ->check(CLI::Range(1, 65536))
+        ->check(Range(1, 65536))
         ->capture_default_str();
     sub->add_option("--height", stage->options.height, "Height in texels")
-        ->check(CLI::Range(1, 65536))
+        ->check(Range(1, 65536))
         ->capture_default_str();
-    sub->add_option("--size", stage->size, "Width and height in texels")
-        ->check(CLI::Range(1, 65536));
+    sub->add_option("--size", stage->size, "Width and height in texels")->check(Range(1, 65536));
     sub->add_option("--seed", stage->options.seed, "Random seed")->capture_default_str();
     add_enum(sub, "--depth", stage->depth, "Stored samples");
     sub->callback([stage, &r] { r.stage = std::make_unique<SynthStage>(*stage); });

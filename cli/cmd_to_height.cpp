@@ -15,8 +15,12 @@ public:
     std::optional<PixelType> depth;
     std::string json;
     NormalToHeightReport report_;
+    StoreClamp clamped_;  // of the written file (half/float)
 
     const char* name() const override { return "to-height"; }
+    // Peak RSS over start-up at 2048x2048 RGB 16-bit: 173 MiB, 0.9 x the
+    // reader's estimate (FFTW plans and the DCT buffers): 1.25 leaves room.
+    Status load(StageData& d) override { return load_with_estimate(*this, d, 1.25); }
 
     NormalToHeightOptions resolved() const {
         NormalToHeightOptions o = options;
@@ -69,7 +73,8 @@ public:
                ", \"residual_relative\": " + number(r.residual_relative) +
                ", \"raw_range\": " + number(r.raw_range) +
                ", \"clamped_nz\": " + std::to_string(r.clamped_nz) +
-               ", \"flat_fallback\": " + std::to_string(r.flat_fallback) + "}\n";
+               ", \"flat_fallback\": " + std::to_string(r.flat_fallback) +
+               ", \"clamped_to_largest\": " + std::to_string(clamped_.clamped) + "}\n";
     }
 
     Result<std::string> write(const StageData& d) override {
@@ -77,7 +82,9 @@ public:
         if (!type) return type.status();
         WriteOptions w = stage_write_options(*this, d, type.value());
         w.format = common.format.empty() ? "png" : common.format;
-        if (Status s = write_image(output, quantize(d.image.view(), type.value()), w); !s) return s;
+        PixelBuffer stored = quantize(d.image.view(), type.value());
+        clamped_ = clamp_to_storable(stored);  // raw heights beyond half's range
+        if (Status s = write_image(output, stored, w); !s) return s;
         if (Status s = write_report(json, report_json(d), output, {d.origin}); !s) return s;
         const NormalToHeightReport& r = report_;
         return "bumpkit: to-height: wrote " + output + " (" + std::to_string(d.image.width()) +
@@ -86,7 +93,8 @@ public:
                number(r.residual_rms) + " height/texel (" + number(r.residual_relative) +
                " of the slopes' rms); raw height range " + number(r.raw_range) +
                "\nclamped n_z: " + std::to_string(r.clamped_nz) +
-               " texels; zero/NaN normals read as flat: " + std::to_string(r.flat_fallback);
+               " texels; zero/NaN normals read as flat: " + std::to_string(r.flat_fallback) +
+               stored_note(clamped_, w.type);
     }
 };
 
@@ -107,10 +115,10 @@ void add_to_height(Registry& r) {
                         "from-height's --strength the map was made with: height range (0..1) / "
                         "texture width (default " +
                             std::to_string(kDefaultStrength) + ")")
-            ->check(CLI::Range(0.0, kMaxStrength));
+            ->check(Range(0.0, kMaxStrength));
     sub->add_option("--texel-strength", stage->texel_strength,
                     "from-height's --texel-strength: gain per texel (overrides --strength)")
-        ->check(CLI::Range(0.0, kMaxStrength))
+        ->check(Range(0.0, kMaxStrength))
         ->excludes(strength);
     add_enum(sub, "--edge", o.edge, "wrap: periodic (tileable) solve; clamp, mirror: Neumann");
     add_enum(sub, "--range", o.range, "normalize: heights 0..1; raw: from-height's height units");

@@ -1,9 +1,14 @@
 #include "common.hpp"
 
+#include "stage.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -16,7 +21,8 @@ int report(const Status& status) {
 
 namespace {
 bool g_messages_to_stderr = false;
-}
+bool g_report_to_stdout = false;  // a --json - report claimed standard output
+}  // namespace
 
 void set_messages_to_stderr(bool on) {
     g_messages_to_stderr = on;
@@ -27,22 +33,52 @@ void inform(bool quiet, const std::string& line) {
     (g_messages_to_stderr ? std::cerr : std::cout) << line << '\n';
 }
 
+CLI::Validator finite_number() {
+    return CLI::Validator(
+        [](std::string& s) -> std::string {
+            double v = 0;
+            if (!CLI::detail::lexical_cast(s, v)) return "'" + s + "' is not a number";
+            return std::isfinite(v) ? std::string() : "'" + s + "' is not a finite number";
+        },
+        "FINITE");
+}
+
+std::string source_date_epoch_error() {
+    const char* epoch = std::getenv("SOURCE_DATE_EPOCH");
+    if (epoch == nullptr || *epoch == '\0') return {};
+    constexpr long long kMax = 253402300799LL;  // 9999-12-31T23:59:59Z
+    char* end = nullptr;
+    errno = 0;
+    const long long seconds = std::strtoll(epoch, &end, 10);
+    const bool digits = epoch[0] >= '0' && epoch[0] <= '9';
+    if (!digits || end == epoch || *end != '\0' || errno == ERANGE || seconds < 0 || seconds > kMax)
+        return "SOURCE_DATE_EPOCH='" + std::string(epoch) +
+               "' is not a number of seconds from 0 to 253402300799 (9999-12-31T23:59:59Z)";
+    return {};
+}
+
 void add_common_options(CLI::App* app, CommonOptions& o) {
+    // Outputs are stamped from SOURCE_DATE_EPOCH: an invalid value is an
+    // error (the reproducible-builds convention), refused before any work.
+    app->parse_complete_callback([] {
+        if (const std::string e = source_date_epoch_error(); !e.empty())
+            throw CLI::ValidationError("SOURCE_DATE_EPOCH", e);
+    });
     app->add_option("--threads", o.exec.threads,
                     "Worker threads (0 = all cores; output is identical for any count)")
-        ->check(CLI::Range(0, 1024))
+        ->check(Range(0, 1024))
         ->capture_default_str();
     add_enum(app, "--simd", o.exec.simd, "Instruction set: auto uses AVX2 where the CPU has it");
     app->add_option("--max-pixels", o.read.max_pixels,
                     "Refuse inputs larger than this many pixels (checked from the header)")
-        ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 40))
+        ->check(Range(std::uint64_t{1}, std::uint64_t{1} << 40))
         ->capture_default_str();
     app->add_option_function<double>(
            "--max-memory",
            [&o](double mib) { o.read.max_memory = static_cast<std::uint64_t>(mib * 1048576.0); },
            "Refuse inputs needing more MiB than this, estimated from the header (default: half the "
            "RAM)")
-        ->check(CLI::Range(1.0, 1e9));
+        ->check(Range(1.0, 1e9));
     if (o.read.max_memory == 0) {
         const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
         if (pages > 0 && page > 0)
@@ -50,6 +86,66 @@ void add_common_options(CLI::App* app, CommonOptions& o) {
                 static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page) / 2;
     }
     app->add_flag("-q,--quiet", o.quiet, "Print nothing on success");
+}
+
+std::uint64_t stage_memory_estimate(int width, int height, int channels, double factor) {
+    return static_cast<std::uint64_t>(
+        static_cast<double>(estimated_memory(width, height, channels)) * std::max(factor, 1.0));
+}
+
+Status check_memory_estimate(const std::string& what, const std::string& path, int width,
+                             int height, int channels, double factor, const ReadOptions& read) {
+    const std::uint64_t need = stage_memory_estimate(width, height, channels, factor);
+    if (read.max_memory == 0 || need <= read.max_memory) return {};
+    return Status::error(ErrorCode::input, what, path,
+                         std::to_string(width) + "x" + std::to_string(height) + " needs about " +
+                             std::to_string(need >> 20) + " MiB, over --max-memory " +
+                             std::to_string(read.max_memory >> 20) + " MiB");
+}
+
+Status load_with_estimate(Stage& stage, StageData& d, double factor) {
+    if (stage.input != "-") {
+        ReadOptions header = stage.common.read;
+        header.max_memory = 0;  // checked here with the stage's own estimate
+        if (auto info = read_image_info(stage.input, header); info)
+            if (Status s = check_memory_estimate("read", stage.input, info.value().width,
+                                                 info.value().height, info.value().channels, factor,
+                                                 stage.common.read);
+                !s)
+                return s;
+        // a header that cannot be read is reported by the load itself
+    }
+    return stage.Stage::load(d);
+}
+
+Status check_made_size(const std::string& option, int width, int height, std::uint64_t bytes,
+                       const ReadOptions& read) {
+    const auto pixels = static_cast<std::uint64_t>(std::max(width, 0)) *
+                        static_cast<std::uint64_t>(std::max(height, 0));
+    const std::string size = std::to_string(width) + "x" + std::to_string(height);
+    if (pixels > read.max_pixels)
+        return Status::error(ErrorCode::usage, option + " " + size, "",
+                             "exceeds --max-pixels " + std::to_string(read.max_pixels));
+    if (read.max_memory > 0 && bytes > read.max_memory)
+        return Status::error(ErrorCode::usage, option + " " + size, "",
+                             "needs about " + std::to_string(bytes >> 20) +
+                                 " MiB, over --max-memory " +
+                                 std::to_string(read.max_memory >> 20) + " MiB");
+    return {};
+}
+
+std::string clamp_note(const StoreClamp& c, PixelType type) {
+    std::string s;
+    if (c.clamped > 0)
+        s += ", " + std::to_string(c.clamped) + " texels clamped to the largest " +
+             (type == PixelType::f16 ? "half" : "float") + " value";
+    if (c.nan > 0) s += ", " + std::to_string(c.nan) + " NaN texels stored as 0";
+    return s;
+}
+
+std::string stored_note(const StoreClamp& c, PixelType type) {
+    const std::string s = clamp_note(c, type);
+    return s.empty() ? s : "\nstored:" + s.substr(1);
 }
 
 Result<PixelType> resolve_output_type(std::optional<PixelType> requested, PixelType input,
@@ -67,6 +163,13 @@ Result<PixelType> resolve_output_type(std::optional<PixelType> requested, PixelT
                              path, "this format stores only " + can);
     }
     return *requested;
+}
+
+bool format_stores_alpha(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& ch : ext)
+        ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return ext != ".jpg" && ext != ".jpeg" && ext != ".jpe" && ext != ".jfif";
 }
 
 std::vector<std::pair<std::string, std::string>> provenance(const std::string& subcommand,
@@ -95,6 +198,17 @@ Result<Image> read_normals(const std::string& path, const ReadOptions& read,
 Status check_report_path(const std::string& report, const std::string& output,
                          const std::vector<std::string>& inputs) {
     if (report.empty()) return {};
+    if (report == "-") {
+        if (output == "-")
+            return Status::error(ErrorCode::usage, "--json -", "",
+                                 "the image output is standard output too (-o -)");
+        if (g_report_to_stdout || g_messages_to_stderr)
+            return Status::error(ErrorCode::usage, "--json -", "",
+                                 "another output already goes to standard output");
+        g_report_to_stdout = true;
+        set_messages_to_stderr(true);  // nothing but the report on stdout
+        return {};
+    }
     if (same_file(report, output))
         return Status::error(ErrorCode::usage, "--json", report, "is also the output image");
     for (const std::string& in : inputs)
@@ -114,6 +228,13 @@ Status check_report_path(const std::string& report, const std::string& output,
 Status write_report(const std::string& report, const std::string& text, const std::string& output,
                     const std::vector<std::string>& inputs) {
     if (report.empty()) return {};
+    if (report == "-") {
+        std::cout << text << std::flush;
+        if (std::cout) return {};
+        std::error_code ec;
+        std::filesystem::remove(output, ec);
+        return Status::error(ErrorCode::output, "write", "-", "cannot write standard output");
+    }
     Status s = write_file(report, text, inputs);
     if (!s) {
         std::error_code ec;

@@ -4,10 +4,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -20,6 +23,7 @@ namespace bumpkit::cli {
 using Action = std::function<int()>;
 
 class Stage;
+struct StageData;
 
 /// Registers every subcommand. A chainable subcommand sets `stage` when
 /// selected; a standalone one (lut, bench) sets `action`.
@@ -97,6 +101,29 @@ CLI::Validator parsed_as(Parse parse, const std::string& form) {
         form);
 }
 
+/// A value that must be a finite number (NaN and Inf refused), for floating
+/// options without a range.
+CLI::Validator finite_number();
+
+/// CLI::Range, and for floating bounds also refusing NaN and Inf: CLI::Range
+/// lets NaN through, since every comparison with NaN is false. Every ranged
+/// option of the CLI uses this one.
+class Range : public CLI::Validator {
+public:
+    template <class T>
+    Range(T lo, T hi) : CLI::Validator(CLI::Range(lo, hi)) {
+        if constexpr (std::is_floating_point_v<T>) {
+            auto inner = func_;
+            func_ = [inner](std::string& s) -> std::string {
+                double v = 0;
+                if (CLI::detail::lexical_cast(s, v) && !std::isfinite(v))
+                    return "'" + s + "' is not a finite number";
+                return inner(s);
+            };
+        }
+    }
+};
+
 /// --threads, --simd, --max-pixels, --quiet: the options every file-processing
 /// subcommand takes.
 struct CommonOptions {
@@ -107,10 +134,47 @@ struct CommonOptions {
 };
 void add_common_options(CLI::App* app, CommonOptions& o);
 
+/// The memory a subcommand needs for an image of this size: the reader's
+/// estimated_memory() times the subcommand's measured working-set multiple
+/// (`factor`, >= 1), in bytes.
+std::uint64_t stage_memory_estimate(int width, int height, int channels, double factor);
+
+/// Refuses (ErrorCode::input, naming `path`) an input whose
+/// stage_memory_estimate exceeds read.max_memory.
+Status check_memory_estimate(const std::string& what, const std::string& path, int width,
+                             int height, int channels, double factor, const ReadOptions& read);
+
+/// Stage::load for a first stage whose working set is `factor` times the
+/// reader's estimate: the header is checked against --max-memory with the
+/// stage's estimate before any pixel is read (a file; standard input gets the
+/// reader's own check).
+Status load_with_estimate(Stage& stage, StageData& d, double factor);
+
+/// Refuses (ErrorCode::usage) an image the options ask to make
+/// (`option` e.g. "--size", width x height) when it exceeds --max-pixels or
+/// its estimate exceeds --max-memory: checked before anything is allocated.
+Status check_made_size(const std::string& option, int width, int height, std::uint64_t bytes,
+                       const ReadOptions& read);
+
+/// "" when SOURCE_DATE_EPOCH is unset or valid (an integer of seconds in
+/// [0, 253402300799], up to 9999-12-31T23:59:59Z), else why not.
+std::string source_date_epoch_error();
+
+/// The summary-line clause for texels clamped or zeroed before writing
+/// (clamp_to_storable), e.g. ", 12 texels clamped to the largest half value";
+/// "" when none were.
+std::string clamp_note(const StoreClamp& c, PixelType type);
+/// The same on a line of its own: "\nstored: 12 texels clamped ...".
+std::string stored_note(const StoreClamp& c, PixelType type);
+
 /// --depth for outputs: resolves the requested type (if any) against the
 /// input's type and what the output format can store.
 Result<PixelType> resolve_output_type(std::optional<PixelType> requested, PixelType input,
                                       const std::string& output_path);
+
+/// False for formats that cannot store an alpha channel (JPEG), by the
+/// path's extension.
+bool format_stores_alpha(const std::string& path);
 
 /// Provenance metadata for an output: Software, ImageDescription (the
 /// subcommand and its parameters) and bumpkit:* attributes.
@@ -124,10 +188,12 @@ Result<Image> read_normals(const std::string& path, const ReadOptions& read,
 
 /// Checks a report path (--json) before any work: empty means no report; it
 /// must not name the main output or an input, and its folder must exist.
+/// "-" means standard output: refused when the image output is "-" too (or
+/// another report already goes there); progress lines then go to stderr.
 Status check_report_path(const std::string& report, const std::string& output,
                          const std::vector<std::string>& inputs);
 
-/// Writes a report after the main output was written. If the report cannot
+/// Writes a report after the main output was written ("-": to stdout). If the report cannot
 /// be written, the main output is removed too, so a failed run leaves no
 /// output (the report path was checked beforehand, so this is rare: a full
 /// disk).

@@ -29,22 +29,22 @@ void add_scene_options(CLI::App* sub, SceneArgs& a) {
         ->check(rgb);
     sub->add_option("--intensity", a.intensities,
                     "Intensity per light (once for all, or once per light)")
-        ->check(CLI::Range(0.0, 1e6));
+        ->check(Range(0.0, 1e6));
     sub->add_option("--ambient", a.ambient, "Ambient linear RGB (default 0.03)")->check(rgb);
     sub->add_option("--view", a.view, "Direction toward the viewer (default 0,0,1)")->check(vec3);
     add_enum(sub, "--projection", a.scene.projection,
              "ortho: V constant; perspective: V per pixel");
     sub->add_option("--distance", a.scene.camera_distance, "Perspective camera distance (> 1)")
-        ->check(CLI::Range(1.0001, 1e6))
+        ->check(Range(1.0001, 1e6))
         ->capture_default_str();
     sub->add_option("--kd", a.scene.kd, "Diffuse coefficient")
-        ->check(CLI::Range(0.0, 1e3))
+        ->check(Range(0.0, 1e3))
         ->capture_default_str();
     sub->add_option("--ks", a.scene.ks, "Specular coefficient (0: no specular term)")
-        ->check(CLI::Range(0.0, 1e3))
+        ->check(Range(0.0, 1e3))
         ->capture_default_str();
     sub->add_option("--shininess", a.scene.shininess, "Specular exponent n")
-        ->check(CLI::Range(1.0, 100000.0))
+        ->check(Range(1.0, 100000.0))
         ->capture_default_str();
 }
 

@@ -3,6 +3,7 @@
 #include <cfloat>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "height_kernels.hpp"
@@ -104,6 +105,16 @@ std::string describe(const HeightToNormalOptions& o) {
 namespace detail {
 
 Status nonfinite_height_error(ConstImageView in, const HeightToNormalOptions& o, long bad_texels) {
+    if (o.nan_as) {
+        // The NaN/Inf heights were replaced: what overflowed is a slope.
+        char value[32];
+        std::snprintf(value, sizeof value, "%g", static_cast<double>(*o.nan_as));
+        return Status::error(ErrorCode::input, "from-height", "",
+                             std::to_string(bad_texels) +
+                                 " texels have slopes that overflow float after --nan-as " + value +
+                                 " replaced the NaN/Inf heights (choose a value nearer the "
+                                 "other heights)");
+    }
     const int index = channel_index(o.channel, in.channels);
     const int first = index >= 0 ? index : 0;
     const int last = index >= 0 ? index : 2;

@@ -2,6 +2,7 @@
 #include "bumpkit/normal_codec.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <vector>
 
@@ -122,6 +123,40 @@ void octahedral_decode(double u, double v, double n[3]) noexcept {
     n[0] = x / l;
     n[1] = y / l;
     n[2] = z / l;
+}
+
+float largest_finite(PixelType type) noexcept {
+    switch (type) {
+    case PixelType::f16: return 65504.0f;
+    case PixelType::f32: return FLT_MAX;
+    default: return 0.0f;
+    }
+}
+
+StoreClamp clamp_to_storable(PixelBuffer& px) noexcept {
+    StoreClamp r;
+    if (!is_float(px.type())) return r;
+    const float top = largest_finite(px.type());
+    const int c = px.channels();
+    for (int y = 0; y < px.height(); ++y) {
+        float* row = px.row<float>(y);
+        for (int x = 0; x < px.width(); ++x) {
+            bool clamped = false, nan = false;
+            for (int k = 0; k < c; ++k) {
+                float& v = row[static_cast<std::ptrdiff_t>(x) * c + k];
+                if (std::isnan(v)) {
+                    v = 0.0f;
+                    nan = true;
+                } else if (v > top || v < -top) {
+                    v = v > 0 ? top : -top;
+                    clamped = true;
+                }
+            }
+            r.clamped += clamped ? 1 : 0;
+            r.nan += nan ? 1 : 0;
+        }
+    }
+    return r;
 }
 
 }  // namespace bumpkit

@@ -46,7 +46,7 @@ add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_i
   cli/test_cli_chain.cpp cli/test_cli_batch.cpp
   cli/test_cli_hostile.cpp cli/test_cli_compare.cpp
   cli/test_cli_convert.cpp cli/test_cli_mip.cpp
-  cli/test_cli_validate.cpp cli/test_cli_to_height.cpp)
+  cli/test_cli_validate.cpp cli/test_cli_to_height.cpp cli/test_cli_values.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60)

@@ -2,6 +2,8 @@
 // octahedral encoding (for comparisons and conversions).
 #pragma once
 
+#include <cstdint>
+
 #include "bumpkit/conventions.hpp"
 #include "bumpkit/image.hpp"
 #include "bumpkit/status.hpp"
@@ -44,5 +46,25 @@ AngularError angular_error(ConstImageView a, ConstImageView b);
 /// Independent Unit Vectors"). decode returns a unit vector.
 void octahedral_encode(const double n[3], double& u, double& v) noexcept;
 void octahedral_decode(double u, double v, double n[3]) noexcept;
+
+/// What clamp_to_storable changed, in texels (a texel counts once however
+/// many of its samples changed).
+struct StoreClamp {
+    std::uint64_t clamped = 0;  ///< a sample beyond the type's largest finite value (or +-Inf)
+    std::uint64_t nan = 0;      ///< a NaN sample, stored as 0
+    bool any() const noexcept { return clamped > 0 || nan > 0; }
+};
+
+/// Makes a float buffer (f16 or f32) safe to store: samples beyond the type's
+/// largest finite value (65504 for half, FLT_MAX for float) and +-Inf are
+/// clamped to +-that value, NaN becomes 0, so no Inf or NaN reaches a file
+/// (half conversion would round anything from 65520 up to Inf). Integer
+/// buffers are left as they are (their codes are finite by construction).
+/// Every stage calls this on a float buffer before writing it.
+StoreClamp clamp_to_storable(PixelBuffer& pixels) noexcept;
+
+/// The largest finite value of a float pixel type (65504 for f16, FLT_MAX
+/// for f32; 0 for integer types).
+float largest_finite(PixelType type) noexcept;
 
 }  // namespace bumpkit

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 
 #include "bumpkit/bumpkit.hpp"
@@ -196,4 +197,47 @@ TEST(Convert, DecodingRefusesTooFewChannels) {
     rg.encoding = NormalEncoding::rg;
     ASSERT_TRUE(decode_layout(far.view(), PixelType::u8, rg, out).ok());
     EXPECT_EQ(out.data()[2], 0.0f);
+}
+
+// clamp_to_storable: what every stage runs on a float buffer before writing.
+// Half overflows to Inf from 65520 up, so anything beyond 65504 is clamped
+// to +-65504 (FLT_MAX for float buffers, where only Inf is beyond), NaN
+// becomes 0, and each changed texel is counted once.
+TEST(ClampToStorable, HalfFloatAndIntegerBuffers) {
+    using bumpkit::PixelBuffer;
+    using bumpkit::PixelType;
+    const float inf = std::numeric_limits<float>::infinity();
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float values[] = {1.0f, 70000.0f, -1e30f, 65504.0f, inf, nan, -inf, 0.5f, 0.25f};
+    for (PixelType t : {PixelType::f16, PixelType::f32}) {
+        PixelBuffer px(t, 3, 1, 3);  // texels: {1, 7e4, -1e30}, {65504, inf, nan}, {-inf, .5, .25}
+        for (int i = 0; i < 9; ++i)
+            px.row<float>(0)[i] = values[i];
+        const auto r = bumpkit::clamp_to_storable(px);
+        const float top = bumpkit::largest_finite(t);
+        const float* v = px.row<float>(0);
+        for (int i = 0; i < 9; ++i)
+            EXPECT_TRUE(std::isfinite(v[i])) << i;
+        EXPECT_EQ(v[5], 0.0f);
+        EXPECT_EQ(v[4], top);
+        EXPECT_EQ(v[6], -top);
+        if (t == PixelType::f16) {
+            EXPECT_EQ(top, 65504.0f);
+            EXPECT_EQ(v[1], 65504.0f);
+            EXPECT_EQ(v[2], -65504.0f);
+            EXPECT_EQ(v[3], 65504.0f);
+            EXPECT_EQ(r.clamped, 3u);  // every texel has a sample beyond 65504 or Inf
+        } else {
+            EXPECT_EQ(top, std::numeric_limits<float>::max());
+            EXPECT_EQ(v[1], 70000.0f);  // finite floats are kept
+            EXPECT_EQ(v[2], -1e30f);
+            EXPECT_EQ(r.clamped, 2u);  // texels 1 and 2 hold an Inf
+        }
+        EXPECT_EQ(r.nan, 1u);
+        EXPECT_EQ(v[7], 0.5f);
+    }
+    PixelBuffer codes(PixelType::u8, 2, 1, 1);
+    codes.row<std::uint8_t>(0)[0] = 255;
+    EXPECT_FALSE(bumpkit::clamp_to_storable(codes).any());
+    EXPECT_EQ(codes.row<std::uint8_t>(0)[0], 255);
 }

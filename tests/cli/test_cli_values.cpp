@@ -1,0 +1,403 @@
+// Tier 3: values that reach an output or a limit: no Inf/NaN in any written
+// texel (half and float outputs are clamped to their largest finite value and
+// the clamp is counted), ranged options refuse NaN/Inf, size options and the
+// per-subcommand memory estimate hold (checked under RLIMIT_AS), --json -
+// means standard output, --keep-alpha into JPEG is refused, --nan-as takes any
+// finite value, SOURCE_DATE_EPOCH is validated.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <future>
+#include <limits>
+#include <regex>
+
+#include "bumpkit/bumpkit.hpp"
+#include "contract.hpp"
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+using namespace bumpkit::test;
+
+namespace {
+
+// Samples of a written file that are not finite, and its largest |sample|.
+struct Finite {
+    long nonfinite = 0;
+    double largest = 0;
+};
+Finite scan(const std::string& path) {
+    Finite f;
+    auto img = bumpkit::read_image(path);
+    EXPECT_TRUE(img.ok()) << path << ": " << (img.ok() ? "" : img.status().message());
+    if (!img.ok()) return f;
+    const bumpkit::Image& px = img.value().pixels;
+    for (std::size_t i = 0; i < px.sample_count(); ++i) {
+        const float v = px.data()[i];
+        if (!std::isfinite(v))
+            ++f.nonfinite;
+        else
+            f.largest = std::max(f.largest, std::fabs(static_cast<double>(v)));
+    }
+    return f;
+}
+
+// Writes a float EXR of w x h x c samples, each `value(x, y, c)`.
+template <class F>
+std::string write_exr(const std::string& path, int w, int h, int c, F value) {
+    bumpkit::PixelBuffer px(bumpkit::PixelType::f32, w, h, c);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int k = 0; k < c; ++k)
+                px.row<float>(y)[x * c + k] = value(x, y, k);
+    bumpkit::WriteOptions o;
+    o.type = bumpkit::PixelType::f32;
+    EXPECT_TRUE(bumpkit::write_image(path, px, o).ok()) << path;
+    return path;
+}
+
+// A 64x64 16-bit normal map of steep bumps, made once.
+const std::string& steep_map() {
+    static const std::string p = [] {
+        const std::string dir = temp_dir("values_maps");
+        const std::string n = dir + "/steep.png";
+        const auto r = run_bumpkit({"synth", "--pattern", "steep", "--size", "64", "then",
+                                    "from-height", "--strength", "4", "-o", n, "-q"});
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return n;
+    }();
+    return p;
+}
+
+struct Spawned : RunResult {
+    long peak_rss_kib = 0;  ///< the child's ru_maxrss
+};
+
+// Runs bumpkit with extra environment variables and, when `as_limit` is not
+// 0, under `prlimit --as` (the limit applies to the bumpkit process only, not
+// to this test process). Output goes through files, read back.
+Spawned spawn(const Args& args, const std::vector<std::string>& env = {},
+              unsigned long long as_limit = 0) {
+    static std::atomic<int> counter{0};
+    const std::string dir = temp_dir("values_spawn_" + std::to_string(counter++));
+    const std::string out = dir + "/out", err = dir + "/err";
+    std::vector<std::string> argv_s;
+    if (as_limit > 0) {
+        argv_s = {"/usr/bin/prlimit", "--core=0", "--as=" + std::to_string(as_limit), "--"};
+    }
+    argv_s.push_back(BUMPKIT_EXE);
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_s)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::vector<std::string> env_s;
+    for (char** e = environ; *e; ++e)
+        env_s.emplace_back(*e);
+    env_s.insert(env_s.end(), env.begin(), env.end());
+    std::vector<char*> envp;
+    for (auto& e : env_s)
+        envp.push_back(e.data());
+    envp.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t pid = -1;
+    const int rc = ::posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
+    posix_spawn_file_actions_destroy(&actions);
+    Spawned r;
+    if (rc != 0) return r;
+    int status = 0;
+    rusage usage{};
+    ::wait4(pid, &status, 0, &usage);
+    r.peak_rss_kib = usage.ru_maxrss;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.out = read_bytes(out);
+    r.err = read_bytes(err);
+    return r;
+}
+
+}  // namespace
+
+// Item 9. shade into half EXR: --intensity 100000 and --ambient 70000 render
+// linear values beyond 65504, which half stores as Inf. They are clamped to
+// 65504 and counted on the summary line; float outputs keep them.
+TEST(CliValues, ShadeHalfOutputHasNoInf) {
+    const std::string dir = temp_dir("values_shade");
+    for (const Args& extra : {Args{"--intensity", "100000"}, Args{"--ambient", "70000"}}) {
+        Args a{"shade", steep_map(), "-o", dir + "/o.exr"};
+        a.insert(a.end(), extra.begin(), extra.end());
+        const auto r = run_bumpkit(a);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        EXPECT_TRUE(contains(r.out, "texels clamped to the largest half value")) << r.out;
+        const Finite f = scan(dir + "/o.exr");
+        EXPECT_EQ(f.nonfinite, 0) << extra[0];
+        EXPECT_EQ(f.largest, 65504.0) << extra[0];
+    }
+    const auto r = run_bumpkit(
+        {"shade", steep_map(), "-o", dir + "/f.exr", "--ambient", "70000", "--depth", "float"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_FALSE(contains(r.out, "clamped")) << r.out;
+    EXPECT_GT(scan(dir + "/f.exr").largest, 65504.0);
+}
+
+// Item 9. to-height --range raw with a tiny gain gives heights in the
+// millions: half storage clamps them (and the report counts them).
+TEST(CliValues, ToHeightRawHalfHasNoInf) {
+    const std::string dir = temp_dir("values_to_height");
+    const auto r =
+        run_bumpkit({"to-height", steep_map(), "--range", "raw", "--texel-strength", "0.0001",
+                     "--depth", "half", "-o", dir + "/h.exr", "--json", dir + "/h.json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(contains(r.out, "texels clamped to the largest half value")) << r.out;
+    const Finite f = scan(dir + "/h.exr");
+    EXPECT_EQ(f.nonfinite, 0);
+    EXPECT_EQ(f.largest, 65504.0);
+    const std::string json = read_bytes(dir + "/h.json");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(json, m, std::regex("\"clamped_to_largest\": ([0-9]+)"))) << json;
+    EXPECT_GT(std::stol(m[1]), 0);
+}
+
+// Item 9. convert --keep-length keeps vectors of length 1e6: half clamps
+// them to 65504 instead of writing Inf.
+TEST(CliValues, ConvertKeepLengthHalfHasNoInf) {
+    const std::string dir = temp_dir("values_convert");
+    const std::string in = write_exr(dir + "/long.exr", 16, 16, 3, [](int x, int, int k) {
+        return k == 2 ? 1e6f : (x % 2 ? 0.5f : -0.5f);
+    });
+    const auto r =
+        run_bumpkit({"convert", in, "--keep-length", "--depth", "half", "-o", dir + "/o.exr"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(contains(r.out, "256 texels clamped to the largest half value")) << r.out;
+    const Finite f = scan(dir + "/o.exr");
+    EXPECT_EQ(f.nonfinite, 0);
+    EXPECT_EQ(f.largest, 65504.0);
+}
+
+// Item 7. An option that makes an image of a given size is held to
+// --max-pixels and --max-memory before anything is allocated: a usage error.
+TEST(CliValues, SizeOptionsRespectLimits) {
+    const std::string dir = temp_dir("values_size");
+    const std::string out = dir + "/o.png";
+    const Snapshot before = snapshot(dir);
+    const std::vector<Args> runs{
+        {"shade", steep_map(), "--size", "65536x65536", "-o", out},
+        {"shade", steep_map(), "--size", "1000x1000", "--max-pixels", "999999", "-o", out},
+        {"shade", steep_map(), "--size", "4096x4096", "--max-memory", "100", "-o", out},
+        {"synth", "--size", "65536", "-o", out},
+        {"synth", "--width", "4096", "--height", "4096", "--max-memory", "100", "-o", out},
+    };
+    const auto results = run_all(runs);
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+        SCOPED_TRACE(runs[i][0] + " " + runs[i][runs[i][0] == "shade" ? 3 : 2]);
+        expect_clean_failure(results[i], {{2}, {}, {"--max-pixels", "--max-memory"}});
+    }
+    EXPECT_EQ(changes(before, snapshot(dir)), "");
+}
+
+// Item 7 and 11. Ranged floating options refuse NaN and Inf (CLI::Range lets
+// NaN through: its comparisons are false); --max-memory nan would disable the
+// limit, --shininess nan made an all-zero gloss chain.
+TEST(CliValues, NonFiniteOptionValuesRefused) {
+    const std::string dir = temp_dir("values_nonfinite");
+    const std::vector<Args> runs{
+        {"from-height", testdata("wooden_planks_hm.png"), "-o", dir + "/a.png", "--max-memory",
+         "nan"},
+        {"polar", steep_map(), "-o", dir + "/b.png", "--max-memory", "inf"},
+        {"mip", steep_map(), "-o", dir + "/c.exr", "--gloss", dir + "/g.exr", "--shininess", "nan"},
+        {"lut", "-o", dir + "/l.h", "--shininess", "nan"},
+        {"shade", steep_map(), "-o", dir + "/d.png", "--intensity", "nan"},
+        {"shade", steep_map(), "-o", dir + "/d.png", "--kd", "-nan"},
+        {"from-height", testdata("wooden_planks_hm.png"), "-o", dir + "/e.png", "--strength",
+         "nan"},
+        {"from-height", testdata("wooden_planks_hm.png"), "-o", dir + "/e.png", "--nan-as", "inf"},
+    };
+    const auto results = run_all(runs);
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+        SCOPED_TRACE(runs[i][0] + " " + runs[i][runs[i].size() - 2]);
+        expect_clean_failure(results[i], {{2}, {runs[i][runs[i].size() - 2]}, {"finite"}});
+    }
+    EXPECT_TRUE(fs::is_empty(dir));
+}
+
+// Item 7. Each subcommand's estimate (the refusal's "needs about N MiB" at
+// 1024x1024) holds: --max-memory N - 1 refuses it before reading pixels; its
+// peak RSS less a 16x16 run's (the start-up) is at most N; and under
+// RLIMIT_AS = start-up address space + N MiB it succeeds.
+TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
+    if (under_address_sanitizer()) GTEST_SKIP() << "RLIMIT_AS is meaningless under ASan";
+    const std::string dir = temp_dir("values_mem");
+    for (const auto& x :
+         run_all({{"synth", "--pattern", "bumps", "--size", "1024", "-o", dir + "/h.png", "then",
+                   "from-height", "-o", dir + "/n.png", "-q"},
+                  {"synth", "--pattern", "bumps", "--size", "16", "-o", dir + "/hs.png", "then",
+                   "from-height", "-o", dir + "/ns.png", "-q"}}))
+        ASSERT_EQ(x.exit_code, 0) << x.err;
+    // A subcommand on the 1024x1024 map ("s": on the 16x16 one).
+    auto command = [&](const std::string& sub, const std::string& s) -> Args {
+        const std::string h = dir + "/h" + s + ".png", n = dir + "/n" + s + ".png";
+        const std::string o = dir + "/o_" + sub + s;
+        if (sub == "from-height") return {"from-height", h, "-o", o + ".png", "-q"};
+        if (sub == "polar") return {"polar", n, "-o", o + ".png", "-q"};
+        if (sub == "shade") return {"shade", n, "-o", o + ".png", "-q"};
+        if (sub == "convert") return {"convert", n, "-o", o + ".png", "-q"};
+        if (sub == "blend") return {"blend", n, n, "-o", o + ".png", "-q"};
+        if (sub == "mip-box") return {"mip", n, "-o", o + ".exr", "-q"};
+        if (sub == "mip-kaiser") return {"mip", n, "--filter", "kaiser", "-o", o + ".exr", "-q"};
+        if (sub == "mip-gloss") return {"mip", n, "--gloss", o + "_g.exr", "-o", o + ".exr", "-q"};
+        if (sub == "to-height") return {"to-height", n, "-o", o + ".png", "-q"};
+        if (sub == "compare") return {"compare", n, n, "-q"};
+        return {"validate", n, "-q"};
+    };
+    auto with = [](Args a, const std::string& v) {
+        a.insert(a.begin() + 1, {"--max-memory", v});
+        return a;
+    };
+    const std::vector<std::string> subs{"from-height", "polar",   "shade",      "convert",
+                                        "blend",       "mip-box", "mip-kaiser", "mip-gloss",
+                                        "to-height",   "compare", "validate"};
+    // N from the refusal under the smallest limit.
+    std::vector<Args> probes;
+    for (const auto& sub : subs)
+        probes.push_back(with(command(sub, ""), "1"));
+    const auto probed = run_all(probes);
+    std::vector<long> need;
+    for (std::size_t i = 0; i < subs.size(); ++i) {
+        std::smatch m;
+        ASSERT_TRUE(std::regex_search(probed[i].err, m, std::regex("needs about ([0-9]+) MiB")))
+            << subs[i] << ": " << probed[i].err;
+        need.push_back(std::stol(m[1]));
+        ASSERT_GT(need.back(), 2) << subs[i];
+    }
+    std::vector<Args> below;
+    for (std::size_t i = 0; i < subs.size(); ++i)
+        below.push_back(with(command(subs[i], ""), std::to_string(need[i] - 1)));
+    const auto refused = run_all(below);
+    for (std::size_t i = 0; i < subs.size(); ++i) {
+        SCOPED_TRACE(subs[i]);
+        expect_clean_failure(refused[i], {{3}, {"over --max-memory"}, {}});
+    }
+    // The start-up address space: the smallest limit a 16x16 run passes
+    // under, to 4 MiB (bisection; measured the same, 511 MiB, for every
+    // subcommand here).
+    const Args small = command("validate", "s");
+    unsigned long long lo = 64, hi = 2048;  // MiB
+    ASSERT_EQ(spawn(small, {}, hi << 20).exit_code, 0);
+    while (hi - lo > 4) {
+        const unsigned long long mid = (lo + hi) / 2;
+        (spawn(small, {}, mid << 20).exit_code == 0 ? hi : lo) = mid;
+    }
+    // The start-up RSS: a 16x16 run's peak (within 2 MiB of one another for
+    // every subcommand here). The large runs two at a time (two cores).
+    const Spawned start = spawn(small);
+    ASSERT_EQ(start.exit_code, 0) << start.err;
+    for (std::size_t i = 0; i < subs.size(); i += 2) {
+        std::vector<std::future<Spawned>> runs;
+        for (std::size_t k = i; k < std::min(i + 2, subs.size()); ++k)
+            runs.push_back(std::async(std::launch::async, [&, k] {
+                return spawn(command(subs[k], ""), {},
+                             (hi + static_cast<unsigned long long>(need[k])) << 20);
+            }));
+        for (std::size_t k = i; k < std::min(i + 2, subs.size()); ++k) {
+            const Spawned big = runs[k - i].get();
+            SCOPED_TRACE(subs[k] + ": estimate " + std::to_string(need[k]) + " MiB, start-up " +
+                         std::to_string(hi) + " MiB of address space");
+            EXPECT_EQ(big.exit_code, 0) << big.err;
+            const long grown_mib = (big.peak_rss_kib - start.peak_rss_kib) / 1024;
+            EXPECT_LE(grown_mib, need[k]) << "peak RSS " << big.peak_rss_kib / 1024 << " MiB";
+            std::cout << "[memory] " << subs[k] << " 1024x1024: peak RSS over start-up "
+                      << grown_mib << " MiB, estimate " << need[k] << " MiB\n";
+        }
+    }
+}
+
+// Item 11. --json - writes the report on standard output (progress lines go
+// to stderr then); with the image on standard output too it is refused.
+TEST(CliValues, JsonDashIsStandardOutput) {
+    const std::string dir = temp_dir("values_json");
+    fs::current_path(dir);
+    const auto r = run_bumpkit({"convert", steep_map(), "-o", dir + "/o.png", "--json", "-"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out.rfind("{\"input\": ", 0), 0u) << r.out;
+    EXPECT_EQ(line_count(r.out), 1) << r.out;
+    EXPECT_TRUE(contains(r.err, "bumpkit: convert: wrote")) << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/-"));
+    const auto v = run_bumpkit({"validate", steep_map(), "--json", "-"});
+    EXPECT_NE(v.out.find("{"), std::string::npos) << v.out;
+    EXPECT_FALSE(fs::exists(dir + "/-"));
+    const Snapshot before = snapshot(dir);
+    const auto both = run_bumpkit({"convert", steep_map(), "-o", "-", "--json", "-"});
+    expect_clean_failure(both, {{2}, {"--json -"}, {"standard output"}});
+    EXPECT_EQ(changes(before, snapshot(dir)), "");
+}
+
+// Item 11. --keep-alpha into a JPEG would drop the alpha without a word.
+TEST(CliValues, KeepAlphaIntoJpegRefused) {
+    const std::string dir = temp_dir("values_jpeg");
+    const std::string rgba = write_exr(dir + "/rgba.exr", 8, 8, 4,
+                                       [](int x, int y, int) { return 0.1f * float(x + y); });
+    const Snapshot before = snapshot(dir);
+    const auto r =
+        run_bumpkit({"from-height", rgba, "--keep-alpha", "-o", dir + "/o.jpg", "--depth", "8"});
+    expect_clean_failure(r, {{2}, {"--keep-alpha", "o.jpg"}, {"JPEG"}});
+    EXPECT_EQ(changes(before, snapshot(dir)), "");
+    const auto ok = run_bumpkit({"from-height", rgba, "--keep-alpha", "-o", dir + "/o.png"});
+    EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}
+
+// Item 11. --nan-as takes any finite value: 1e308 was refused as "not
+// finite". It is beyond float and stored as the largest float; where the
+// replaced heights then overflow the slopes, the error says so (not "use
+// --nan-as", which was given). A value the slopes hold makes a flat map.
+TEST(CliValues, NanAsAnyFiniteValue) {
+    const std::string dir = temp_dir("values_nan_as");
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const std::string all =
+        write_exr(dir + "/all.exr", 8, 8, 1, [&](int, int, int) { return nan; });
+    const std::string some =
+        write_exr(dir + "/some.exr", 8, 8, 1, [&](int x, int, int) { return x == 3 ? nan : 0.0f; });
+    const auto flat = run_bumpkit({"from-height", all, "--nan-as", "1e30", "-o", dir + "/f.exr"});
+    ASSERT_EQ(flat.exit_code, 0) << flat.err;
+    const Finite f = scan(dir + "/f.exr");
+    EXPECT_EQ(f.nonfinite, 0);
+    EXPECT_EQ(f.largest, 1.0);  // (0, 0, 1) everywhere
+    const Snapshot before = snapshot(dir);
+    for (const std::string& in : {some, all}) {
+        const auto r = run_bumpkit({"from-height", in, "--nan-as", "1e308", "-o", dir + "/s.exr"});
+        expect_clean_failure(r, {{3}, {"overflow", "after --nan-as 3.40282e+38", in}, {}});
+        EXPECT_FALSE(contains(r.err, "use --nan-as")) << r.err;
+    }
+    EXPECT_EQ(changes(before, snapshot(dir)), "");
+}
+
+// Item 11. SOURCE_DATE_EPOCH stamps DateTime: beyond 9999-12-31T23:59:59Z
+// (253402300799), negative or not a number it is an error naming it.
+TEST(CliValues, SourceDateEpochValidated) {
+    const std::string dir = temp_dir("values_epoch");
+    const std::string out = dir + "/o.png";
+    for (const char* bad : {"253402300800", "-1", "12abc", "abc", "99999999999999999999", " 5"}) {
+        SCOPED_TRACE(bad);
+        const auto r =
+            spawn({"synth", "--size", "8", "-o", out}, {std::string("SOURCE_DATE_EPOCH=") + bad});
+        expect_clean_failure(r, {{2}, {"SOURCE_DATE_EPOCH"}, {}});
+        EXPECT_FALSE(fs::exists(out));
+    }
+    const auto ok =
+        spawn({"synth", "--size", "8", "-o", out, "-q"}, {"SOURCE_DATE_EPOCH=253402300799"});
+    ASSERT_EQ(ok.exit_code, 0) << ok.err;
+    auto img = bumpkit::read_image(out);
+    ASSERT_TRUE(img.ok());
+    EXPECT_EQ(img.value().info.attribute("DateTime"), "9999:12:31 23:59:59");
+}
