@@ -163,13 +163,16 @@ int run_bench_cmd(BenchArgs& a) {
     auto results = run_bench(maps.value(), scenes, o);
     if (!results) return report(results.status());
     const std::string machine = machine_description(a.common.exec);
-    std::cout << "bumpkit bench: " << maps.value().size() << " maps x " << scenes.size()
-              << " scenes x " << bench_configs(o).size() << " configurations, " << o.repetitions
-              << " repetitions (interleaved), " << machine << "\n"
-              << "errors against the float64 reference in levels of linear output; speed against "
-                 "tbn in the "
-                 "same run; * = Pareto front (no configuration both faster and more accurate)\n\n"
-              << bench_table(results.value(), !a.all_rows);
+    // A report on standard output ('-') leaves it to the report alone.
+    const bool report_on_stdout = a.json == "-" || a.csv == "-" || a.plot == "-" || a.save == "-";
+    (report_on_stdout ? std::cerr : std::cout)
+        << "bumpkit bench: " << maps.value().size() << " maps x " << scenes.size() << " scenes x "
+        << bench_configs(o).size() << " configurations, " << o.repetitions
+        << " repetitions (interleaved), " << machine << "\n"
+        << "errors against the float64 reference in levels of linear output; speed against "
+           "tbn in the "
+           "same run; * = Pareto front (no configuration both faster and more accurate)\n\n"
+        << bench_table(results.value(), !a.all_rows);
     const std::pair<const std::string*, std::string> outputs[] = {
         {&a.json, a.json.empty() ? "" : bench_json(results.value(), machine)},
         {&a.csv, a.csv.empty() ? "" : bench_csv(results.value())},
@@ -177,7 +180,7 @@ int run_bench_cmd(BenchArgs& a) {
         {&a.save, a.save.empty() ? "" : bench_auto_table(results.value())}};
     for (const auto& [path, text] : outputs)
         if (!path->empty())
-            if (Status s = write_file(*path, text, {a.input}); !s) return report(s);
+            if (Status s = write_report(*path, text, "", {a.input}); !s) return report(s);
     return 0;
 }
 

@@ -337,6 +337,11 @@ TEST(CliValues, JsonDashIsStandardOutput) {
     const auto v = run_bumpkit({"validate", steep_map(), "--json", "-"});
     EXPECT_NE(v.out.find("{"), std::string::npos) << v.out;
     EXPECT_FALSE(fs::exists(dir + "/-"));
+    const auto b = run_bumpkit({"bench", steep_map(), "--repetitions", "1", "--json", "-"});
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    EXPECT_EQ(b.out.rfind("{\"machine\": ", 0), 0u) << b.out.substr(0, 200);
+    EXPECT_TRUE(contains(b.err, "bumpkit bench:")) << b.err;  // the table, off stdout
+    EXPECT_FALSE(fs::exists(dir + "/-"));
     const Snapshot before = snapshot(dir);
     const auto both = run_bumpkit({"convert", steep_map(), "-o", "-", "--json", "-"});
     expect_clean_failure(both, {{2}, {"--json -"}, {"standard output"}});
