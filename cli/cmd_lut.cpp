@@ -44,6 +44,8 @@ Status write_exr(const std::string& path, const SinCosTable& t, LutInterp interp
 }
 
 int run_lut(LutArgs& a) {
+    if (const std::string e = source_date_epoch_error(); !e.empty())  // the .exr is stamped
+        return report(Status::error(ErrorCode::usage, "SOURCE_DATE_EPOCH", "", e));
     const auto format = a.format ? a.format : format_from_extension(a.output);
     if (!format)
         return report(Status::error(ErrorCode::usage, "lut", a.output,

@@ -52,7 +52,7 @@ std::string source_date_epoch_error() {
     const long long seconds = std::strtoll(epoch, &end, 10);
     const bool digits = epoch[0] >= '0' && epoch[0] <= '9';
     if (!digits || end == epoch || *end != '\0' || errno == ERANGE || seconds < 0 || seconds > kMax)
-        return "SOURCE_DATE_EPOCH='" + std::string(epoch) +
+        return "'" + std::string(epoch) +
                "' is not a number of seconds from 0 to 253402300799 (9999-12-31T23:59:59Z)";
     return {};
 }

@@ -398,6 +398,10 @@ TEST(CliValues, SourceDateEpochValidated) {
             spawn({"synth", "--size", "8", "-o", out}, {std::string("SOURCE_DATE_EPOCH=") + bad});
         expect_clean_failure(r, {{2}, {"SOURCE_DATE_EPOCH"}, {}});
         EXPECT_FALSE(fs::exists(out));
+        const auto lut =
+            spawn({"lut", "-o", dir + "/l.exr"}, {std::string("SOURCE_DATE_EPOCH=") + bad});
+        expect_clean_failure(lut, {{2}, {"SOURCE_DATE_EPOCH"}, {}});
+        EXPECT_FALSE(fs::exists(dir + "/l.exr"));
     }
     const auto ok =
         spawn({"synth", "--size", "8", "-o", out, "-q"}, {"SOURCE_DATE_EPOCH=253402300799"});
