@@ -234,7 +234,7 @@ TEST(CliValues, NonFiniteOptionValuesRefused) {
 
 // Item 7. Each subcommand's estimate (the refusal's "needs about N MiB" at
 // 1024x1024) holds: --max-memory N - 1 refuses it before reading pixels; its
-// peak RSS less a 16x16 run's (the start-up) is at most N; and under
+// peak RSS less a 256x256 run's (the start-up) is at most N; and under
 // RLIMIT_AS = start-up address space + N MiB it succeeds.
 TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
     if (under_address_sanitizer()) GTEST_SKIP() << "RLIMIT_AS is meaningless under ASan";
@@ -242,10 +242,12 @@ TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
     for (const auto& x :
          run_all({{"synth", "--pattern", "bumps", "--size", "1024", "-o", dir + "/h.png", "then",
                    "from-height", "-o", dir + "/n.png", "-q"},
-                  {"synth", "--pattern", "bumps", "--size", "16", "-o", dir + "/hs.png", "then",
+                  {"synth", "--pattern", "bumps", "--size", "256", "-o", dir + "/hs.png", "then",
                    "from-height", "-o", dir + "/ns.png", "-q"}}))
         ASSERT_EQ(x.exit_code, 0) << x.err;
-    // A subcommand on the 1024x1024 map ("s": on the 16x16 one).
+    // A subcommand on the 1024x1024 map ("s": on the 256x256 one, large
+    // enough for the worker threads to start, whose stacks and malloc arenas
+    // are part of the start-up address space).
     auto command = [&](const std::string& sub, const std::string& s) -> Args {
         const std::string h = dir + "/h" + s + ".png", n = dir + "/n" + s + ".png";
         const std::string o = dir + "/o_" + sub + s;
@@ -289,9 +291,9 @@ TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
         SCOPED_TRACE(subs[i]);
         expect_clean_failure(refused[i], {{3}, {"over --max-memory"}, {}});
     }
-    // The start-up address space: the smallest limit a 16x16 run passes
-    // under, to 4 MiB (bisection; measured the same, 511 MiB, for every
-    // subcommand here).
+    // The start-up address space: the smallest limit a 256x256 run passes
+    // under, to 4 MiB (bisection; a 16x16 run measured the same, 511 MiB, for
+    // every subcommand here).
     const Args small = command("validate", "s");
     unsigned long long lo = 64, hi = 2048;  // MiB
     ASSERT_EQ(spawn(small, {}, hi << 20).exit_code, 0);
@@ -299,8 +301,8 @@ TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
         const unsigned long long mid = (lo + hi) / 2;
         (spawn(small, {}, mid << 20).exit_code == 0 ? hi : lo) = mid;
     }
-    // The start-up RSS: a 16x16 run's peak (within 2 MiB of one another for
-    // every subcommand here). The large runs two at a time (two cores).
+    // The start-up RSS: the 256x256 run's peak (16x16 runs are within 2 MiB
+    // of one another for every subcommand here). The large runs two at a time (two cores).
     const Spawned start = spawn(small);
     ASSERT_EQ(start.exit_code, 0) << start.err;
     for (std::size_t i = 0; i < subs.size(); i += 2) {
