@@ -163,13 +163,16 @@ int run_bench_cmd(BenchArgs& a) {
     auto results = run_bench(maps.value(), scenes, o);
     if (!results) return report(results.status());
     const std::string machine = machine_description(a.common.exec);
-    std::cout << "bumpkit bench: " << maps.value().size() << " maps x " << scenes.size()
-              << " scenes x " << bench_configs(o).size() << " configurations, " << o.repetitions
-              << " repetitions (interleaved), " << machine << "\n"
-              << "errors against the float64 reference in levels of linear output; speed against "
-                 "tbn in the "
-                 "same run; * = Pareto front (no configuration both faster and more accurate)\n\n"
-              << bench_table(results.value(), !a.all_rows);
+    // A report on standard output ('-') leaves it to the report alone.
+    const bool report_on_stdout = a.json == "-" || a.csv == "-" || a.plot == "-" || a.save == "-";
+    (report_on_stdout ? std::cerr : std::cout)
+        << "bumpkit bench: " << maps.value().size() << " maps x " << scenes.size() << " scenes x "
+        << bench_configs(o).size() << " configurations, " << o.repetitions
+        << " repetitions (interleaved), " << machine << "\n"
+        << "errors against the float64 reference in levels of linear output; speed against "
+           "tbn in the "
+           "same run; * = Pareto front (no configuration both faster and more accurate)\n\n"
+        << bench_table(results.value(), !a.all_rows);
     const std::pair<const std::string*, std::string> outputs[] = {
         {&a.json, a.json.empty() ? "" : bench_json(results.value(), machine)},
         {&a.csv, a.csv.empty() ? "" : bench_csv(results.value())},
@@ -177,7 +180,7 @@ int run_bench_cmd(BenchArgs& a) {
         {&a.save, a.save.empty() ? "" : bench_auto_table(results.value())}};
     for (const auto& [path, text] : outputs)
         if (!path->empty())
-            if (Status s = write_file(*path, text, {a.input}); !s) return report(s);
+            if (Status s = write_report(*path, text, "", {a.input}); !s) return report(s);
     return 0;
 }
 
@@ -195,7 +198,7 @@ void add_bench(Registry& r) {
     sub->add_option("--corpus-map", a->corpus_maps,
                     "A normal map to add to the corpus (repeatable)");
     sub->add_option("--corpus-size", a->size, "Size of the synthetic corpus maps")
-        ->check(CLI::Range(16, 4096))
+        ->check(Range(16, 4096))
         ->capture_default_str();
     sub->add_option("--scenes", a->scenes,
                     "With --corpus: plane-dir, plane-point, sphere-dir, sphere-point (default all)")
@@ -212,7 +215,7 @@ void add_bench(Registry& r) {
                     "Polar map angle bits: 8, 10, 12, 16, float (default 8,12,16,float)")
         ->delimiter(',');
     sub->add_option("--repetitions", a->repetitions, "Timed repetitions per configuration")
-        ->check(CLI::Range(1, 1000))
+        ->check(Range(1, 1000))
         ->capture_default_str();
     sub->add_flag("--all-rows", a->all_rows, "Also print the per-map rows");
     sub->add_option("--json", a->json, "Write every row as JSON");
