@@ -295,10 +295,10 @@ int run_batch(const std::vector<std::string>& args) {
                    "File endings taken from folders (default " + joined(kDefaultExtensions) + ")")
         ->delimiter(',');
     app.add_option("--jobs", a->jobs, "Files processed at once (0 = cores)")
-        ->check(CLI::Range(0, 1024));
+        ->check(Range(0, 1024));
     app.add_option("--max-memory", a->max_memory_mb,
                    "Memory budget in MiB for files in flight (0 = no limit)")
-        ->check(CLI::Range(0.0, 1e9));
+        ->check(Range(0.0, 1e9));
     app.add_option("--shard", a->shard,
                    "K/N: build only shard K of N (by a hash of the output path; for job arrays)");
     app.add_flag("--force", a->force, "Rebuild outputs that are up to date");

@@ -311,6 +311,15 @@ TEST(CliBuildSteps, SkipsAndRefusalsAreSaid) {
     EXPECT_EQ(field.exit_code, 2);
     EXPECT_NE(field.err.find("unknown field {foo}"), std::string::npos) << field.err;
     EXPECT_FALSE(fs::exists(dir + "/o"));
+    const RunResult nan = run_bumpkit(batch_args(dir + "/in/a.png", dir + "/o/{stem}.png",
+                                                 {"from-height"}, {"--max-memory", "nan"}));
+    EXPECT_EQ(nan.exit_code, 2) << nan.err;
+    // --json - is standard output, not a file named '-'.
+    const RunResult json = run_bumpkit(
+        batch_args(dir + "/in/a.png", dir + "/j/{stem}.png", {"from-height"}, {"--json", "-"}));
+    EXPECT_EQ(json.exit_code, 0) << json.err;
+    EXPECT_EQ(json.out.rfind("{\"seconds\": ", 0), 0u) << json.out;
+    EXPECT_FALSE(fs::exists("-"));
     const RunResult nl = run_bumpkit({"batch", dir + "/in/a.png", "--out", dir + "/o/a\nb.png",
                                       "--emit-ninja", dir + "/b.ninja", "--", "from-height"});
     EXPECT_EQ(nl.exit_code, 2) << nl.err;

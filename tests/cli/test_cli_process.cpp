@@ -236,7 +236,7 @@ TEST(CliProcess, OutOfMemoryIsOneLineNamingTheFile) {
     if (under_address_sanitizer()) GTEST_SKIP() << "address-space limits mean nothing under ASan";
     const std::string dir = temp_dir("process_oom");
     const std::string h = dir + "/h.png", h2 = dir + "/h2.png", n = dir + "/n.png";
-    for (const auto& m : run_all({{"synth", "--size", "4096", "--pattern", "flat", "-o", h, "-q"},
+    for (const auto& m : run_all({{"synth", "--size", "6144", "--pattern", "flat", "-o", h, "-q"},
                                   {"synth", "--size", "4096", "--pattern", "flat", "--depth", "8",
                                    "-o", dir + "/flat8.png", "-q"}}))
         ASSERT_EQ(m.exit_code, 0) << m.err;
@@ -265,8 +265,15 @@ TEST(CliProcess, OutOfMemoryIsOneLineNamingTheFile) {
         r.push_back(f.get());
     expect_clean_failure(r[0], {{3}, {"out of memory", h}, {}});
     expect_clean_failure(r[1], {{3}, {normals}, {"out of memory"}});
-    expect_clean_failure(r[2], {{3}, {"out of memory", h}, {}});
-    expect_clean_failure(r[3], {{3}, {"out of memory", h2}, {}});
+    // A batch fails the entry (one line naming it) and goes on; its summary
+    // line follows.
+    for (const auto& [run, file] : {std::pair{&r[2], h}, std::pair{&r[3], h2}}) {
+        EXPECT_EQ(run->exit_code, 3) << run->err;
+        EXPECT_EQ(run->err.rfind("bumpkit: error: out of memory: " + file, 0), 0u) << run->err;
+        EXPECT_EQ(bumpkit::test::line_count(run->err), 2) << run->err;
+        EXPECT_NE(run->err.find("0 written, 0 up to date, 1 failed"), std::string::npos)
+            << run->err;
+    }
     EXPECT_EQ(changes(before, snapshot(out)), "");
 }
 

@@ -256,9 +256,13 @@ TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
         if (sub == "shade") return {"shade", n, "-o", o + ".png", "-q"};
         if (sub == "convert") return {"convert", n, "-o", o + ".png", "-q"};
         if (sub == "blend") return {"blend", n, n, "-o", o + ".png", "-q"};
-        if (sub == "mip-box") return {"mip", n, "-o", o + ".exr", "-q"};
-        if (sub == "mip-kaiser") return {"mip", n, "--filter", "kaiser", "-o", o + ".exr", "-q"};
-        if (sub == "mip-gloss") return {"mip", n, "--gloss", o + "_g.exr", "-o", o + ".exr", "-q"};
+        // (PNG level files: an EXR write starts OpenEXR's thread pool, whose
+        // stacks are address space, not the working set estimated here.)
+        if (sub == "mip-box") return {"mip", n, "--layout", "files", "-o", o + ".png", "-q"};
+        if (sub == "mip-kaiser")
+            return {"mip", n, "--filter", "kaiser", "--layout", "files", "-o", o + ".png", "-q"};
+        if (sub == "mip-gloss")
+            return {"mip", n, "--layout", "files", "--gloss", o + "_g.png", "-o", o + ".png", "-q"};
         if (sub == "to-height") return {"to-height", n, "-o", o + ".png", "-q"};
         if (sub == "compare") return {"compare", n, n, "-q"};
         return {"validate", n, "-q"};
@@ -270,10 +274,11 @@ TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
     const std::vector<std::string> subs{"from-height", "polar",   "shade",      "convert",
                                         "blend",       "mip-box", "mip-kaiser", "mip-gloss",
                                         "to-height",   "compare", "validate"};
-    // N from the refusal under the smallest limit.
+    // N from the refusal under a small limit (larger than the files, which
+    // are read whole before their header is judged).
     std::vector<Args> probes;
     for (const auto& sub : subs)
-        probes.push_back(with(command(sub, ""), "1"));
+        probes.push_back(with(command(sub, ""), "16"));
     const auto probed = run_all(probes);
     std::vector<long> need;
     for (std::size_t i = 0; i < subs.size(); ++i) {
@@ -281,7 +286,7 @@ TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
         ASSERT_TRUE(std::regex_search(probed[i].err, m, std::regex("needs about ([0-9]+) MiB")))
             << subs[i] << ": " << probed[i].err;
         need.push_back(std::stol(m[1]));
-        ASSERT_GT(need.back(), 2) << subs[i];
+        ASSERT_GT(need.back(), 16) << subs[i];
     }
     std::vector<Args> below;
     for (std::size_t i = 0; i < subs.size(); ++i)
