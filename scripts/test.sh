@@ -49,5 +49,8 @@ export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressi
 # and the install tests (label install: CMake packaging, no sanitizer code).
 skip='^clang_format$|ByteIdenticalForEveryThreadCount|DepthFollowsTheInputUnlessAsked'
 skip+='|ReadsTgaTiffJpegExrAndDds|^CliBench\.|KilledWhileWriting|CliHostileCorpus\.EveryFile/(bench|polar)( |$)'
+# The build-step matrices rerun the same chain code per option and per
+# neutral option; their batch, Ninja and shard cases still run here.
+skip+='|CliBuildSteps\.(EveryChangedOptionRebuilds|OutputNeutralOptionsLeaveTheBytesAlone)'
 ctest --test-dir build-sanitize --output-on-failure --timeout 900 -j "$(nproc)" -LE 'fuzz|install' -E "$skip"
 ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -L fuzz
