@@ -109,7 +109,16 @@ Result<std::string> ninja_file(const std::vector<NinjaEdge>& edges, const std::s
     for (const NinjaEdge& e : edges) {
         auto out = ninja_path(e.output);
         if (!out) return out.status();
-        s << "build " << out.value() << ": bumpkit";
+        s << "build " << out.value();
+        if (!e.implicit_outputs.empty()) {
+            s << " |";
+            for (const std::string& o : e.implicit_outputs) {
+                auto p = ninja_path(o);
+                if (!p) return p.status();
+                s << ' ' << p.value();
+            }
+        }
+        s << ": bumpkit";
         for (const std::string& in : e.inputs) {
             auto p = ninja_path(in);
             if (!p) return p.status();

@@ -47,6 +47,7 @@ struct NinjaEdge {
     std::string output;
     std::vector<std::string> inputs;
     std::string command;
+    std::vector<std::string> implicit_outputs;  ///< further files the command writes
 };
 
 /// A Ninja file with one edge per output: the files each edge reads are its

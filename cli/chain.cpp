@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <set>
 
 #include "bumpkit/content_hash.hpp"
@@ -178,11 +179,18 @@ bool outputs_hold_key(const std::vector<std::unique_ptr<Stage>>& stages, const s
     if (key.empty()) return false;
     bool any = false;
     for (const auto& s : stages) {
-        if (s->output.empty()) continue;
-        if (s->output == "-") return false;
-        auto info = read_image_info(s->output);
-        if (!info || stored_hash(info.value()) != key) return false;
-        any = true;
+        // A check's verdict is not stored: it runs every time.
+        if (!s->writes_output()) return false;
+        for (const std::string& path : s->written_images()) {
+            if (path == "-") return false;
+            auto info = read_image_info(path);
+            if (!info || stored_hash(info.value()) != key) return false;
+            any = true;
+        }
+        for (const std::string& path : s->written_reports()) {
+            std::error_code ec;
+            if (path == "-" || !std::filesystem::is_regular_file(path, ec)) return false;
+        }
     }
     return any;
 }

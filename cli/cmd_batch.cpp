@@ -8,6 +8,7 @@
 // stopping at the first failure (unless --fail-fast). The plan is
 // batch_plan.cpp, the job pool batch_scheduler.cpp, the reports
 // batch_report.cpp; this file joins them to the command line.
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <set>
@@ -46,13 +47,23 @@ Result<std::vector<std::unique_ptr<Stage>>> chain_for(
     const std::vector<std::vector<std::string>>& segments, const Entry& e, int threads,
     double max_memory_mb) {
     std::vector<std::vector<std::string>> seg = segments;
+    auto has = [](const std::vector<std::string>& v, std::initializer_list<const char*> names) {
+        return std::any_of(v.begin(), v.end(), [&](const std::string& t) {
+            return std::any_of(names.begin(), names.end(), [&](const char* n) {
+                return t == n || t.rfind(std::string(n) + "=", 0) == 0;
+            });
+        });
+    };
     for (std::size_t k = 0; k < seg.size(); ++k) {
         seg[k].insert(seg[k].end(), e.extra[k].begin(), e.extra[k].end());
-        seg[k].insert(seg[k].end(), {"--threads", std::to_string(threads), "--quiet"});
+        // What the user gave in the chain or the manifest line stands.
+        if (!has(seg[k], {"--threads"}))
+            seg[k].insert(seg[k].end(), {"--threads", std::to_string(threads)});
+        if (!has(seg[k], {"-q", "--quiet"})) seg[k].emplace_back("--quiet");
     }
     // The batch budget is also each file's limit: a file that alone needs more
     // is refused from its header, as a single run with --max-memory would.
-    if (max_memory_mb > 0)
+    if (max_memory_mb > 0 && !has(seg.front(), {"--max-memory"}))
         seg.front().insert(seg.front().end(), {"--max-memory", std::to_string(max_memory_mb)});
     seg.front().insert(seg.front().begin() + 1, e.input);
     seg.back().insert(seg.back().end(), {"-o", e.output});
@@ -74,7 +85,14 @@ std::uint64_t estimated_bytes(const Entry& e) {
 // already holds its key exits at once and leaves the file untouched).
 std::string edge_command(const std::string& exe,
                          const std::vector<std::vector<std::string>>& segments, const Entry& e) {
-    std::string cmd = shell_quote(exe);
+    // The environment that is part of the key is pinned to what it was when
+    // the file was made, so Ninja and batch agree on what is up to date.
+    std::string cmd = "env";
+    for (const char* var : {"SOURCE_DATE_EPOCH", "OCIO"}) {
+        const char* v = std::getenv(var);
+        cmd.append(v ? " " + shell_quote(std::string(var) + "=" + v) : std::string(" -u ") + var);
+    }
+    cmd.append(" ").append(shell_quote(exe));
     for (std::size_t k = 0; k < segments.size(); ++k) {
         if (k) cmd += " then";
         // (append, not " " + string: GCC 12 warns falsely on the latter)
@@ -97,11 +115,23 @@ Status write_ninja(const BatchArgs& a, const std::vector<Entry>& entries,
     for (const Entry& e : entries) {
         auto stages = chain_for(segments, e, 1, 0);
         if (!stages) return stages.status();
-        NinjaEdge edge{e.output, {e.input}, edge_command(exe, segments, e)};
-        for (const auto& st : stages.value())
+        NinjaEdge edge{e.output, {e.input}, edge_command(exe, segments, e), {}};
+        // Every file the edge writes is an output (mip levels and gloss, reports):
+        // the first image is the one Ninja checks.
+        std::vector<std::string> written;
+        for (const auto& st : stages.value()) {
+            for (const std::string& p : st->written_images())
+                written.push_back(p);
+            for (const std::string& p : st->written_reports())
+                written.push_back(p);
             for (const std::string& p : stage_file_inputs(*st))
                 if (std::find(edge.inputs.begin(), edge.inputs.end(), p) == edge.inputs.end())
                     edge.inputs.push_back(p);
+        }
+        if (!written.empty()) {
+            edge.output = written.front();
+            edge.implicit_outputs.assign(written.begin() + 1, written.end());
+        }
         edges.push_back(std::move(edge));
     }
     auto text = ninja_file(edges, exe);
@@ -175,12 +205,16 @@ int run(BatchArgs& a, const std::vector<std::vector<std::string>>& segments) {
     // Temporary files that killed runs left in the folders this batch writes
     // (their processes are gone) are removed, so they do not pile up.
     {
+        // Untouched for an hour (BUMPKIT_STALE_TEMP_SECONDS): a shard on
+        // another host sharing the folder may still own a recent one.
+        const char* age = std::getenv("BUMPKIT_STALE_TEMP_SECONDS");
+        const long stale_age = age != nullptr ? std::atol(age) : 3600;
         std::set<std::string> folders;
         for (const Entry& e : entries)
             folders.insert(fs::path(e.output).parent_path().string());
         std::size_t stale = 0;
         for (const std::string& dir : folders)
-            stale += remove_stale_temp_files(dir.empty() ? "." : dir);
+            stale += remove_stale_temp_files(dir.empty() ? "." : dir, stale_age);
         if (stale && !a.quiet)
             std::cerr << "bumpkit: batch: removed " << stale
                       << " temporary files left by runs that were killed\n";
@@ -199,7 +233,7 @@ int run(BatchArgs& a, const std::vector<std::vector<std::string>>& segments) {
     }
     std::vector<Outcome> outcomes(entries.size());
     Progress progress(entries.size(), a.quiet);
-    run_jobs(costs, sched, [&](std::size_t i) {
+    auto run_entry = [&](std::size_t i) {
         const Entry& e = entries[i];
         const auto t0 = std::chrono::steady_clock::now();
         Outcome& o = outcomes[i];
@@ -218,14 +252,7 @@ int run(BatchArgs& a, const std::vector<std::vector<std::string>>& segments) {
                 const fs::path dir = fs::path(e.output).parent_path();
                 if (!dir.empty()) fs::create_directories(dir, ec);  // mirror the input tree
                 Status s = check_chain(stages.value());
-                // Out of memory in one entry fails that entry (exit 3, the
-                // file named), not the batch: the other entries go on.
-                try {
-                    if (s) s = execute_chain(stages.value(), key_text, o.summaries);
-                } catch (const std::bad_alloc&) {
-                    set_current_file(e.input);
-                    s = out_of_memory();
-                }
+                if (s) s = execute_chain(stages.value(), key_text, o.summaries);
                 o.status = s;
                 o.state = s ? Outcome::State::done : Outcome::State::failed;
                 if (!s && s.file().empty())
@@ -235,6 +262,19 @@ int run(BatchArgs& a, const std::vector<std::vector<std::string>>& segments) {
         o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         progress.done(e, o);
         return !(o.state == Outcome::State::failed && a.fail_fast);
+    };
+    run_jobs(costs, sched, [&](std::size_t i) {
+        // Out of memory anywhere in an entry fails that entry (exit 3, the
+        // file named), not the batch: the other entries go on.
+        try {
+            return run_entry(i);
+        } catch (const std::bad_alloc&) {
+            set_current_file(entries[i].input);
+            outcomes[i].status = out_of_memory();
+            outcomes[i].state = Outcome::State::failed;
+            progress.done(entries[i], outcomes[i]);
+            return !a.fail_fast;
+        }
     });
 
     std::size_t done = 0, skipped = 0, failed = 0;
@@ -294,11 +334,17 @@ int run_batch(const std::vector<std::string>& args) {
     app.add_option("--extensions", a->plan.extensions,
                    "File endings taken from folders (default " + joined(kDefaultExtensions) + ")")
         ->delimiter(',');
-    app.add_option("--jobs", a->jobs, "Files processed at once (0 = cores)")
-        ->check(Range(0, 1024));
+    app.add_option("--jobs", a->jobs, "Files processed at once (0 = cores)")->check(Range(0, 1024));
     app.add_option("--max-memory", a->max_memory_mb,
-                   "Memory budget in MiB for files in flight (0 = no limit)")
-        ->check(Range(0.0, 1e9));
+                   "Memory budget in MiB for files in flight (0 = no limit, else at least 1)")
+        ->check(Range(0.0, 1e9))
+        ->check(CLI::Validator(
+            [](std::string& v) -> std::string {
+                const double x = std::atof(v.c_str());
+                return x > 0 && x < 1 ? "--max-memory is 0 (no limit) or at least 1 MiB"
+                                      : std::string();
+            },
+            ""));
     app.add_option("--shard", a->shard,
                    "K/N: build only shard K of N (by a hash of the output path; for job arrays)");
     app.add_flag("--force", a->force, "Rebuild outputs that are up to date");

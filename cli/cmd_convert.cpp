@@ -26,6 +26,10 @@ public:
     BRange b_range = BRange::automatic;
     std::string json;
 
+    std::vector<std::string> written_reports() const override {
+        return json.empty() ? std::vector<std::string>{} : std::vector<std::string>{json};
+    }
+
     // Results of run(), written by write().
     YConvention y_out = YConvention::up;
     PixelType type = PixelType::u16;

@@ -68,6 +68,33 @@ public:
     MipLayout layout = MipLayout::automatic;
     std::optional<PixelType> depth;
     std::string gloss, json;
+
+    std::vector<std::string> written_reports() const override {
+        return json.empty() ? std::vector<std::string>{} : std::vector<std::string>{json};
+    }
+
+    // Every level file of the normal chain and the gloss chain. With one file
+    // per level, their number comes from level 0's size (as written).
+    std::vector<std::string> written_images() const override {
+        std::vector<std::string> files;
+        for (const std::string& path : {output, gloss}) {
+            if (path.empty()) continue;
+            if (subimages(path)) {
+                files.push_back(path);
+                continue;
+            }
+            const std::string first = level_path(path, 0);
+            files.push_back(first);
+            auto info = read_image_info(first);
+            if (!info) continue;  // missing: not up to date
+            const int count = options.levels > 0
+                                  ? options.levels
+                                  : mip_level_count(info.value().width, info.value().height);
+            for (int k = 1; k < count; ++k)
+                files.push_back(level_path(path, k));
+        }
+        return files;
+    }
     double shininess = kDefaultShininess;
     bool length_in_alpha = false;
     MipChain chain;

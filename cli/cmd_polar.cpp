@@ -40,6 +40,10 @@ namespace {
 class PolarStage final : public Stage {
 public:
     std::string json;
+
+    std::vector<std::string> written_reports() const override {
+        return json.empty() ? std::vector<std::string>{} : std::vector<std::string>{json};
+    }
     PolarOptions options;
     NormalDecodeOptions decode;
     bool inverse = false;

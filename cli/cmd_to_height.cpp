@@ -14,6 +14,10 @@ public:
     NormalDecodeOptions decode;
     std::optional<PixelType> depth;
     std::string json;
+
+    std::vector<std::string> written_reports() const override {
+        return json.empty() ? std::vector<std::string>{} : std::vector<std::string>{json};
+    }
     NormalToHeightReport report_;
     StoreClamp clamped_;  // of the written file (half/float)
 

@@ -93,28 +93,10 @@ std::uint64_t stage_memory_estimate(int width, int height, int channels, double 
         static_cast<double>(estimated_memory(width, height, channels)) * std::max(factor, 1.0));
 }
 
-Status check_memory_estimate(const std::string& what, const std::string& path, int width,
-                             int height, int channels, double factor, const ReadOptions& read) {
-    const std::uint64_t need = stage_memory_estimate(width, height, channels, factor);
-    if (read.max_memory == 0 || need <= read.max_memory) return {};
-    return Status::error(ErrorCode::input, what, path,
-                         std::to_string(width) + "x" + std::to_string(height) + " needs about " +
-                             std::to_string(need >> 20) + " MiB, over --max-memory " +
-                             std::to_string(read.max_memory >> 20) + " MiB");
-}
-
 Status load_with_estimate(Stage& stage, StageData& d, double factor) {
-    if (stage.input != "-") {
-        ReadOptions header = stage.common.read;
-        header.max_memory = 0;  // checked here with the stage's own estimate
-        if (auto info = read_image_info(stage.input, header); info)
-            if (Status s = check_memory_estimate("read", stage.input, info.value().width,
-                                                 info.value().height, info.value().channels, factor,
-                                                 stage.common.read);
-                !s)
-                return s;
-        // a header that cannot be read is reported by the load itself
-    }
+    // Judged by the reader from the header of the bytes it read (one read of
+    // the file), standard input included.
+    stage.common.read.working_set = factor;
     return stage.Stage::load(d);
 }
 

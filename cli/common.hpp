@@ -139,15 +139,10 @@ void add_common_options(CLI::App* app, CommonOptions& o);
 /// (`factor`, >= 1), in bytes.
 std::uint64_t stage_memory_estimate(int width, int height, int channels, double factor);
 
-/// Refuses (ErrorCode::input, naming `path`) an input whose
-/// stage_memory_estimate exceeds read.max_memory.
-Status check_memory_estimate(const std::string& what, const std::string& path, int width,
-                             int height, int channels, double factor, const ReadOptions& read);
-
 /// Stage::load for a first stage whose working set is `factor` times the
-/// reader's estimate: the header is checked against --max-memory with the
-/// stage's estimate before any pixel is read (a file; standard input gets the
-/// reader's own check).
+/// reader's estimate: the reader checks the header of the bytes it read
+/// against --max-memory with the stage's estimate (ReadOptions::working_set)
+/// before any pixel is decoded, standard input included.
 Status load_with_estimate(Stage& stage, StageData& d, double factor);
 
 /// Refuses (ErrorCode::usage) an image the options ask to make

@@ -77,6 +77,13 @@ public:
     virtual Status run(StageData& d) = 0;
     /// Writes `output` (only called when it is set); returns the summary line.
     virtual Result<std::string> write(const StageData& d) = 0;
+    /// Image files this stage writes, each of which must hold the key for the
+    /// stage to be up to date (default: -o). Called before the run.
+    virtual std::vector<std::string> written_images() const {
+        return output.empty() ? std::vector<std::string>{} : std::vector<std::string>{output};
+    }
+    /// Report files this stage writes (--json): each must exist.
+    virtual std::vector<std::string> written_reports() const { return {}; }
     /// False for checks (compare, validate): they end a chain without -o,
     /// print their report from run() and set `verdict`.
     virtual bool writes_output() const { return true; }

@@ -156,11 +156,16 @@ std::string output_key(const std::string& key_text, std::uint64_t input_hash) {
 
 const std::string& build_id() {
     static const std::string id = [] {
-        std::string hex;
-        // The main program is the first object dl_iterate_phdr reports.
+        // The GNU build ID of every object loaded (the program, libbumpkit
+        // when shared, OpenImageIO, libpng, zlib, OpenColorIO, ...): a rebuilt
+        // or upgraded library that can change the bytes is a new key. The
+        // kernel's vDSO is left out (a kernel update changes no output).
+        std::string ids;
         dl_iterate_phdr(
             [](dl_phdr_info* info, std::size_t, void* out) -> int {
-                auto& h = *static_cast<std::string*>(out);
+                auto& all = *static_cast<std::string*>(out);
+                if (info->dlpi_name != nullptr && std::strstr(info->dlpi_name, "vdso") != nullptr)
+                    return 0;
                 for (int i = 0; i < info->dlpi_phnum; ++i) {
                     const ElfW(Phdr)& ph = info->dlpi_phdr[i];
                     if (ph.p_type != PT_NOTE) continue;
@@ -176,22 +181,25 @@ const std::string& build_id() {
                             std::memcmp(name, "GNU", 4) == 0 && desc + n.n_descsz <= end) {
                             static const char* digits = "0123456789abcdef";
                             for (unsigned k = 0; k < n.n_descsz; ++k) {
-                                h += digits[desc[k] >> 4];
-                                h += digits[desc[k] & 15];
+                                all += digits[desc[k] >> 4];
+                                all += digits[desc[k] & 15];
                             }
-                            return 1;
+                            all += ' ';
+                            return 0;
                         }
                         p = desc + ((n.n_descsz + 3) & ~3u);
                     }
                 }
-                return 1;  // only the main program
+                return 0;
             },
-            &hex);
-        if (hex.empty()) {
+            &ids);
+        if (ids.empty()) {
             auto h = hash_file("/proc/self/exe");
-            hex = h ? "exe-" + hash_hex(h.value()) : std::string("unknown");
+            return h ? "exe-" + hash_hex(h.value()) : std::string("unknown");
         }
-        return hex;
+        // The program's own ID first (readable in the key text), then a hash
+        // of all of them.
+        return ids.substr(0, ids.find(' ')) + "+" + hash_hex(content_hash(ids.data(), ids.size()));
     }();
     return id;
 }

@@ -4,7 +4,7 @@
 // output-neutral here (one table, kNeutralOptions in stage_key.cpp); options
 // whose value names a file read by the run are in the key by path and by the
 // content of the file. The key also holds bumpkit's version and build (the
-// GNU build ID of the running binary) and the environment that changes bytes
+// GNU build IDs of the binary and every library loaded) and the environment that changes bytes
 // (SOURCE_DATE_EPOCH; $OCIO where a stage reads colour). Provenance metadata
 // (ImageDescription, bumpkit:chain) comes from the same captured options.
 #pragma once
@@ -66,7 +66,8 @@ std::string chain_key_text(const std::vector<std::unique_ptr<Stage>>& stages);
 /// content hash of the bytes the chain's input was read from.
 std::string output_key(const std::string& key_text, std::uint64_t input_hash);
 
-/// The GNU build ID of the running binary in hex, or a hash of its file when
+/// The GNU build ID of the running binary in hex, "+" a hash of the build IDs
+/// of every object loaded (libraries included), or a hash of its file when
 /// it has none.
 const std::string& build_id();
 

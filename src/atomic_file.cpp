@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -126,8 +127,9 @@ void remove_pending_temp_files() noexcept {
         if (s.state.load() == 2) ::rmdir(s.path);
 }
 
-std::size_t remove_stale_temp_files(const std::string& folder) noexcept {
+std::size_t remove_stale_temp_files(const std::string& folder, long min_age_seconds) noexcept {
     std::size_t removed = 0;
+    const std::time_t now = std::time(nullptr);
     try {
         DIR* dir = ::opendir(folder.empty() ? "." : folder.c_str());
         if (dir == nullptr) return 0;
@@ -140,6 +142,11 @@ std::size_t remove_stale_temp_files(const std::string& folder) noexcept {
             struct stat st {};
             if (::fstatat(dfd, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(st.st_mode))
                 continue;
+            // A process of another host (a shard on a shared folder) is not
+            // seen by kill(): its files are in use while they change. ctime
+            // moves with every write and with the hard link a multi-file
+            // write keeps of an old target, so a recent one is left alone.
+            if (now - st.st_ctime < min_age_seconds) continue;
             if (::unlinkat(dfd, name.c_str(), 0) == 0) ++removed;
         }
         ::closedir(dir);

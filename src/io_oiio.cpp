@@ -303,7 +303,9 @@ Result<ImageInfo> info_from_spec(const std::string& path, const ImageInput& in,
     if (pixels > o.max_pixels)
         return input_error(path, std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                                      " exceeds --max-pixels " + std::to_string(o.max_pixels));
-    if (const auto need = estimated_memory(spec.width, spec.height, spec.nchannels);
+    if (const auto need = static_cast<std::uint64_t>(
+            static_cast<double>(estimated_memory(spec.width, spec.height, spec.nchannels)) *
+            std::max(o.working_set, 1.0));
         o.max_memory > 0 && need > o.max_memory)
         return input_error(path, std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                                      " needs about " + std::to_string(need >> 20) +

@@ -64,6 +64,9 @@ struct ReadOptions {
     /// limit), and files or standard input larger than this (they are read
     /// whole into memory; with 0, larger than half the physical memory).
     std::uint64_t max_memory = 0;
+    /// The caller's peak as a multiple of estimated_memory() (a stage that
+    /// keeps copies: blend 2.25, convert 1.75, ...), for the max_memory check.
+    double working_set = 1.0;
 };
 
 /// Bytes a load of a width x height x channels file needs at peak: the float
@@ -156,10 +159,14 @@ void remove_pending_temp_files() noexcept;
 
 /// Removes the temporary files that writes of processes no longer running
 /// left in `folder` (not its subfolders): regular files named exactly
-/// ".<name>.bumpkit-tmp-<pid>-<n>" whose <pid> is no live process
-/// (kill(pid, 0) fails with ESRCH). Never touches this process's or another
-/// live process's temporaries, nor any other file. Returns how many it removed.
-std::size_t remove_stale_temp_files(const std::string& folder) noexcept;
+/// ".<name>.bumpkit-tmp-<pid>-<n>" whose <pid> is no live process here
+/// (kill(pid, 0) fails with ESRCH) and whose status did not change for
+/// `min_age_seconds` (a process on another host sharing the folder is not
+/// seen by kill(); its files in use keep changing). Never touches this
+/// process's or another live local process's temporaries, nor any other
+/// file. Returns how many it removed.
+std::size_t remove_stale_temp_files(const std::string& folder,
+                                    long min_age_seconds = 3600) noexcept;
 
 /// True when both paths name the same existing file, or the same path.
 bool same_file(const std::string& a, const std::string& b);

@@ -356,3 +356,39 @@ TEST(CliBuildSteps, AnInputReplacedDuringTheRunIsRebuiltNextTime) {
     const RunResult third = run_bumpkit(run);
     EXPECT_NE(third.out.find("up to date"), std::string::npos) << third.out;
 }
+
+// Every file a stage writes counts for "up to date": mip's level files and
+// gloss chain, --json reports; a check at the end of a chain always runs
+// (its verdict is not stored); options the chain already gives are not given
+// twice by batch.
+TEST(CliBuildSteps, EveryWrittenFileCountsAndChecksAlwaysRun) {
+    const std::string dir = make_assets("steps_written", 1);
+    const std::string n = dir + "/n/n1.png", m = dir + "/m.png", g = dir + "/g.png";
+    const Args mip{"mip", n, "-o", m, "--gloss", g, "--if-changed"};
+    ASSERT_EQ(run_bumpkit(mip).exit_code, 0);
+    RunResult r = run_bumpkit(mip);
+    EXPECT_NE(r.out.find("up to date"), std::string::npos) << r.out << r.err;
+    fs::remove(dir + "/g_mip3.png");
+    r = run_bumpkit(mip);
+    EXPECT_EQ(r.out.find("up to date"), std::string::npos) << "a missing gloss level";
+    EXPECT_TRUE(fs::exists(dir + "/g_mip3.png"));
+
+    const std::string json = dir + "/c.json";
+    const Args convert{"convert", n, "-o", dir + "/c.png", "--json", json, "--if-changed"};
+    ASSERT_EQ(run_bumpkit(convert).exit_code, 0);
+    fs::remove(json);
+    r = run_bumpkit(convert);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(fs::exists(json)) << "a missing report is made again";
+
+    const Args check{"from-height", dir + "/in/h1.png", "-o",       dir + "/v.png", "--if-changed",
+                     "then",        "validate",         "--strict", "--expect-y",   "down"};
+    const int first = run_bumpkit(check).exit_code;
+    EXPECT_EQ(first, 1) << "an up-convention map is not confirmed as down";
+    EXPECT_EQ(run_bumpkit(check).exit_code, first) << "the check ran again";
+
+    const RunResult threads = run_bumpkit(
+        batch_args(dir + "/in", dir + "/t/{stem}.png", {"from-height", "--threads", "1", "-q"}));
+    EXPECT_EQ(threads.exit_code, 0) << threads.err;
+    EXPECT_EQ(written(threads), 1) << threads.err;
+}

@@ -370,9 +370,16 @@ TEST(CliHostile, KilledWhileWritingLeavesThePreviousOutputIntact) {
     EXPECT_EQ(again.exit_code, 0) << again.err;
     EXPECT_EQ(read_bytes(out), previous) << "deterministic: the same bytes again";
     EXPECT_EQ(temp_files(dir), leftovers);
-    // A batch that writes into the folder removes the dead run's leftover.
-    const auto clean =
+    // A batch that writes into the folder keeps a recent leftover (a shard on
+    // another host may own it) and removes it once it is old enough.
+    const auto recent =
         run_bumpkit({"batch", out, "--out", dir + "/{stem}_x.png", "--", "from-height"});
+    EXPECT_EQ(recent.exit_code, 0) << recent.err;
+    EXPECT_EQ(temp_files(dir), leftovers);
+    ::setenv("BUMPKIT_STALE_TEMP_SECONDS", "0", 1);
+    const auto clean =
+        run_bumpkit({"batch", out, "--out", dir + "/{stem}_y.png", "--", "from-height"});
+    ::unsetenv("BUMPKIT_STALE_TEMP_SECONDS");
     EXPECT_EQ(clean.exit_code, 0) << clean.err;
     EXPECT_NE(clean.err.find("removed 1 temporary files left by runs that were killed"),
               std::string::npos)

@@ -198,16 +198,18 @@ TEST(BatchPlan, SaysWhatItSkippedSkipsItsOwnOutputsAndRefusesCollisions) {
 // --- ninja ---------------------------------------------------------------------------
 
 TEST(BatchNinja, EdgesListEveryInputAndTheBinaryAndRefuseInexpressiblePaths) {
-    auto text = ninja_file({{"o/a b.png", {"in/a.png", "alb$.png"}, "bumpkit x"}}, "/bin/bk");
+    auto text = ninja_file({{"o/a b.png", {"in/a.png", "alb$.png"}, "bumpkit x", {"o/a b.json"}}},
+                           "/bin/bk");
     ASSERT_TRUE(text.ok());
     EXPECT_NE(text.value().find("restat = 1"), std::string::npos);
-    EXPECT_NE(text.value().find("build o/a$ b.png: bumpkit in/a.png alb$$.png | /bin/bk"),
-              std::string::npos)
+    EXPECT_NE(
+        text.value().find("build o/a$ b.png | o/a$ b.json: bumpkit in/a.png alb$$.png | /bin/bk"),
+        std::string::npos)
         << text.value();
     for (const char* bad : {"o/a\nb.png", "o/a|b.png", "o/a\rb.png"}) {
-        auto r = ninja_file({{bad, {"in.png"}, "x"}}, "/bin/bk");
+        auto r = ninja_file({{bad, {"in.png"}, "x", {}}}, "/bin/bk");
         EXPECT_FALSE(r.ok()) << bad;
-        auto r2 = ninja_file({{"o.png", {bad}, "x"}}, "/bin/bk");
+        auto r2 = ninja_file({{"o.png", {bad}, "x", {}}}, "/bin/bk");
         EXPECT_FALSE(r2.ok()) << bad;
     }
 }

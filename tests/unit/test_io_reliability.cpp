@@ -387,15 +387,20 @@ TEST(IoWrite, RemoveStaleTempFilesRemovesOnlyDeadProcessesTemporaries) {
     fs::create_directories(dir + "/.d.bumpkit-tmp-" + dead + "-1");  // a folder: kept
     fs::create_directories(dir + "/sub");
     write_bytes(dir + "/sub/.n.png.bumpkit-tmp-" + dead + "-0", "x");  // not recursive
-    EXPECT_EQ(remove_stale_temp_files(dir), stale.size());
+    // Files that changed within the last hour may belong to a process of
+    // another host sharing the folder: the default keeps them.
+    EXPECT_EQ(remove_stale_temp_files(dir), 0u);
+    for (const std::string& name : stale)
+        EXPECT_TRUE(fs::exists(dir + "/" + name)) << name;
+    EXPECT_EQ(remove_stale_temp_files(dir, 0), stale.size());
     for (const std::string& name : stale)
         EXPECT_FALSE(fs::exists(dir + "/" + name)) << name;
     for (const std::string& name : kept)
         EXPECT_TRUE(fs::exists(dir + "/" + name)) << name;
     EXPECT_TRUE(fs::exists(dir + "/.d.bumpkit-tmp-" + dead + "-1"));
     EXPECT_TRUE(fs::exists(dir + "/sub/.n.png.bumpkit-tmp-" + dead + "-0"));
-    EXPECT_EQ(remove_stale_temp_files(dir), 0u);
-    EXPECT_EQ(remove_stale_temp_files(dir + "/missing"), 0u);
+    EXPECT_EQ(remove_stale_temp_files(dir, 0), 0u);
+    EXPECT_EQ(remove_stale_temp_files(dir + "/missing", 0), 0u);
 }
 
 namespace {
