@@ -34,6 +34,7 @@
 
 #include "bumpkit/bumpkit.hpp"
 #include "contract.hpp"
+#include "scoped_env.hpp"
 
 namespace fs = std::filesystem;
 using namespace bumpkit;
@@ -138,27 +139,6 @@ void expect_all_refused(const std::vector<BadRun>& cases) {
         if (cases[i].dir) cases[i].dir->expect_unchanged();
     }
 }
-
-/// Sets an environment variable for the scope of a test (restored after).
-class ScopedEnv {
-public:
-    ScopedEnv(const char* name, const std::string& value) : name_(name) {
-        if (const char* old = std::getenv(name)) old_ = old;
-        ::setenv(name, value.c_str(), 1);
-    }
-    ~ScopedEnv() {
-        if (old_)
-            ::setenv(name_, old_->c_str(), 1);
-        else
-            ::unsetenv(name_);
-    }
-    ScopedEnv(const ScopedEnv&) = delete;
-    ScopedEnv& operator=(const ScopedEnv&) = delete;
-
-private:
-    const char* name_;
-    std::optional<std::string> old_;
-};
 
 // --- pixels ----------------------------------------------------------------
 
