@@ -83,9 +83,7 @@ std::vector<OptionInfo> subcommand_options(const std::string& subcommand) {
     }
     for (const CLI::Option* o : sub->get_options()) {
         OptionInfo info;
-        info.name = !o->get_lnames().empty()   ? "--" + o->get_lnames().front()
-                    : !o->get_snames().empty() ? "-" + o->get_snames().front()
-                                               : o->get_name(true);
+        info.name = option_name(*o);
         info.flag = o->get_expected_max() == 0;
         info.positional = o->get_lnames().empty() && o->get_snames().empty();
         info.type_name = o->get_type_name();

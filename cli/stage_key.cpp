@@ -50,12 +50,6 @@ constexpr FileOption kFileOptions[] = {
 // The positional that names a stage's main input.
 constexpr const char* kPrimary[] = {"input", "base", "a"};
 
-std::string option_name(const CLI::Option& o) {
-    if (!o.get_lnames().empty()) return "--" + o.get_lnames().front();
-    if (!o.get_snames().empty()) return "-" + o.get_snames().front();
-    return o.get_name(true);
-}
-
 std::string quoted(const std::string& v) {
     if (!v.empty() && v.find_first_of(" \t\n\"'\\") == std::string::npos) return v;
     std::string q = "'";
@@ -78,6 +72,12 @@ OptionRole option_role(const std::string& stage, const std::string& name) {
     for (const char* p : kPrimary)
         if (name == p) return OptionRole::primary;
     return OptionRole::value;
+}
+
+std::string option_name(const CLI::Option& o) {
+    if (!o.get_lnames().empty()) return "--" + o.get_lnames().front();
+    if (!o.get_snames().empty()) return "-" + o.get_snames().front();
+    return o.get_name(true);
 }
 
 const char* neutral_reason(const std::string& name) {

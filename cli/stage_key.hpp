@@ -16,7 +16,8 @@
 
 namespace CLI {
 class App;
-}
+class Option;
+}  // namespace CLI
 
 namespace bumpkit::cli {
 
@@ -42,6 +43,10 @@ OptionRole option_role(const std::string& stage, const std::string& name);
 
 /// Why a neutral option cannot change the output ("" for other roles).
 const char* neutral_reason(const std::string& name);
+
+/// The name an option is known by in keys and tests: its first long name
+/// ("--light"), else its first short name, else the positional's name.
+std::string option_name(const CLI::Option& o);
 
 /// Every option of a parsed subcommand that was given (count > 0), sorted by
 /// name (the values of one option keep their order).
