@@ -1,11 +1,13 @@
 // Running a chain of stages (see stage.hpp).
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <set>
 
 #include "bumpkit/content_hash.hpp"
+#include "bumpkit/io_timings.hpp"
 #include "stage.hpp"
 
 namespace bumpkit::cli {
@@ -195,7 +197,19 @@ bool outputs_hold_key(const std::vector<std::unique_ptr<Stage>>& stages, const s
     return any;
 }
 
-int run_chain(std::vector<std::unique_ptr<Stage>>& stages) {
+namespace {
+
+// --timings: one line on stderr, seconds, parsed by scripts/bench-e2e.sh.
+void print_timings(std::chrono::steady_clock::time_point start) {
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const IoTimings io = io_timings();
+    std::fprintf(stderr, "bumpkit: timings: read=%.4f write=%.4f other=%.4f total=%.4f\n",
+                 io.read_seconds, io.write_seconds,
+                 std::max(0.0, total - io.read_seconds - io.write_seconds), total);
+}
+
+int run_chain_untimed(std::vector<std::unique_ptr<Stage>>& stages) {
     if (Status s = check_chain(stages); !s) return report(s);
     const bool to_stdout =
         std::any_of(stages.begin(), stages.end(), [](auto& s) { return s->output == "-"; });
@@ -219,6 +233,17 @@ int run_chain(std::vector<std::unique_ptr<Stage>>& stages) {
     for (const auto& stage : stages)
         verdict = std::max(verdict, stage->verdict);
     return verdict;
+}
+
+}  // namespace
+
+int run_chain(std::vector<std::unique_ptr<Stage>>& stages) {
+    const auto start = std::chrono::steady_clock::now();
+    const bool timings =
+        std::any_of(stages.begin(), stages.end(), [](const auto& s) { return s->common.timings; });
+    const int code = run_chain_untimed(stages);
+    if (timings) print_timings(start);
+    return code;
 }
 
 std::string stored_hash(const ImageInfo& info) {

@@ -86,6 +86,8 @@ void add_common_options(CLI::App* app, CommonOptions& o) {
                 static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page) / 2;
     }
     app->add_flag("-q,--quiet", o.quiet, "Print nothing on success");
+    app->add_flag("--timings", o.timings,
+                  "Print on stderr the seconds spent reading files, writing files and on the rest");
 }
 
 std::uint64_t stage_memory_estimate(int width, int height, int channels, double factor) {

@@ -130,7 +130,8 @@ struct CommonOptions {
     Execution exec;
     ReadOptions read;
     bool quiet = false;
-    std::string format;  ///< of '-' output
+    bool timings = false;  ///< --timings: print where the run's time went
+    std::string format;    ///< of '-' output
 };
 void add_common_options(CLI::App* app, CommonOptions& o);
 

@@ -29,6 +29,7 @@ constexpr Neutral kNeutralOptions[] = {
     {"--threads", "rows are split across threads with fixed work splits: the same bytes"},
     {"--simd", "AVX2 and baseline kernels run the same float operations: the same bytes"},
     {"--quiet", "messages only"},
+    {"--timings", "prints where the time went"},
     {"--max-pixels", "a limit: a run within it writes what it would without it"},
     {"--max-memory", "a limit: a run within it writes what it would without it"},
     {"--json", "a report file beside the output"},

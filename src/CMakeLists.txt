@@ -19,6 +19,7 @@ add_library(bumpkit
   height_to_normal_reference.cpp
   image.cpp
   io_oiio.cpp
+  io_timings.cpp
   lut.cpp
   mip.cpp
   mip_reference.cpp

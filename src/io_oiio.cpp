@@ -22,6 +22,7 @@
 #include "bumpkit/content_hash.hpp"
 #include "bumpkit/io.hpp"
 #include "format_guard.hpp"
+#include "io_timings.hpp"
 
 namespace bumpkit {
 namespace {
@@ -591,6 +592,7 @@ std::string ImageInfo::attribute(const std::string& name) const {
 }
 
 Result<ImageInfo> read_image_info(const std::string& path, const ReadOptions& o) {
+    const detail::ScopedIoTimer timer(detail::IoKind::read);
     try {
         OpenInput oi;
         if (Status s = open_input(path, o, oi); !s) return s;
@@ -618,6 +620,7 @@ Result<LoadedImage> read_current(const std::string& path, ImageInput& in, const 
 // Reads subimage 0 (all = false) or every subimage.
 Result<std::vector<LoadedImage>> read_images(const std::string& path, const ReadOptions& o,
                                              bool all) {
+    const detail::ScopedIoTimer timer(detail::IoKind::read);
     try {
         OpenInput oi;
         if (Status s = open_input(path, o, oi); !s) return s;
@@ -726,6 +729,7 @@ Status encode_checked(const std::string& path, std::span<const PixelBuffer> imag
 }  // namespace
 
 Status write_image(const std::string& path, const PixelBuffer& px, const WriteOptions& o) {
+    const detail::ScopedIoTimer timer(detail::IoKind::write);
     std::vector<unsigned char> bytes;
     if (Status s = encode_checked(path, std::span<const PixelBuffer>(&px, 1), o, bytes); !s)
         return s;
@@ -734,6 +738,7 @@ Status write_image(const std::string& path, const PixelBuffer& px, const WriteOp
 }
 
 Status write_images(const std::vector<ImageFile>& files) {
+    const detail::ScopedIoTimer timer(detail::IoKind::write);
     std::vector<std::vector<unsigned char>> bytes(files.size());
     std::vector<detail::FileBytes> all;
     for (std::size_t i = 0; i < files.size(); ++i) {
@@ -772,6 +777,7 @@ Image stored_samples(const PixelBuffer& px) {
 
 Status write_file(const std::string& path, const std::string& bytes,
                   const std::vector<std::string>& protected_paths) {
+    const detail::ScopedIoTimer timer(detail::IoKind::write);
     if (Status s = check_output_path(path, protected_paths); !s) return s;
     return detail::write_file_atomically(path, reinterpret_cast<const unsigned char*>(bytes.data()),
                                          bytes.size());

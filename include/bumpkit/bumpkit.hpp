@@ -12,6 +12,7 @@
 #include "bumpkit/height_to_normal.hpp"
 #include "bumpkit/image.hpp"
 #include "bumpkit/io.hpp"
+#include "bumpkit/io_timings.hpp"
 #include "bumpkit/lut.hpp"
 #include "bumpkit/mip.hpp"
 #include "bumpkit/normal_codec.hpp"

@@ -169,7 +169,8 @@ TEST(CliBuildSteps, OutputNeutralOptionsLeaveTheBytesAlone) {
     // All of them in one run per subcommand (threads and SIMD alone are
     // also covered by the determinism tests of each subcommand).
     const Args neutral{"--threads",    "3",      "--simd",       "off",  "--quiet",
-                       "--max-pixels", "100000", "--max-memory", "4000", "--if-changed"};
+                       "--max-pixels", "100000", "--max-memory", "4000", "--if-changed",
+                       "--timings"};
     int k = 0;
     for (const Sub& s : subs) {
         const std::string ext = s.base.front() == "mip" ? ".exr" : ".png";

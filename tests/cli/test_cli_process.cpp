@@ -8,9 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -343,4 +345,34 @@ TEST(CliProcess, JpegWiderThan65500IsOneOutputError) {
     write_bytes(in, jpeg);
     const auto read = run_bumpkit({"from-height", in, "-o", dir + "/n.png"});
     expect_clean_failure(read, {{3}, {in}, {"65500"}});
+}
+
+// --timings: one line on stderr with the read, write and other seconds that
+// add up to the total; the read and write parts are real (both above zero
+// when the run read and wrote a file), and a check prints it too.
+TEST(CliProcess, TimingsSplitTheRunIntoReadWriteAndTheRest) {
+    const std::string dir = temp_dir("timings");
+    const std::string h = dir + "/h.png", n = dir + "/n.png";
+    ASSERT_EQ(run_bumpkit({"synth", "--size", "256", "-o", h, "-q"}).exit_code, 0);
+    for (const Args& a : {Args{"from-height", h, "-o", n, "--timings", "-q"},
+                          Args{"validate", n, "--timings", "-q"}}) {
+        const RunResult r = run_bumpkit(a);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        double read = -1, write = -1, other = -1, total = -1;
+        const auto at = r.err.find("bumpkit: timings: ");
+        ASSERT_NE(at, std::string::npos) << r.err;
+        ASSERT_EQ(std::sscanf(r.err.c_str() + at,
+                              "bumpkit: timings: read=%lf write=%lf other=%lf total=%lf", &read,
+                              &write, &other, &total),
+                  4)
+            << r.err;
+        EXPECT_GT(read, 0.0) << a[0];
+        EXPECT_EQ(write > 0.0, a[0] == "from-height") << r.err;
+        EXPECT_GE(other, 0.0);
+        EXPECT_NEAR(read + write + other, total, 2e-4) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+    // Without the flag, nothing.
+    const RunResult quiet = run_bumpkit({"validate", n, "-q"});
+    EXPECT_EQ(quiet.err.find("timings"), std::string::npos) << quiet.err;
 }
