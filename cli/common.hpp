@@ -64,7 +64,8 @@ CLI::Option* add_enum(CLI::App* app, const std::string& name, E& value, const st
     const std::string choices = enum_choices<E>();
     auto* opt = app->add_option_function<std::string>(
         name, [&value](const std::string& s) { value = *parse_enum<E>(s); },
-        help + " (" + choices + "; default " + std::string(to_string(value)) + ")");
+        help + " (" + choices + "; default " + std::string(to_string(value)) +
+            (enum_aliases_text<E>().empty() ? "" : "; also " + enum_aliases_text<E>()) + ")");
     opt->type_name("NAME");
     opt->check(CLI::Validator(
         [choices](std::string& s) -> std::string {
@@ -81,7 +82,8 @@ CLI::Option* add_optional_enum(CLI::App* app, const std::string& name, std::opti
                                const std::string& help) {
     const std::string choices = enum_choices<E>();
     auto* opt = app->add_option_function<std::string>(
-        name, [&value](const std::string& s) { value = parse_enum<E>(s); }, help);
+        name, [&value](const std::string& s) { value = parse_enum<E>(s); },
+        help + (enum_aliases_text<E>().empty() ? "" : " (also " + enum_aliases_text<E>() + ")"));
     opt->type_name(choices);
     opt->check(CLI::Validator(
         [choices](std::string& s) -> std::string {
@@ -112,15 +114,22 @@ class Range : public CLI::Validator {
 public:
     template <class T>
     Range(T lo, T hi) : CLI::Validator(CLI::Range(lo, hi)) {
-        if constexpr (std::is_floating_point_v<T>) {
-            auto inner = func_;
-            func_ = [inner](std::string& s) -> std::string {
-                double v = 0;
-                if (CLI::detail::lexical_cast(s, v) && !std::isfinite(v))
-                    return "'" + s + "' is not a finite number";
-                return inner(s);
-            };
-        }
+        auto inner = func_;
+        func_ = [inner](std::string& s) -> std::string {
+            // CLI::Range says "not in range" for text that is no number at
+            // all ("1/32"): say what is wrong.
+            T v{};
+            double any = 0;
+            if (!CLI::detail::lexical_cast(s, v)) {
+                if (!CLI::detail::lexical_cast(s, any)) return "'" + s + "' is not a number";
+                if (!std::is_floating_point_v<T> && any == std::floor(any) && std::isfinite(any))
+                    return inner(s);  // a whole number out of the type's range
+                if (!std::is_floating_point_v<T>) return "'" + s + "' is not a whole number";
+            }
+            if constexpr (std::is_floating_point_v<T>)
+                if (!std::isfinite(v)) return "'" + s + "' is not a finite number";
+            return inner(s);
+        };
     }
 };
 

@@ -32,6 +32,14 @@ struct EnumNames<YConvention> {
         {YConvention::up, "up"},
         {YConvention::down, "down"},
     }};
+    /// What other tools call them: OpenGL (Blender, Maya, Unity) and
+    /// DirectX (Unreal, Substance's DirectX preset).
+    static constexpr std::array<std::pair<YConvention, std::string_view>, 4> aliases{{
+        {YConvention::up, "gl"},
+        {YConvention::up, "opengl"},
+        {YConvention::down, "dx"},
+        {YConvention::down, "directx"},
+    }};
 };
 
 /// The unorm code of a signed component n in [-1, 1] (clamped):

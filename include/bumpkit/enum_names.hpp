@@ -17,11 +17,23 @@ namespace bumpkit {
 template <class E>
 struct EnumNames;  // specialized next to each enum: static constexpr table
 
-/// Parses an exact (case-sensitive) name from EnumNames<E>::table.
+/// EnumNames<E> may also have `aliases`, a table of (value, other spelling)
+/// pairs that parse_enum accepts (`--y dx` for down); to_string and
+/// enum_choices print only the canonical names.
+template <class E>
+concept HasEnumAliases = requires {
+    EnumNames<E>::aliases;
+};
+
+/// Parses an exact (case-sensitive) name from EnumNames<E>::table, or one of
+/// its aliases.
 template <class E>
 constexpr std::optional<E> parse_enum(std::string_view name) {
     for (const auto& [value, spelling] : EnumNames<E>::table)
         if (spelling == name) return value;
+    if constexpr (HasEnumAliases<E>)
+        for (const auto& [value, spelling] : EnumNames<E>::aliases)
+            if (spelling == name) return value;
     return std::nullopt;
 }
 
@@ -31,6 +43,23 @@ constexpr std::string_view to_string(E value) {
     for (const auto& [v, spelling] : EnumNames<E>::table)
         if (v == value) return spelling;
     return "?";
+}
+
+/// The aliases for help text, e.g. "gl, opengl = up; dx, directx = down"
+/// ("" when E has none).
+template <class E>
+std::string enum_aliases_text() {
+    std::string out;
+    if constexpr (HasEnumAliases<E>) {
+        for (const auto& [value, canonical] : EnumNames<E>::table) {
+            std::string names;
+            for (const auto& [v, spelling] : EnumNames<E>::aliases)
+                if (v == value) names += (names.empty() ? "" : ", ") + std::string(spelling);
+            if (names.empty()) continue;
+            out += (out.empty() ? "" : "; ") + names + " = " + std::string(canonical);
+        }
+    }
+    return out;
 }
 
 /// All names joined by '|', e.g. "wrap|clamp|mirror", for help and errors.

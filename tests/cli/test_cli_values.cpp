@@ -9,6 +9,7 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <gtest/gtest.h>
 
@@ -416,4 +417,55 @@ TEST(CliValues, SourceDateEpochValidated) {
     auto img = bumpkit::read_image(out);
     ASSERT_TRUE(img.ok());
     EXPECT_EQ(img.value().info.attribute("DateTime"), "9999:12:31 23:59:59");
+}
+
+// Errors that teach (issue 17, item 4): a mistyped subcommand or option is
+// named with the nearest real one; a word far from every subcommand lists
+// them; text that is no number says so instead of "not in range".
+TEST(CliValues, MistakesNameTheWordAndTheNearestFix) {
+    const std::string dir = temp_dir("values_teach");
+    const std::string h = testdata("wooden_planks_hm.png");
+    struct Case {
+        Args args;
+        std::vector<std::string> says;
+    };
+    const std::vector<Case> cases{
+        {{"frm-height", h, "-o", dir + "/a.png"}, {"'frm-height'", "did you mean 'from-height'"}},
+        {{"curvature", h}, {"unknown subcommand 'curvature'", "subcommands: from-height"}},
+        {{"from-height", h, "--strenght", "2", "-o", dir + "/a.png"},
+         {"no option '--strenght'", "did you mean '--strength'"}},
+        {{"shade", h, "--shinyness", "8", "-o", dir + "/a.png"}, {"did you mean '--shininess'"}},
+        {{"from-height", h, "--strength", "1/32", "-o", dir + "/a.png"},
+         {"'1/32' is not a number"}},
+        {{"from-height", h, "--threads", "2.5", "-o", dir + "/a.png"},
+         {"'2.5' is not a whole number"}},
+        {{"from-height", h, "then", "polr", "-o", dir + "/a.png"}, {"did you mean 'polar'"}},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.args[0] + " " + c.args[2]);
+        const RunResult r = run_bumpkit(c.args);
+        EXPECT_EQ(r.exit_code, 2) << r.err;
+        for (const std::string& s : c.says)
+            EXPECT_NE(r.err.find(s), std::string::npos) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+    EXPECT_TRUE(fs::is_empty(dir));
+}
+
+// --y takes what other tools call the conventions: gl/opengl = up,
+// dx/directx = down, with the same bytes as the canonical names.
+TEST(CliValues, YConventionAliases) {
+    const std::string dir = temp_dir("values_yalias");
+    const std::string h = testdata("wooden_planks_hm.png");
+    for (const auto& [canonical, alias] : std::vector<std::pair<std::string, std::string>>{
+             {"up", "gl"}, {"up", "opengl"}, {"down", "dx"}, {"down", "directx"}}) {
+        const std::string a = dir + "/" + canonical + ".png", b = dir + "/" + alias + ".png";
+        ASSERT_EQ(run_bumpkit({"from-height", h, "--y", canonical, "-o", a, "-q"}).exit_code, 0);
+        ASSERT_EQ(run_bumpkit({"from-height", h, "--y", alias, "-o", b, "-q"}).exit_code, 0);
+        // The key holds the options as given, so only the pixels are compared.
+        const RunResult r = run_bumpkit({"compare", a, b, "--tolerance", "0"});
+        EXPECT_EQ(r.exit_code, 0) << alias << ": " << r.out << r.err;
+    }
+    const RunResult help = run_bumpkit({"from-height", "--help"});
+    EXPECT_NE(help.out.find("dx, directx = down"), std::string::npos) << help.out;
 }
