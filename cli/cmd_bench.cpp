@@ -190,6 +190,7 @@ void add_bench(Registry& r) {
     auto a = std::make_shared<BenchArgs>();
     CLI::App* sub = r.app.add_subcommand(
         "bench", "Measure speed vs accuracy of every shading method on this machine");
+    sub->footer("bench runs alone: it is no stage of a chain or a batch.");
     sub->add_option("input", a->input, "Normal map or polar map to measure (or use --corpus)");
     sub->add_flag("--corpus", a->corpus,
                   "Built-in corpus: flat, bumps, noise, steep (synthetic) plus --corpus-dir maps");

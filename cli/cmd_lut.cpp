@@ -76,6 +76,7 @@ void add_lut(Registry& r) {
     auto args = std::make_shared<LutArgs>();
     CLI::App* sub =
         r.app.add_subcommand("lut", "Export the sin/cos table the polar transform uses");
+    sub->footer("lut runs alone: it is no stage of a chain or a batch.");
     sub->add_option("-o,--output", args->output, "Table to write (.exr, .bin, .h, .json)")
         ->required();
     sub->add_option("--size", args->size, "Entries over a full turn (a power of two)")

@@ -69,6 +69,16 @@ public:
     }
 };
 
+// CLI11 2.1 prints a hidden operand as "[]" in the usage line.
+class NoHiddenOperandFormatter final : public CLI::Formatter {
+public:
+    std::string make_usage(const CLI::App* app, std::string name) const override {
+        std::string usage = CLI::Formatter::make_usage(app, std::move(name));
+        if (const auto at = usage.find(" []"); at != std::string::npos) usage.erase(at, 3);
+        return usage;
+    }
+};
+
 }  // namespace
 
 void add_synth(Registry& r) {
@@ -76,6 +86,9 @@ void add_synth(Registry& r) {
     CLI::App* sub =
         r.app.add_subcommand("synth", "Write a synthetic height map (tests, benchmarks, demos)");
     sub->add_option("input", stage->input, "(none: synth starts a chain)")->group("");
+    // The hidden operand (there only to refuse one) stays out of the usage line.
+    sub->formatter(std::make_shared<NoHiddenOperandFormatter>());
+    sub->footer("synth starts a chain, e.g. bumpkit synth --size 512 then from-height -o n.png");
     add_stage_io(sub, *stage, "Height map to write");
     add_enum(sub, "--pattern", stage->options.pattern, "Height pattern");
     sub->add_option("--width", stage->options.width, "Width in texels")

@@ -76,9 +76,9 @@ std::string bench_table(const std::vector<BenchResult>& results, bool aggregated
         if (aggregated_only && r.map != "all") continue;
         s << "| " << r.scene << " | " << r.map << " | " << r.config.name() << " | "
           << fmt("%.3f", r.ns_per_pixel) << " | " << fmt("%.0f%%", 100 * r.ns_spread) << " | "
-          << fmt("%.2fx", r.speed_vs_tbn) << " | " << fmt("%.3g", r.err8_max) << " | "
-          << fmt("%.2g", r.err8_mean) << " | " << fmt("%.3g", r.err8_p999) << " | "
-          << fmt("%.3g", r.err16_max) << " | "
+          << (r.speed_vs_tbn > 0 ? fmt("%.2fx", r.speed_vs_tbn) : "-") << " | "
+          << fmt("%.3g", r.err8_max) << " | " << fmt("%.2g", r.err8_mean) << " | "
+          << fmt("%.3g", r.err8_p999) << " | " << fmt("%.3g", r.err16_max) << " | "
           << (r.map == "all"
                   ? fmt("%.2g", r.transform_deg_l) + " | " + fmt("%.2g", r.transform_deg_h)
                   : "- | -")
@@ -100,8 +100,8 @@ std::string bench_json(const std::vector<BenchResult>& results, const std::strin
           << ", \"interp\": " << json_str(std::string(to_string(r.config.interp)))
           << ", \"bits\": " << json_str(std::string(to_string(r.config.bits)))
           << ", \"ns_per_pixel\": " << fmt("%.6g", r.ns_per_pixel)
-          << ", \"spread\": " << fmt("%.4g", r.ns_spread)
-          << ", \"speed_vs_tbn\": " << fmt("%.4g", r.speed_vs_tbn)
+          << ", \"spread\": " << fmt("%.4g", r.ns_spread) << ", \"speed_vs_tbn\": "
+          << (r.speed_vs_tbn > 0 ? fmt("%.4g", r.speed_vs_tbn) : std::string("null"))
           << ", \"err8_max\": " << fmt("%.6g", r.err8_max)
           << ", \"err8_mean\": " << fmt("%.6g", r.err8_mean)
           << ", \"err8_p999\": " << fmt("%.6g", r.err8_p999)
@@ -129,7 +129,8 @@ std::string bench_csv(const std::vector<BenchResult>& results) {
         s << r.scene << "," << r.map << "," << to_string(r.config.method) << ","
           << r.config.lut_size << "," << to_string(r.config.interp) << ","
           << to_string(r.config.bits) << "," << fmt("%.6g", r.ns_per_pixel) << ","
-          << fmt("%.4g", r.ns_spread) << "," << fmt("%.4g", r.speed_vs_tbn) << ","
+          << fmt("%.4g", r.ns_spread) << ","
+          << (r.speed_vs_tbn > 0 ? fmt("%.4g", r.speed_vs_tbn) : std::string()) << ","
           << fmt("%.6g", r.err8_max) << "," << fmt("%.6g", r.err8_mean) << ","
           << fmt("%.6g", r.err8_p999) << "," << fmt("%.6g", r.err16_max) << ","
           << fmt("%.6g", r.transform_deg_l) << "," << fmt("%.6g", r.transform_deg_h) << ","

@@ -62,7 +62,7 @@ struct BenchResult {
     BenchConfig config;
     double ns_per_pixel = 0;  ///< median over repetitions
     double ns_spread = 0;     ///< (max - min) / median over repetitions
-    double speed_vs_tbn = 0;  ///< > 1: faster than tbn in the same run
+    double speed_vs_tbn = 0;  ///< > 1: faster than tbn in the same run; 0: tbn not measured
     double err8_max = 0, err8_mean = 0,
            err8_p999 = 0;  ///< vs reference, 8-bit levels of linear output
     double err16_max = 0;  ///< vs reference, 16-bit levels

@@ -82,3 +82,29 @@ TEST(CliBench, BadInputs) {
     expect_refused({"bench", "--corpus", "--plot", out + "/plot.png"}, 2, out);
     expect_refused({"bench", dir + "/missing.png"}, 3, out);
 }
+
+// Without tbn in the sweep there is nothing to compare with: the table says
+// "-" (and JSON null), not "0.00x" (issue 17, item 8).
+TEST(CliBench, SpeedAgainstTbnOnlyWhenTbnRan) {
+    const std::string dir = bumpkit::test::temp_dir("bench_notbn");
+    const auto r = run_bumpkit({"bench", "--corpus", "--corpus-size", "16", "--scenes", "plane-dir",
+                                "--methods", "polar", "--repetitions", "1", "--size", "16x16",
+                                "--json", dir + "/b.json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out.find("0.00x"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("| plane-dir | all | polar 16-bit | "), std::string::npos) << r.out;
+    EXPECT_NE(slurp(dir + "/b.json").find("\"speed_vs_tbn\": null"), std::string::npos);
+}
+
+// Help shows what each command takes: synth's usage line has no empty
+// operand, and lut and bench do not advertise chains they refuse.
+TEST(CliBench, HelpOfStandaloneCommandsAdvertisesNoChains) {
+    const auto synth = run_bumpkit({"synth", "--help"});
+    EXPECT_EQ(synth.out.find("[]"), std::string::npos) << synth.out;
+    for (const char* sub : {"lut", "bench"}) {
+        const auto h = run_bumpkit({sub, "--help"});
+        EXPECT_EQ(h.exit_code, 0);
+        EXPECT_EQ(h.out.find(" then "), std::string::npos) << sub << ": " << h.out;
+        EXPECT_NE(h.out.find("runs alone"), std::string::npos) << sub;
+    }
+}
