@@ -337,14 +337,7 @@ int run_batch(const std::vector<std::string>& args) {
     app.add_option("--jobs", a->jobs, "Files processed at once (0 = cores)")->check(Range(0, 1024));
     app.add_option("--max-memory", a->max_memory_mb,
                    "Memory budget in MiB for files in flight (0 = no limit, else at least 1)")
-        ->check(Range(0.0, 1e9))
-        ->check(CLI::Validator(
-            [](std::string& v) -> std::string {
-                const double x = std::atof(v.c_str());
-                return x > 0 && x < 1 ? "--max-memory is 0 (no limit) or at least 1 MiB"
-                                      : std::string();
-            },
-            ""));
+        ->check(memory_mib());
     app.add_option("--shard", a->shard,
                    "K/N: build only shard K of N (by a hash of the output path; for job arrays)");
     app.add_flag("--force", a->force, "Rebuild outputs that are up to date");

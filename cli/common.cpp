@@ -76,9 +76,9 @@ void add_common_options(CLI::App* app, CommonOptions& o) {
     app->add_option_function<double>(
            "--max-memory",
            [&o](double mib) { o.read.max_memory = static_cast<std::uint64_t>(mib * 1048576.0); },
-           "Refuse inputs needing more MiB than this, estimated from the header (default: half the "
-           "RAM)")
-        ->check(Range(1.0, 1e9));
+           "Refuse inputs needing more MiB than this, estimated from the header (0 = no limit; "
+           "default: half the RAM)")
+        ->check(memory_mib());
     if (o.read.max_memory == 0) {
         const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
         if (pages > 0 && page > 0)
@@ -88,6 +88,18 @@ void add_common_options(CLI::App* app, CommonOptions& o) {
     app->add_flag("-q,--quiet", o.quiet, "Print nothing on success");
     app->add_flag("--timings", o.timings,
                   "Print on stderr the seconds spent reading files, writing files and on the rest");
+}
+
+CLI::Validator memory_mib() {
+    const Range range(0.0, 1e9);
+    return CLI::Validator(
+        [range](std::string& v) -> std::string {
+            if (std::string e = range(v); !e.empty()) return e;
+            const double x = std::atof(v.c_str());
+            return x > 0 && x < 1 ? "--max-memory is 0 (no limit) or at least 1 MiB"
+                                  : std::string();
+        },
+        "MiB");
 }
 
 std::uint64_t stage_memory_estimate(int width, int height, int channels, double factor) {

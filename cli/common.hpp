@@ -133,6 +133,9 @@ public:
     }
 };
 
+/// --max-memory's value in MiB: 0 (no limit) or from 1 to 1e9, finite.
+CLI::Validator memory_mib();
+
 /// --threads, --simd, --max-pixels, --quiet: the options every file-processing
 /// subcommand takes.
 struct CommonOptions {

@@ -469,3 +469,22 @@ TEST(CliValues, YConventionAliases) {
     const RunResult help = run_bumpkit({"from-height", "--help"});
     EXPECT_NE(help.out.find("dx, directx = down"), std::string::npos) << help.out;
 }
+
+// One vocabulary (issue 17, item 8): --max-memory 0 means "no limit" for
+// every subcommand as it does for batch; between 0 and 1 MiB is refused.
+TEST(CliValues, MaxMemoryZeroIsNoLimitEverywhere) {
+    const std::string dir = temp_dir("values_mem0");
+    const std::string h = testdata("wooden_planks_hm.png");
+    EXPECT_EQ(
+        run_bumpkit({"from-height", h, "--max-memory", "0", "-o", dir + "/a.png", "-q"}).exit_code,
+        0);
+    EXPECT_EQ(run_bumpkit({"validate", dir + "/a.png", "--max-memory", "0", "-q"}).exit_code, 0);
+    EXPECT_EQ(run_bumpkit({"batch", h, "--out", dir + "/b.png", "--max-memory", "0", "-q", "--",
+                           "from-height", "--max-memory", "0"})
+                  .exit_code,
+              0);
+    const RunResult r =
+        run_bumpkit({"from-height", h, "--max-memory", "0.5", "-o", dir + "/c.png"});
+    expect_clean_failure(r, {{2}, {"--max-memory"}, {"0 (no limit) or at least 1"}});
+    EXPECT_FALSE(fs::exists(dir + "/c.png"));
+}
