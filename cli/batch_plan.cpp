@@ -65,14 +65,14 @@ Result<std::string> expand_template(const std::string& tpl, const std::string& i
             ++i;
             continue;
         }
-        if (c == '}') return plan_error(tpl, "unmatched '}' in --out (write '}}' for a brace)");
+        if (c == '}') return plan_error(tpl, "unmatched '}' in -o (write '}}' for a brace)");
         if (c != '{') {
             out += c;
             continue;
         }
         const auto close = tpl.find('}', i);
         if (close == std::string::npos)
-            return plan_error(tpl, "unclosed '{' in --out (write '{{' for a brace)");
+            return plan_error(tpl, "unclosed '{' in -o (write '{{' for a brace)");
         const std::string key = tpl.substr(i + 1, close - i - 1);
         if (key == "dir")
             out += dir.empty() ? "." : dir.string();
@@ -86,7 +86,7 @@ Result<std::string> expand_template(const std::string& tpl, const std::string& i
             out += ext;
         else
             return plan_error(tpl, "unknown field {" + key +
-                                       "} in --out (fields: {dir} {reldir} {stem} {name} {ext})");
+                                       "} in -o (fields: {dir} {reldir} {stem} {name} {ext})");
         i = close;
     }
     return fs::path(out).lexically_normal().string();
@@ -119,7 +119,7 @@ Status make_plan(const PlanOptions& o, const std::vector<std::string>& stage_nam
             found.push_back({std::move(e), false});
     }
     if (!o.inputs.empty() && o.out_template.empty())
-        return plan_error("", "--out TEMPLATE is needed for inputs given on the command line");
+        return plan_error("", "-o TEMPLATE is needed for inputs given on the command line");
     std::map<std::string, std::size_t> by_extension;  // skipped by --extensions
     std::size_t hidden = 0;
     for (const std::string& in : o.inputs) {

@@ -1,4 +1,4 @@
-// bumpkit batch INPUTS... --out TEMPLATE [options] -- STAGE [options] [then STAGE ...]
+// bumpkit batch INPUTS... -o TEMPLATE [options] -- STAGE [options] [then STAGE ...]
 //
 // Runs one chain over many files: in parallel (--jobs) within a memory
 // budget (--max-memory), incrementally (an output that holds the key of its
@@ -172,7 +172,7 @@ int run(BatchArgs& a, const std::vector<std::vector<std::string>>& segments) {
         for (const auto& st : p.stages) {
             if (!st->output.empty() && st.get() != p.stages.back().get())
                 return report(batch_error(
-                    "", "only the last stage writes in a batch (--out names its output)"));
+                    "", "only the last stage writes in a batch (batch -o names its output)"));
             stage_names.push_back(st->name());
         }
     }
@@ -320,14 +320,15 @@ int run_batch(const std::vector<std::string>& args) {
     auto a = std::make_shared<BatchArgs>();
     CLI::App app{
         "Run a chain of stages over many files, in parallel and incrementally.\n"
-        "  bumpkit batch INPUTS... --out TEMPLATE [options] -- STAGE [options] [then STAGE ...]\n"
+        "  bumpkit batch INPUTS... -o TEMPLATE [options] -- STAGE [options] [then STAGE ...]\n"
         "Template fields: {dir} input folder, {reldir} folder relative to the input folder given,\n"
-        "{stem}, {name}, {ext}; {{ and }} for braces. E.g. --out 'out/{reldir}/{stem}_n.png'\n"
+        "{stem}, {name}, {ext}; {{ and }} for braces. E.g. -o 'out/{reldir}/{stem}_n.png'\n"
         "mirrors the tree. An output is up to date when it holds the key of its input's content,\n"
         "every option, every file the chain reads and the bumpkit build.",
         "bumpkit batch"};
     app.add_option("inputs", a->plan.inputs, "Files or folders (recursive)");
-    app.add_option("--out", a->plan.out_template, "Output path template");
+    // -o as every other subcommand; --out, its first name, still works.
+    app.add_option("-o,--output,--out", a->plan.out_template, "Output path template");
     app.add_option(
         "--manifest", a->plan.manifest,
         "Lines 'INPUT OUTPUT [options] [@stage options]' (paths relative to the manifest)");

@@ -138,7 +138,7 @@ public:
                                      "through the file shade writes");
             if (Status s = to_normals(d, {}, common.exec, name()); !s) return s;
             // The chain's normals are in the Y-up frame; B is in the chain's
-            // convention unless --y-b says otherwise.
+            // convention unless --b-y says otherwise.
             a.a = d.origin + " (after the chain)";
             a.y = YConvention::up;
             const Normals& n = d.get<Normals>();
@@ -164,7 +164,10 @@ void add_compare(Registry& r) {
     sub->add_option("b", args->b, "Second image")->required();
     add_enum(sub, "--as", args->as, "What to compare");
     add_enum(sub, "--y", args->y, "Green convention of the normal maps");
-    add_optional_enum(sub, "--y-b", args->y_b, "Green convention of B when it differs from A's");
+    // --b-y like blend's --detail-y (the operand, then what of it); --y-b,
+    // its first name, still works.
+    add_optional_enum(sub, "--b-y,--y-b", args->y_b,
+                      "Green convention of B when it differs from A's");
     sub->add_flag("--reconstruct-z", args->reconstruct_z, "Rebuild Z of two-channel maps");
     sub->add_option_function<double>(
            "--tolerance", [args](double v) { args->tolerance = v; },

@@ -107,7 +107,7 @@ int parse_segment(std::vector<std::string> args, bool chained, std::unique_ptr<S
         "  bumpkit from-height h.png then polar --bits 16 then shade -o preview.png\n"
         "Every stage after the first reads the previous stage's result; -o is optional except on "
         "the last.\n"
-        "Batches: bumpkit batch INPUTS... --out TEMPLATE -- STAGE [options] [then STAGE ...] "
+        "Batches: bumpkit batch INPUTS... -o TEMPLATE -- STAGE [options] [then STAGE ...] "
         "(bumpkit batch --help)");
     Registry registry{app, action, stage};
     register_all(app, registry);

@@ -488,3 +488,28 @@ TEST(CliValues, MaxMemoryZeroIsNoLimitEverywhere) {
     expect_clean_failure(r, {{2}, {"--max-memory"}, {"0 (no limit) or at least 1"}});
     EXPECT_FALSE(fs::exists(dir + "/c.png"));
 }
+
+// One vocabulary (issue 17, item 8): batch takes -o like every subcommand
+// (--out still works), compare's B convention is --b-y like blend's
+// --detail-y (--y-b still works).
+TEST(CliValues, BatchDashOAndCompareBY) {
+    const std::string dir = temp_dir("values_vocab");
+    const std::string h = testdata("wooden_planks_hm.png");
+    ASSERT_EQ(
+        run_bumpkit({"batch", h, "-o", dir + "/a_{stem}.png", "-q", "--", "from-height"}).exit_code,
+        0);
+    ASSERT_EQ(run_bumpkit({"batch", h, "--out", dir + "/b_{stem}.png", "-q", "--", "from-height"})
+                  .exit_code,
+              0);
+    EXPECT_TRUE(read_bytes(dir + "/a_wooden_planks_hm.png") ==
+                read_bytes(dir + "/b_wooden_planks_hm.png"));
+    const std::string up = dir + "/a_wooden_planks_hm.png", down = dir + "/down.png";
+    ASSERT_EQ(run_bumpkit({"from-height", h, "--y", "down", "-o", down, "-q"}).exit_code, 0);
+    for (const char* name : {"--b-y", "--y-b"}) {
+        // Rounding the flipped green to 8 bits again differs by under 1 degree.
+        const RunResult r = run_bumpkit({"compare", up, down, name, "down", "--tolerance", "1"});
+        EXPECT_EQ(r.exit_code, 0) << name << ": " << r.out << r.err;
+    }
+    EXPECT_EQ(run_bumpkit({"compare", up, down, "--tolerance", "1"}).exit_code, 1);
+    EXPECT_NE(run_bumpkit({"compare", "--help"}).out.find("--b-y"), std::string::npos);
+}
