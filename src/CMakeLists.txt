@@ -18,7 +18,9 @@ add_library(bumpkit
   height_to_normal.cpp
   height_to_normal_reference.cpp
   image.cpp
-  io_oiio.cpp
+  io.cpp
+  io_exr.cpp
+  codec_module.cpp
   lut.cpp
   mip.cpp
   mip_reference.cpp
@@ -43,8 +45,10 @@ target_include_directories(bumpkit
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(bumpkit PUBLIC cxx_std_20)
+# No OpenImageIO here: its codecs are the module below, loaded on first need
+# (codec_module.cpp), so start-up loads none of its ~260 libraries.
 target_link_libraries(bumpkit
-  PRIVATE PkgConfig::OIIO PkgConfig::OCIO PkgConfig::OPENEXR PkgConfig::FFTW PkgConfig::XXHASH
+  PRIVATE PkgConfig::OCIO PkgConfig::OPENEXR PkgConfig::FFTW PkgConfig::XXHASH ${CMAKE_DL_LIBS}
   PUBLIC Threads::Threads)
 # Compile-time only, so they stay out of the exported link interface: the
 # flag sets, and glm (header-only: a consumer needs no glm package).
@@ -56,3 +60,24 @@ set_target_properties(bumpkit PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 target_compile_options(bumpkit PRIVATE -fno-semantic-interposition)
+
+# The OpenImageIO module (oiio_module.cpp): a self-contained shared object
+# (no symbol of libbumpkit, -z defs checks that everything else resolves),
+# found at run time next to libbumpkit's code, in ../lib/bumpkit/, in the
+# install libdir compiled in, or in this build tree (codec_module.hpp).
+add_library(bumpkit_oiio MODULE oiio_module.cpp)
+set_target_properties(bumpkit_oiio PROPERTIES PREFIX "" OUTPUT_NAME bumpkit_oiio
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(bumpkit_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(bumpkit_oiio PRIVATE cxx_std_20)
+target_link_libraries(bumpkit_oiio PRIVATE PkgConfig::OIIO)
+target_link_options(bumpkit_oiio PRIVATE -Wl,-z,defs)
+bumpkit_compile_only(bumpkit_oiio bumpkit_warnings)
+add_dependencies(bumpkit bumpkit_oiio)
+string(REPLACE ";" ":" bumpkit_oiio_libraries "${OIIO_LINK_LIBRARIES}")
+set_property(SOURCE codec_module.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  BUMPKIT_INSTALL_LIBDIR="${CMAKE_INSTALL_LIBDIR}"
+  BUMPKIT_INSTALL_FULL_LIBDIR="${CMAKE_INSTALL_FULL_LIBDIR}"
+  BUMPKIT_BUILD_MODULE_DIR="$<TARGET_FILE_DIR:bumpkit_oiio>"
+  BUMPKIT_OIIO_LIBRARIES="${bumpkit_oiio_libraries}")
+install(TARGETS bumpkit_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/bumpkit)

@@ -1,8 +1,11 @@
-// The OpenImageIO adapter: the only code in bumpkit that touches image files.
-// OIIO errors and exceptions stop here and become a one-line Status.
+// The core of bumpkit's image I/O, the only code that touches image files:
+// reading each input's bytes once, sniffing and checking them, the limits,
+// the output checks and atomic writes. Decoding and encoding go through a
+// table of codecs (kCodecs below): bumpkit's own (OpenEXR, io_exr.cpp) or
+// the OpenImageIO module, loaded on first need (codec_module.hpp), so a run
+// that needs no OIIO codec never loads OIIO. Codec errors and exceptions
+// stop here and become a one-line Status.
 #include <Imath/half.h>
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -21,29 +24,18 @@
 #include "atomic_file.hpp"
 #include "bumpkit/content_hash.hpp"
 #include "bumpkit/io.hpp"
+#include "codec.hpp"
+#include "codec_module.hpp"
 #include "format_guard.hpp"
+#include "io_exr.hpp"
 
 namespace bumpkit {
 namespace {
 
 namespace fs = std::filesystem;
-using OIIO::ImageInput;
-using OIIO::ImageOutput;
-using OIIO::ImageSpec;
-using OIIO::TypeDesc;
-
-// OIIO messages may span many lines (one per failed scanline): keep the
-// first and count the rest, so our errors stay one line.
-std::string one_line(const std::string& text) {
-    std::string s = text;
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back())))
-        s.pop_back();
-    if (s.empty()) return "unknown image library error";
-    const auto nl = s.find('\n');
-    if (nl == std::string::npos) return s;
-    const auto more = std::count(s.begin() + static_cast<std::ptrdiff_t>(nl), s.end(), '\n');
-    return s.substr(0, nl) + " (+" + std::to_string(more) + " more messages)";
-}
+using codec::lower_extension;
+using codec::one_line;
+using codec::Sample;
 
 Status input_error(const std::string& path, std::string cause) {
     return Status::error(ErrorCode::input, "read", path, std::move(cause));
@@ -51,22 +43,6 @@ Status input_error(const std::string& path, std::string cause) {
 
 Status output_error(const std::string& path, std::string cause) {
     return Status::error(ErrorCode::output, "write", path, std::move(cause));
-}
-
-PixelType pixel_type_of(TypeDesc t) {
-    if (t.basetype == TypeDesc::UINT8 || t.basetype == TypeDesc::INT8) return PixelType::u8;
-    if (t.basetype == TypeDesc::UINT16 || t.basetype == TypeDesc::INT16) return PixelType::u16;
-    if (t.basetype == TypeDesc::HALF) return PixelType::f16;
-    return PixelType::f32;
-}
-
-TypeDesc type_desc(PixelType t) {
-    switch (t) {
-    case PixelType::u8: return TypeDesc::UINT8;
-    case PixelType::u16: return TypeDesc::UINT16;
-    case PixelType::f16: return TypeDesc::HALF;
-    default: return TypeDesc::FLOAT;
-    }
 }
 
 // The most bytes an input may have: they are read whole into memory.
@@ -185,9 +161,7 @@ Status load_file(const std::string& path, const ReadOptions& o, InputBytes& in) 
     return status;
 }
 
-std::string lower_extension(const std::string& path);
-
-// The OIIO plugin for an input, from its first bytes (TGA, which has no
+// The format of an input, from its first bytes (TGA, which has no
 // signature, from its name); "" when it is none bumpkit reads.
 std::string sniff_format(const std::string& path, const std::vector<unsigned char>& bytes) {
     const unsigned char* b = bytes.data();
@@ -231,19 +205,61 @@ Status check_layout(const std::string& path, const std::string& format,
     return problem.empty() ? Status{} : input_error(path, problem);
 }
 
+// --- the codec table ----------------------------------------------------
+//
+// Which codec decodes a sniffed format and which encodes an output
+// extension. A null `open` or `encode` means the OpenImageIO module does
+// it (loaded on first need). bumpkit's own PNG codec (png_codec.hpp) plugs
+// in here: give the "png" row a decode_png_fast and an encode_png_fast of
+// these signatures and nothing else changes.
+using OpenFn = std::unique_ptr<codec::Reader> (*)(const std::string& name,
+                                                  const unsigned char* bytes, std::size_t size,
+                                                  std::string& error);
+using EncodeFn = bool (*)(const codec::EncodeRequest& request, std::vector<unsigned char>& out,
+                          std::string& error);
+
+struct Codec {
+    std::string_view format;  // sniff_format's name
+    std::initializer_list<std::string_view> extensions;
+    OpenFn open;          // null: the OIIO module decodes
+    EncodeFn encode;      // null: the OIIO module encodes
+    bool several_images;  // one file holds several subimages
+};
+
+const Codec kCodecs[] = {
+    {"png", {".png"}, nullptr /* decode_png_fast */, nullptr /* encode_png_fast */, false},
+    {"openexr", {".exr"}, detail::open_exr, detail::encode_exr, true},
+    {"tiff", {".tif", ".tiff"}, nullptr, nullptr, true},
+    {"jpeg", {".jpg", ".jpeg"}, nullptr, nullptr, false},
+    {"targa", {".tga"}, nullptr, nullptr, false},
+    {"bmp", {".bmp"}, nullptr, nullptr, false},
+    {"pnm", {".ppm", ".pgm"}, nullptr, nullptr, false},
+    {"dds", {}, nullptr, nullptr, false},
+    {"hdr", {}, nullptr, nullptr, false},
+};
+
+const Codec* codec_for_format(const std::string& format) {
+    for (const Codec& c : kCodecs)
+        if (c.format == format) return &c;
+    return nullptr;
+}
+
+const Codec* codec_for_extension(const std::string& ext) {
+    for (const Codec& c : kCodecs)
+        for (std::string_view e : c.extensions)
+            if (e == ext) return &c;
+    return nullptr;
+}
+
 // An input opened on its bytes in memory. Members are destroyed in reverse:
-// the decoder before the proxy before the bytes.
+// the decoder before the bytes.
 struct OpenInput {
     InputBytes own;  // a file's bytes (standard input's live in stdin_image())
     const InputBytes* data = nullptr;
-    std::unique_ptr<OIIO::Filesystem::IOMemReader> proxy;
-    ImageInput::unique_ptr in;
+    std::unique_ptr<codec::Reader> in;
 };
 
 // Reads the input's bytes once, checks them and opens a decoder on them.
-// Every plugin bumpkit uses reads through an IOProxy in OIIO 2.4 (png,
-// openexr, tiff, jpeg, bmp, dds, hdr, pnm, targa: supports("ioproxy")); one
-// that did not would be refused here rather than handed the file by name.
 Status open_input(const std::string& path, const ReadOptions& o, OpenInput& oi) {
     if (path == "-") {
         if (Status s = load_stdin(o); !s) return s;
@@ -263,83 +279,65 @@ Status open_input(const std::string& path, const ReadOptions& o, OpenInput& oi) 
                            "end in .tga)");
     }
     if (Status s = check_layout(path, format, d.bytes); !s) return s;
-    ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);  // never premultiply on read
-    oi.proxy = std::make_unique<OIIO::Filesystem::IOMemReader>(d.bytes.data(), d.bytes.size());
-    // Only the plugin of the recognised format: OIIO's own fallback would
-    // hand an unrecognised file to every plugin it has (GDAL, FFmpeg, DICOM,
-    // ...), each a parser exposed to untrusted bytes. OIIO 2.4 needs the
-    // proxy set on the reader before open (passing it to ImageInput::open is
-    // not enough for PNG).
-    oi.in = ImageInput::create(format, false, &config, oi.proxy.get());
-    if (!oi.in) return input_error(path, "not a readable image: " + one_line(OIIO::geterror()));
-    if (!oi.in->supports("ioproxy"))
-        return input_error(path, "not a readable image: this decoder cannot read from memory");
-    ImageSpec spec;
     const std::string name = path == "-" ? "stdin" : path;
-    if (!(oi.in->set_ioproxy(oi.proxy.get()) && oi.in->open(name, spec, config)))
-        return input_error(path, "not a readable image: " + one_line(oi.in->geterror()));
+    std::string error;
+    if (const Codec* c = codec_for_format(format); c != nullptr && c->open != nullptr) {
+        oi.in = c->open(name, d.bytes.data(), d.bytes.size(), error);
+    } else {
+        codec::CodecModule* module = detail::oiio_module(error);
+        if (module == nullptr) return input_error(path, error);
+        oi.in = module->open(format, name, d.bytes.data(), d.bytes.size(), error);
+    }
+    if (!oi.in) return input_error(path, error);
     return {};
 }
 
-Result<ImageInfo> info_from_spec(const std::string& path, const ImageInput& in,
-                                 const ReadOptions& o) {
-    const ImageSpec& spec = in.spec();
-    if (spec.width <= 0 || spec.height <= 0)
-        return input_error(path, "image has no pixels (" + std::to_string(spec.width) + "x" +
-                                     std::to_string(spec.height) + ")");
-    if (spec.depth > 1) return input_error(path, "volume images are not supported");
-    if (spec.deep) return input_error(path, "deep images are not supported");
-    if (in.format_name() == std::string("tiff") && spec.tile_width > 0 &&
-        spec.format.basetype == TypeDesc::DOUBLE)
+PixelType pixel_type_of(Sample s) {
+    switch (s) {
+    case Sample::u8: return PixelType::u8;
+    case Sample::u16: return PixelType::u16;
+    case Sample::f16: return PixelType::f16;
+    default: return PixelType::f32;
+    }
+}
+
+Result<ImageInfo> info_from_header(const std::string& path, const codec::Header& h,
+                                   const ReadOptions& o) {
+    if (h.width <= 0 || h.height <= 0)
+        return input_error(path, "image has no pixels (" + std::to_string(h.width) + "x" +
+                                     std::to_string(h.height) + ")");
+    if (h.depth > 1) return input_error(path, "volume images are not supported");
+    if (h.deep) return input_error(path, "deep images are not supported");
+    if (h.format == "tiff" && h.tile_width > 0 && h.sample == Sample::f64)
         return input_error(path,
                            "tiled TIFF of 64-bit float samples is not supported (OpenImageIO 2.4 "
                            "reads it wrong); store it in strips or as 32-bit float");
-    if (spec.nchannels < 1 || spec.nchannels > kMaxChannels)
-        return input_error(path, std::to_string(spec.nchannels) + " channels (at most " +
+    if (h.channels < 1 || h.channels > kMaxChannels)
+        return input_error(path, std::to_string(h.channels) + " channels (at most " +
                                      std::to_string(kMaxChannels) + " are read)");
-    const auto pixels =
-        static_cast<std::uint64_t>(spec.width) * static_cast<std::uint64_t>(spec.height);
+    const auto pixels = static_cast<std::uint64_t>(h.width) * static_cast<std::uint64_t>(h.height);
     if (pixels > o.max_pixels)
-        return input_error(path, std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+        return input_error(path, std::to_string(h.width) + "x" + std::to_string(h.height) +
                                      " exceeds --max-pixels " + std::to_string(o.max_pixels));
     if (const auto need = static_cast<std::uint64_t>(
-            static_cast<double>(estimated_memory(spec.width, spec.height, spec.nchannels)) *
+            static_cast<double>(estimated_memory(h.width, h.height, h.channels)) *
             std::max(o.working_set, 1.0));
         o.max_memory > 0 && need > o.max_memory)
-        return input_error(path, std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+        return input_error(path, std::to_string(h.width) + "x" + std::to_string(h.height) +
                                      " needs about " + std::to_string(need >> 20) +
                                      " MiB, over --max-memory " +
                                      std::to_string(o.max_memory >> 20) + " MiB");
     ImageInfo info;
-    info.width = spec.width;
-    info.height = spec.height;
-    info.channels = spec.nchannels;
-    info.alpha_channel = spec.alpha_channel;
-    info.type = pixel_type_of(spec.format);
-    info.format = in.format_name();
-    for (int c = 0; c < spec.nchannels; ++c)
-        info.channel_names.push_back(c < static_cast<int>(spec.channelnames.size())
-                                         ? spec.channelnames[static_cast<std::size_t>(c)]
-                                         : std::string());
-    for (const auto& p : spec.extra_attribs)
-        if (p.type() == TypeDesc::STRING)
-            info.attributes.emplace_back(p.name().string(), p.get_string());
+    info.width = h.width;
+    info.height = h.height;
+    info.channels = h.channels;
+    info.alpha_channel = h.alpha_channel;
+    info.type = pixel_type_of(h.sample);
+    info.format = h.format;
+    info.channel_names = h.channel_names;
+    info.channel_names.resize(static_cast<std::size_t>(h.channels));
+    info.attributes = h.attributes;
     return info;
-}
-
-std::string lower_extension(const std::string& path) {
-    std::string ext = fs::path(path).extension().string();
-    for (char& ch : ext)
-        ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    return ext;
-}
-
-void set_compression(ImageSpec& spec, const std::string& ext, int level) {
-    if (level < 0) return;
-    if (ext == ".png") spec.attribute("png:compressionLevel", std::min(level, 9));
-    if (ext == ".tif" || ext == ".tiff")
-        spec.attribute("compression", "zip:" + std::to_string(std::clamp(level, 1, 9)));
 }
 
 // The name whose extension picks the format: the path, or for standard
@@ -391,59 +389,44 @@ std::string reproducible_datetime() {
     return buf;
 }
 
-ImageSpec make_spec(const PixelBuffer& px, const WriteOptions& o, const std::string& ext) {
-    ImageSpec spec(px.width(), px.height(), px.channels(), type_desc(o.type));
-    if (!o.channel_names.empty()) spec.channelnames = o.channel_names;
-    spec.alpha_channel = px.channels() == 4 ? 3 : (px.channels() == 2 ? 1 : -1);
-    spec.attribute("oiio:UnassociatedAlpha", 1);  // never un-premultiply on write
-    set_compression(spec, ext, o.compression);
+Sample sample_of(PixelType t) {
+    switch (t) {
+    case PixelType::u8: return Sample::u8;
+    case PixelType::u16: return Sample::u16;
+    case PixelType::f16: return Sample::f16;
+    default: return Sample::f32;
+    }
+}
+
+// What the codecs are asked to encode. EXR parts share their display
+// window (OpenEXR requires it): level 0's size; the codec names them.
+codec::EncodeRequest encode_request(const std::string& name, std::span<const PixelBuffer> images,
+                                    const WriteOptions& o) {
+    codec::EncodeRequest r;
+    r.name = name;
+    for (const PixelBuffer& px : images)
+        r.images.push_back({px.width(), px.height(), px.channels(),
+                            px.type() == PixelType::u8    ? Sample::u8
+                            : px.type() == PixelType::u16 ? Sample::u16
+                                                          : Sample::f32,
+                            px.bytes(), px.row_bytes()});
+    r.stored = sample_of(o.type);
+    r.compression = o.compression;
+    r.channel_names = o.channel_names;
     // No wall-clock time in outputs, so reruns are byte-identical (OIIO would
     // stamp EXR files with the current time): DateTime comes from
     // SOURCE_DATE_EPOCH when set (the reproducible-builds convention), else
     // it is left empty.
-    spec.attribute("DateTime", reproducible_datetime());
-    for (const auto& [name, value] : o.metadata)
-        spec.attribute(name, value);
-    return spec;
-}
-
-TypeDesc buffer_type(const PixelBuffer& px) {
-    switch (px.type()) {
-    case PixelType::u8: return TypeDesc::UINT8;
-    case PixelType::u16: return TypeDesc::UINT16;
-    default: return TypeDesc::FLOAT;
-    }
-}
-
-// Writes every subimage through `out` (opened on `name`). EXR parts share
-// their display window (OpenEXR requires it): level 0's size.
-bool write_subimages(ImageOutput& out, const std::string& name, std::span<const PixelBuffer> images,
-                     const WriteOptions& o, const std::string& ext) {
-    std::vector<ImageSpec> specs;
-    for (std::size_t i = 0; i < images.size(); ++i) {
-        specs.push_back(make_spec(images[i], o, ext));
-        if (images.size() == 1) continue;
-        specs.back().attribute("oiio:subimagename", "level" + std::to_string(i));
-        specs.back().full_width = images[0].width();
-        specs.back().full_height = images[0].height();
-    }
-    const int n = static_cast<int>(specs.size());
-    if (!(n > 1 ? out.open(name, n, specs.data()) : out.open(name, specs[0]))) return false;
-    bool wrote = true;
-    for (int i = 0; wrote && i < n; ++i) {
-        if (i > 0)
-            wrote = out.open(name, specs[static_cast<std::size_t>(i)], ImageOutput::AppendSubimage);
-        const PixelBuffer& px = images[static_cast<std::size_t>(i)];
-        wrote = wrote && out.write_image(buffer_type(px), px.bytes());
-    }
-    const bool closed = out.close();
-    return wrote && closed;
+    r.metadata.emplace_back("DateTime", reproducible_datetime());
+    for (const auto& kv : o.metadata)
+        r.metadata.push_back(kv);
+    return r;
 }
 
 // Several subimages cannot be encoded in memory with OIIO 2.4: appending a
 // TIFF directory re-reads the file, which its output proxies do not allow
-// (fixed upstream in OIIO PR #4300), and multi-part EXR output ignores the
-// proxy. They are encoded by name into a scratch file in a private folder
+// (fixed upstream in OIIO PR #4300). (EXR, bumpkit's own codec, encodes
+// its parts in memory.) They are encoded by name into a scratch file in a private folder
 // (mkdtemp, mode 0700) beside the target, never in the system temp folder:
 // no other user can place a link there or swap the content, and a full
 // $TMPDIR does not matter. The scratch file is created with O_EXCL and
@@ -475,13 +458,11 @@ Status encode_through_scratch_file(const std::string& target, std::span<const Pi
     if (cleanup.fd < 0)
         return output_error(target, std::string("cannot create a scratch file in its folder: ") +
                                         std::strerror(errno));
-    auto out = ImageOutput::create(scratch);
-    if (!out)
-        return output_error(target, "no writer for this format: " + one_line(OIIO::geterror()));
-    const bool ok = write_subimages(*out, scratch, images, o, ext);
-    const std::string error = one_line(out->geterror());
-    out.reset();
-    if (!ok) return output_error(target, "encoding failed: " + error);
+    std::string error;
+    codec::CodecModule* module = detail::oiio_module(error);
+    if (module == nullptr) return output_error(target, error);
+    if (!module->encode(encode_request(scratch, images, o), nullptr, error))
+        return output_error(target, error);
     struct stat by_fd {
     }, by_name{};
     if (::fstat(cleanup.fd, &by_fd) != 0 || ::lstat(scratch.c_str(), &by_name) != 0 ||
@@ -507,69 +488,23 @@ Status encode_through_scratch_file(const std::string& target, std::span<const Pi
 // libjpeg's default error handler would exit the process on a full disk.
 Status encode(const std::string& target, std::span<const PixelBuffer> images, const WriteOptions& o,
               std::vector<unsigned char>& bytes) {
-    auto out = ImageOutput::create(target);
-    if (!out)
-        return output_error(target, "no writer for this format: " + one_line(OIIO::geterror()));
-    const std::string ext = lower_extension(target);
-    if (images.size() > 1 && !out->supports("multiimage"))
+    const Codec* c = codec_for_extension(lower_extension(target));
+    if (images.size() > 1 && (c == nullptr || !c->several_images))
         return Status::error(ErrorCode::usage, "write", target,
                              "this format cannot hold several images in one file (use .exr or "
                              ".tif)");
-    if (images.size() > 1) return encode_through_scratch_file(target, images, o, bytes);
-    OIIO::Filesystem::IOVecOutput proxy(bytes);
-    if (!out->set_ioproxy(&proxy))
-        return output_error(target, "this format cannot be encoded in memory");
-    if (!write_subimages(*out, target, images, o, ext))
-        return output_error(target, one_line(out->geterror()));
-    return {};
-}
-
-// Reads every pixel as float. OIIO 2.4 can report success while recording
-// an error (a truncated TIFF strip), so an error message also fails the read.
-// TIFF is read one scanline at a time: its whole-image path decodes strips
-// without checking zlib errors (a corrupt deflate stream read as zeros, with
-// no error at all), while libtiff's scanline path reports them. That path
-// returns zeros for 64-bit float samples, though (OIIO 2.4), so a double
-// TIFF is read once whole, for the values, and once by scanlines, to check
-// it. Tiled TIFFs have no scanlines: they are read tile by tile.
-bool read_pixels(ImageInput& in, const ImageInfo& info, float* data, int subimage = 0) {
-    if (info.format != "tiff")
-        return in.read_image(subimage, 0, 0, info.channels, TypeDesc::FLOAT, data) &&
-               !in.has_error() && in.geterror(false).empty();
-    const ImageSpec& spec = in.spec();
-    const auto row = static_cast<std::size_t>(info.width) * static_cast<std::size_t>(info.channels);
-    // 64-bit samples (in strips; tiled ones are refused in info_from_spec):
-    // the values from the whole-image read, then the checking pass into a
-    // scratch buffer.
-    const bool values_whole = spec.format.basetype == TypeDesc::DOUBLE;
-    if (values_whole && !in.read_image(subimage, 0, 0, info.channels, TypeDesc::FLOAT, data))
-        return false;
-    bool ok = true;
-    if (spec.tile_width > 0) {
-        // Tiled: one tile at a time (libtiff's tile path checks the data too;
-        // there are no scanlines to read), copied without the edge padding.
-        const int tw = spec.tile_width, th = std::max(spec.tile_height, 1);
-        std::vector<float> tile(static_cast<std::size_t>(tw) * static_cast<std::size_t>(th) *
-                                static_cast<std::size_t>(info.channels));
-        for (int ty = 0; ok && ty < info.height; ty += th)
-            for (int tx = 0; ok && tx < info.width; tx += tw) {
-                ok = in.read_tile(tx + spec.x, ty + spec.y, spec.z, TypeDesc::FLOAT, tile.data());
-                const int w = std::min(tw, info.width - tx), h = std::min(th, info.height - ty);
-                for (int y = 0; ok && !values_whole && y < h; ++y)
-                    std::copy_n(tile.data() + static_cast<std::size_t>(y) *
-                                                  static_cast<std::size_t>(tw * info.channels),
-                                static_cast<std::size_t>(w * info.channels),
-                                data + static_cast<std::size_t>(ty + y) * row +
-                                    static_cast<std::size_t>(tx * info.channels));
-            }
-    } else {
-        std::vector<float> scratch(values_whole ? row : 0);
-        for (int y = 0; ok && y < info.height; ++y)
-            ok = in.read_scanline(
-                y + spec.y, 0, TypeDesc::FLOAT,
-                values_whole ? scratch.data() : data + static_cast<std::size_t>(y) * row);
+    std::string error;
+    if (c != nullptr && c->encode != nullptr) {
+        if (!c->encode(encode_request(target, images, o), bytes, error))
+            return output_error(target, error);
+        return {};
     }
-    return ok && !in.has_error() && in.geterror(false).empty();
+    if (images.size() > 1) return encode_through_scratch_file(target, images, o, bytes);
+    codec::CodecModule* module = detail::oiio_module(error);
+    if (module == nullptr) return output_error(target, error);
+    if (!module->encode(encode_request(target, images, o), &bytes, error))
+        return output_error(target, error);
+    return {};
 }
 
 }  // namespace
@@ -594,7 +529,7 @@ Result<ImageInfo> read_image_info(const std::string& path, const ReadOptions& o)
     try {
         OpenInput oi;
         if (Status s = open_input(path, o, oi); !s) return s;
-        return info_from_spec(path, *oi.in, o);
+        return info_from_header(path, oi.in->header(), o);
     } catch (const std::exception& e) {
         return input_error(path, one_line(e.what()));
     }
@@ -603,15 +538,14 @@ Result<ImageInfo> read_image_info(const std::string& path, const ReadOptions& o)
 namespace {
 
 // The current subimage of an open file.
-Result<LoadedImage> read_current(const std::string& path, ImageInput& in, const ReadOptions& o,
-                                 int subimage) {
-    auto info = info_from_spec(path, in, o);
+Result<LoadedImage> read_current(const std::string& path, codec::Reader& in, const ReadOptions& o) {
+    auto info = info_from_header(path, in.header(), o);
     if (!info) return info.status();
     LoadedImage img;
     img.info = std::move(info).value();
     img.pixels = Image::uninitialized(img.info.width, img.info.height, img.info.channels);
-    if (!read_pixels(in, img.info, img.pixels.data(), subimage))
-        return input_error(path, "corrupt or truncated image: " + one_line(in.geterror()));
+    if (std::string error; !in.read_pixels(img.pixels.data(), error))
+        return input_error(path, "corrupt or truncated image: " + one_line(error));
     return img;
 }
 
@@ -622,8 +556,9 @@ Result<std::vector<LoadedImage>> read_images(const std::string& path, const Read
         OpenInput oi;
         if (Status s = open_input(path, o, oi); !s) return s;
         std::vector<LoadedImage> images;
-        for (int i = 0; i == 0 || (all && oi.in->seek_subimage(i, 0)); ++i) {
-            auto img = read_current(path, *oi.in, o, i);
+        std::string ignored;  // no further subimage ends the list
+        for (int i = 0; i == 0 || (all && oi.in->seek_subimage(i, ignored)); ++i) {
+            auto img = read_current(path, *oi.in, o);
             if (!img) return img.status();
             img.value().info.content_hash = oi.data->hash;
             images.push_back(std::move(img).value());
