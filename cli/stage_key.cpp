@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "bumpkit/content_hash.hpp"
+#include "bumpkit/io.hpp"
 #include "stage.hpp"
 
 namespace bumpkit::cli {
@@ -154,16 +155,40 @@ std::string output_key(const std::string& key_text, std::uint64_t input_hash) {
     return hash_hex(content_hash(text.data(), text.size()));
 }
 
+namespace {
+
+// How many objects were loaded at start-up, counted before main(): the
+// OpenImageIO module and the ~260 libraries it brings are loaded later, and
+// only by runs that need them, so build_id() leaves everything after these
+// out and names the module by its files instead (codec_module_identity()):
+// the key is the same whether or not this process loaded the module yet.
+const int startup_objects = [] {
+    int n = 0;
+    dl_iterate_phdr(
+        [](dl_phdr_info*, std::size_t, void* count) -> int {
+            ++*static_cast<int*>(count);
+            return 0;
+        },
+        &n);
+    return n;
+}();
+
+}  // namespace
+
 const std::string& build_id() {
     static const std::string id = [] {
-        // The GNU build ID of every object loaded (the program, libbumpkit
-        // when shared, OpenImageIO, libpng, zlib, OpenColorIO, ...): a rebuilt
-        // or upgraded library that can change the bytes is a new key. The
+        // The GNU build ID of every object loaded at start-up (the program,
+        // libbumpkit when shared, OpenEXR, OpenColorIO, ...): a rebuilt or
+        // upgraded library that can change the bytes is a new key. The
         // kernel's vDSO is left out (a kernel update changes no output).
-        std::string ids;
+        struct Walk {
+            std::string ids;
+            int index = 0;
+        } walk;
         dl_iterate_phdr(
             [](dl_phdr_info* info, std::size_t, void* out) -> int {
-                auto& all = *static_cast<std::string*>(out);
+                auto& w = *static_cast<Walk*>(out);
+                if (w.index++ >= startup_objects) return 0;
                 if (info->dlpi_name != nullptr && std::strstr(info->dlpi_name, "vdso") != nullptr)
                     return 0;
                 for (int i = 0; i < info->dlpi_phnum; ++i) {
@@ -181,10 +206,10 @@ const std::string& build_id() {
                             std::memcmp(name, "GNU", 4) == 0 && desc + n.n_descsz <= end) {
                             static const char* digits = "0123456789abcdef";
                             for (unsigned k = 0; k < n.n_descsz; ++k) {
-                                all += digits[desc[k] >> 4];
-                                all += digits[desc[k] & 15];
+                                w.ids += digits[desc[k] >> 4];
+                                w.ids += digits[desc[k] & 15];
                             }
-                            all += ' ';
+                            w.ids += ' ';
                             return 0;
                         }
                         p = desc + ((n.n_descsz + 3) & ~3u);
@@ -192,14 +217,20 @@ const std::string& build_id() {
                 }
                 return 0;
             },
-            &ids);
+            &walk);
+        std::string& ids = walk.ids;
         if (ids.empty()) {
             auto h = hash_file("/proc/self/exe");
-            return h ? "exe-" + hash_hex(h.value()) : std::string("unknown");
+            ids = h ? "exe-" + hash_hex(h.value()) + " " : std::string("unknown ");
         }
+        // The OpenImageIO module and its libraries, from their files on disk
+        // (not loaded for this): always part of the key, whether or not this
+        // output goes through the module.
+        const std::string module = codec_module_identity();
         // The program's own ID first (readable in the key text), then a hash
         // of all of them.
-        return ids.substr(0, ids.find(' ')) + "+" + hash_hex(content_hash(ids.data(), ids.size()));
+        const std::string all = ids + module;
+        return ids.substr(0, ids.find(' ')) + "+" + hash_hex(content_hash(all.data(), all.size()));
     }();
     return id;
 }

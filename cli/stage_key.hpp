@@ -72,8 +72,10 @@ std::string chain_key_text(const std::vector<std::unique_ptr<Stage>>& stages);
 std::string output_key(const std::string& key_text, std::uint64_t input_hash);
 
 /// The GNU build ID of the running binary in hex, "+" a hash of the build IDs
-/// of every object loaded (libraries included), or a hash of its file when
-/// it has none.
+/// of every object loaded at start-up (libraries included; a hash of the
+/// binary's file when it has none) and of codec_module_identity() (the
+/// OpenImageIO module and its libraries, from their files: the same whether
+/// or not this process has loaded them).
 const std::string& build_id();
 
 }  // namespace bumpkit::cli

@@ -607,6 +607,10 @@ std::optional<PixelType> default_output_type(PixelType input, const std::string&
     return types.front();
 }
 
+std::string codec_module_identity() {
+    return detail::oiio_module_identity();
+}
+
 bool same_file(const std::string& a, const std::string& b) {
     std::error_code ec;
     if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);

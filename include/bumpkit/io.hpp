@@ -1,4 +1,4 @@
-// bumpkit: reading and writing image files (the OpenImageIO adapter).
+// bumpkit: reading and writing image files.
 //
 // This is the only part of bumpkit that touches files. Conventions:
 // - Pixel values are read raw: no colour conversion, no gamma, and alpha is
@@ -167,6 +167,13 @@ void remove_pending_temp_files() noexcept;
 /// file. Returns how many it removed.
 std::size_t remove_stale_temp_files(const std::string& folder,
                                     long min_age_seconds = 3600) noexcept;
+
+/// What identifies the image codecs outside libbumpkit, for cache keys:
+/// the GNU build IDs of the OpenImageIO module file (bumpkit_oiio.so, the
+/// one a read or write would load) and of the OpenImageIO libraries it was
+/// linked with, read from the files without loading them; "none" when no
+/// module is found.
+std::string codec_module_identity();
 
 /// True when both paths name the same existing file, or the same path.
 bool same_file(const std::string& a, const std::string& b);
