@@ -175,8 +175,8 @@ const int startup_objects = [] {
 
 }  // namespace
 
-const std::string& build_id() {
-    static const std::string id = [] {
+std::string compute_build_id() {
+    {
         // The GNU build ID of every object loaded at start-up (the program,
         // libbumpkit when shared, OpenEXR, OpenColorIO, ...): a rebuilt or
         // upgraded library that can change the bytes is a new key. The
@@ -231,7 +231,11 @@ const std::string& build_id() {
         // of all of them.
         const std::string all = ids + module;
         return ids.substr(0, ids.find(' ')) + "+" + hash_hex(content_hash(all.data(), all.size()));
-    }();
+    }
+}
+
+const std::string& build_id() {
+    static const std::string id = compute_build_id();
     return id;
 }
 

@@ -78,4 +78,8 @@ std::string output_key(const std::string& key_text, std::uint64_t input_hash);
 /// or not this process has loaded them).
 const std::string& build_id();
 
+/// build_id() computed anew (for tests: it must not change once the module
+/// is loaded).
+std::string compute_build_id();
+
 }  // namespace bumpkit::cli

@@ -21,6 +21,7 @@ add_executable(bumpkit_unit_tests
   unit/test_height_to_normal.cpp
   unit/test_io.cpp
   unit/test_io_reliability.cpp
+  unit/test_io_exr.cpp
   unit/test_lut.cpp
   unit/test_mip.cpp
   unit/test_polar.cpp
@@ -32,7 +33,8 @@ add_executable(bumpkit_unit_tests
 target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 # White-box tests of internal pieces (format_guard.hpp).
 target_include_directories(bumpkit_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
-# test_io_reliability.cpp compares bumpkit's reads with OpenImageIO's own.
+# test_io_reliability.cpp and test_io_exr.cpp compare bumpkit's reads and
+# writes with OpenImageIO's own.
 target_link_libraries(bumpkit_unit_tests PRIVATE PkgConfig::OIIO)
 add_dependencies(bumpkit_unit_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
@@ -50,8 +52,13 @@ add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_i
   cli/test_cli_hostile.cpp cli/test_cli_compare.cpp
   cli/test_cli_convert.cpp cli/test_cli_mip.cpp
   cli/test_cli_validate.cpp cli/test_cli_to_height.cpp
-  cli/test_cli_build_steps.cpp cli/test_cli_process.cpp cli/test_cli_values.cpp)
+  cli/test_cli_build_steps.cpp cli/test_cli_process.cpp cli/test_cli_values.cpp
+  cli/test_cli_codec_module.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
+# test_cli_codec_module.cpp reads the dynamic sections of these.
+target_compile_definitions(bumpkit_cli_tests PRIVATE
+  BUMPKIT_LIBRARY_FILE="$<TARGET_FILE:bumpkit>"
+  BUMPKIT_OIIO_MODULE_FILE="$<TARGET_FILE:bumpkit_oiio>")
 add_dependencies(bumpkit_cli_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 

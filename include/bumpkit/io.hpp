@@ -1,6 +1,12 @@
 // bumpkit: reading and writing image files.
 //
-// This is the only part of bumpkit that touches files. Conventions:
+// This is the only part of bumpkit that touches files. OpenEXR is read and
+// written by bumpkit itself; the other formats (PNG, TIFF, JPEG, TGA, BMP,
+// DDS, HDR, PNM) through OpenImageIO, in a module (bumpkit_oiio.so) loaded
+// on the first read or write that needs it: a missing or broken module is an
+// input error (or an output error for a write) naming the file and the
+// module path looked for. $BUMPKIT_OIIO_MODULE names the module file.
+// Conventions:
 // - Pixel values are read raw: no colour conversion, no gamma, and alpha is
 //   never premultiplied or un-premultiplied (OIIO's default for PNG and TGA is
 //   turned off on read and on write), because normal, height and gloss maps
@@ -131,9 +137,9 @@ struct ImageFile {
 /// kept aside (hard links) until every new file is in place: a failed rename,
 /// or a signal during the renames, puts the old set back byte for byte and
 /// removes the files that did not exist before. Standard output is refused.
-/// Several subimages in one file are encoded through a scratch file in a
+/// Several subimages in one TIFF are encoded through a scratch file in a
 /// private folder (mkdtemp) beside the target, never in the system temp
-/// folder. read_image reads the first subimage; read_image_subimages all.
+/// folder (EXR parts are encoded in memory). read_image reads the first subimage; read_image_subimages all.
 Status write_images(const std::vector<ImageFile>& files);
 
 /// Every subimage of a file (levels of a MIP file written by write_images),

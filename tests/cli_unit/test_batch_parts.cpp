@@ -2,9 +2,11 @@
 // the output keys generated from every subcommand's option list. Linked with
 // the CLI's objects; no bumpkit process is started.
 #include <gtest/gtest.h>
+#include <link.h>
 
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -15,8 +17,10 @@
 #include "batch_plan.hpp"
 #include "batch_report.hpp"
 #include "batch_scheduler.hpp"
+#include "bumpkit/io.hpp"
 #include "parse_chain.hpp"
 #include "run.hpp"
+#include "scoped_env.hpp"
 
 namespace fs = std::filesystem;
 using namespace bumpkit::cli;
@@ -359,4 +363,39 @@ TEST(StageKeys, FileOptionsAreKeyedByContentAndTheBuildIsInTheKey) {
     const Parsed fh2 = key_of("from-height", {}, input, dir + "/o.png");
     EXPECT_NE(c.key, d.key);
     EXPECT_EQ(fh1.key, fh2.key) << "from-height reads no colour config";
+}
+
+// Issue 14: the OpenImageIO module is loaded only by runs that need it, so
+// the build ID must not depend on whether it was loaded yet, and it names
+// the module by its file: another module file is another key.
+TEST(StageKey, BuildIdIsTheSameBeforeAndAfterTheModuleLoads) {
+    auto module_loaded = [] {
+        bool found = false;
+        dl_iterate_phdr(
+            [](dl_phdr_info* info, std::size_t, void* out) -> int {
+                if (info->dlpi_name != nullptr && std::strstr(info->dlpi_name, "bumpkit_oiio"))
+                    *static_cast<bool*>(out) = true;
+                return 0;
+            },
+            &found);
+        return found;
+    };
+    const std::string dir = bumpkit::test::temp_dir("build_id_module");
+    const std::string before = compute_build_id();
+    ASSERT_FALSE(module_loaded()) << "loaded before any TGA was read";
+    bumpkit::WriteOptions w;
+    w.type = bumpkit::PixelType::u8;
+    ASSERT_TRUE(bumpkit::write_image(dir + "/a.tga", bumpkit::PixelBuffer(w.type, 4, 4, 3), w));
+    ASSERT_TRUE(bumpkit::read_image(dir + "/a.tga").ok());
+    ASSERT_TRUE(module_loaded());
+    EXPECT_EQ(compute_build_id(), before);
+    EXPECT_NE(bumpkit::codec_module_identity(), "none");
+    {
+        // Another file where the module is looked for: another key (the
+        // test program itself stands in for a rebuilt module).
+        const bumpkit::test::ScopedEnv env("BUMPKIT_OIIO_MODULE", "/proc/self/exe");
+        EXPECT_NE(compute_build_id(), before);
+    }
+    const bumpkit::test::ScopedEnv none("BUMPKIT_OIIO_MODULE", dir + "/missing.so");
+    EXPECT_EQ(bumpkit::codec_module_identity(), "none");
 }

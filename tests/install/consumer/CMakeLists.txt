@@ -30,4 +30,5 @@ endif()
 add_executable(bumpkit_consumer main.cpp)
 target_link_libraries(bumpkit_consumer PRIVATE bumpkit::bumpkit)
 target_compile_definitions(bumpkit_consumer PRIVATE
-                           BUMPKIT_EXPECTED_VERSION="${BUMPKIT_EXPECTED_VERSION}")
+                           BUMPKIT_EXPECTED_VERSION="${BUMPKIT_EXPECTED_VERSION}"
+                           BUMPKIT_CONSUMER_DIR="${CMAKE_CURRENT_BINARY_DIR}")

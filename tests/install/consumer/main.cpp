@@ -1,11 +1,13 @@
 // A program outside the bumpkit tree that uses the library as a package user
 // does (tests/install/run_install_test.cmake builds it against an installed
 // bumpkit and inside a parent project): the version macros, a conversion on
-// an in-memory image with a known result, and an error returned as a Status.
+// an in-memory image with a known result, an error returned as a Status, and
+// a TGA written and read (through the OpenImageIO module the library finds).
 #include <bumpkit/bumpkit.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <string_view>
 
 namespace {
@@ -54,6 +56,20 @@ int main() {
     const bumpkit::Status bad = bumpkit::height_to_normal(height.view(), options, normals);
     if (bad.ok() || bad.code() != bumpkit::ErrorCode::usage)
         return fail("a negative strength was not a usage error");
+
+    // A TGA written and read back: TGA goes through the OpenImageIO module
+    // (bumpkit_oiio.so), which the installed library must find by itself.
+    const std::string tga = std::string(BUMPKIT_CONSUMER_DIR) + "/consumer.tga";
+    bumpkit::WriteOptions write;
+    write.type = bumpkit::PixelType::u8;
+    const bumpkit::PixelBuffer codes = bumpkit::quantize(height.view(), write.type);
+    if (const bumpkit::Status s = bumpkit::write_image(tga, codes, write); !s)
+        return fail(s.message().c_str());
+    auto back = bumpkit::read_image(tga);
+    if (!back) return fail(back.status().message().c_str());
+    if (back.value().info.format != "targa" || back.value().pixels.width() != 16 ||
+        !(std::fabs(back.value().pixels.at(5, 3, 0) - 80.0f / 255.0f) < 1e-6f))
+        return fail("the TGA did not read back as written");
 
     std::printf("bumpkit %s: normal at (8, 8) = (%.6f, %.6f, %.6f)\n", BUMPKIT_VERSION_STRING,
                 static_cast<double>(normals.at(8, 8, 0)), static_cast<double>(normals.at(8, 8, 1)),
