@@ -151,12 +151,12 @@ std::vector<Channel> sorted_channels(const Imf::ChannelList& list) {
     return out;
 }
 
-// EXR attribute names OIIO renames on read ("" = not an attribute for it).
+// EXR attribute names OIIO renames on read ("" = not an attribute for it;
+// a part's name is both "name" and oiio:subimagename).
 std::string oiio_name(const std::string& exr) {
     if (exr == "capDate") return "DateTime";
     if (exr == "comments") return "ImageDescription";
     if (exr == "owner") return "Copyright";
-    if (exr == "name") return "oiio:subimagename";
     if (exr == "type") return {};
     return exr;
 }
@@ -228,11 +228,12 @@ public:
         bool colour_space = false;
         for (auto it = h.begin(); it != h.end(); ++it) {
             const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
-            if (s == nullptr) continue;
+            if (s == nullptr || s->value().empty()) continue;  // OIIO skips empty ones
             const std::string name = oiio_name(it.name());
             if (name.empty()) continue;
             colour_space = colour_space || name == "oiio:ColorSpace";
             out.attributes.emplace_back(name, s->value());
+            if (name == "name") out.attributes.emplace_back("oiio:subimagename", s->value());
         }
         out.attributes.emplace_back("compression", compression_name(h.compression()));
         if (!colour_space) out.attributes.emplace_back("oiio:ColorSpace", "Linear");

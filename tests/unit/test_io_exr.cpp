@@ -180,7 +180,7 @@ TEST(IoExr, WrittenExrMatchesWhatOpenImageIOWrote) {
         for (PixelType t : {PixelType::f16, PixelType::f32}) {
             const std::string stem = dir + "/" + std::to_string(n++);
             SCOPED_TRACE(stem + " channels " + std::to_string(c.channels));
-            PixelBuffer px = test::gradient(PixelType::f32, 13, 7, c.channels);
+            PixelBuffer px = test::gradient(t, 13, 7, c.channels);
             px.row<float>(1)[0] = -3.25f;  // negative and out of range
             px.row<float>(2)[1 % c.channels] = 70000.0f;
             WriteOptions w;
@@ -224,13 +224,15 @@ TEST(IoExr, WrittenExrMatchesWhatOpenImageIOWrote) {
             auto back = read_image(stem + "_bumpkit.exr");
             ASSERT_TRUE(back.ok()) << back.status().message();
             EXPECT_EQ(back.value().info.channel_names, ours[0].names);
+            EXPECT_EQ(sorted(back.value().info.attributes), sorted(ours[0].attributes));
             EXPECT_EQ(compare_pixels(back.value().pixels.data(), ours[0].pixels.data(),
                                      ours[0].pixels.size()),
                       "");
-            if (c.names.empty() || c.names[0] != "X")
+            if (c.names.empty() || c.names[0] != "X") {
                 EXPECT_EQ(compare_pixels(back.value().pixels.data(), stored.data(),
                                          stored.sample_count()),
                           "");
+            }
         }
 }
 
