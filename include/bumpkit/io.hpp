@@ -139,7 +139,8 @@ struct ImageFile {
 /// removes the files that did not exist before. Standard output is refused.
 /// Several subimages in one TIFF are encoded through a scratch file in a
 /// private folder (mkdtemp) beside the target, never in the system temp
-/// folder (EXR parts are encoded in memory). read_image reads the first subimage; read_image_subimages all.
+/// folder (EXR parts are encoded in memory). read_image reads the first subimage;
+/// read_image_subimages all.
 Status write_images(const std::vector<ImageFile>& files);
 
 /// Every subimage of a file (levels of a MIP file written by write_images),
