@@ -46,6 +46,11 @@ pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
 # Content hashes of the bytes a run reads (batch and --if-changed keys).
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+# bumpkit's own PNG codec (src/png_codec.cpp): libdeflate (levels 2-9, whole-
+# image inflate), ISA-L igzip (level 1), zlib (streaming inflate, Adler-32).
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 if(BUMPKIT_BUILD_CLI)
   find_package(CLI11 REQUIRED)
 endif()

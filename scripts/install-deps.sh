@@ -14,6 +14,9 @@ packages=(
   libglm-dev           # vector math
   libfftw3-dev         # FFT/DCT Poisson solve of to-height
   libxxhash-dev        # content hashes of inputs (batch keys), XXH3 at memory speed
+  libdeflate-dev       # own PNG codec: fast deflate (levels 2-9) and whole-image inflate
+  libisal-dev          # own PNG codec: ISA-L igzip, the fastest deflate (level 1)
+  zlib1g-dev           # own PNG codec: streaming inflate, Adler-32 combine
   ninja-build          # build tool; also the real ninja the --emit-ninja tests run
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks

@@ -24,6 +24,7 @@ add_library(bumpkit
   mip_reference.cpp
   normal_codec.cpp
   parse.cpp
+  png_codec.cpp
   polar.cpp
   shade.cpp
   shade_auto.cpp
@@ -45,6 +46,7 @@ target_include_directories(bumpkit
 target_compile_features(bumpkit PUBLIC cxx_std_20)
 target_link_libraries(bumpkit
   PRIVATE PkgConfig::OIIO PkgConfig::OCIO PkgConfig::OPENEXR PkgConfig::FFTW PkgConfig::XXHASH
+          PkgConfig::LIBDEFLATE PkgConfig::ISAL PkgConfig::ZLIB
   PUBLIC Threads::Threads)
 # Compile-time only, so they stay out of the exported link interface: the
 # flag sets, and glm (header-only: a consumer needs no glm package).
