@@ -1,6 +1,7 @@
 // bumpkit's own PNG codec: see png_codec.hpp.
 #include "png_codec.hpp"
 
+#include <emmintrin.h>
 #include <isa-l/igzip_lib.h>
 #include <libdeflate.h>
 #include <zlib.h>
@@ -20,6 +21,10 @@
 
 namespace bumpkit::detail {
 namespace {
+
+/// Bytes readable after the end of every row buffer the unfilter reads (it
+/// loads 8 bytes per pixel of up to 8).
+constexpr std::size_t kRowSlack = 16;
 
 constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
 constexpr std::uint32_t kMaxChunk = 0x7FFFFFFFu;
@@ -163,45 +168,104 @@ void parse_text(const Chunk& c, bool itxt, std::vector<PngText>& text) {
     set_text(text, oiio_name_of_key(key), std::move(value));
 }
 
-constexpr unsigned paeth(unsigned a, unsigned b, unsigned c) {
-    const int p = static_cast<int>(a) + static_cast<int>(b) - static_cast<int>(c);
-    const int pa = std::abs(p - static_cast<int>(a));
-    const int pb = std::abs(p - static_cast<int>(b));
-    const int pc = std::abs(p - static_cast<int>(c));
-    if (pa <= pb && pa <= pc) return a;
-    if (pb <= pc) return b;
-    return c;
+/// SSE2 (the x86-64 baseline) unfiltering of Sub, Average and Paeth, one
+/// pixel of BPP bytes per step in 16-bit lanes (the serial dependency runs
+/// from pixel to pixel, not byte to byte).
+/// Loads 8 bytes (the row buffers have 8 bytes of slack after the end: see
+/// kRowSlack); lanes past BPP are computed but never stored.
+inline __m128i load_px(const unsigned char* p) {
+    std::uint64_t v = 0;
+    std::memcpy(&v, p, 8);
+    return _mm_unpacklo_epi8(_mm_cvtsi64_si128(static_cast<long long>(v)), _mm_setzero_si128());
+}
+template <int BPP>
+void store_px(unsigned char* p, __m128i x) {
+    const auto v = static_cast<std::uint64_t>(_mm_cvtsi128_si64(_mm_packus_epi16(x, x)));
+    if constexpr (BPP == 8) {
+        std::memcpy(p, &v, 8);
+    } else if constexpr (BPP == 6) {
+        const auto lo = static_cast<std::uint32_t>(v);
+        const auto hi = static_cast<std::uint16_t>(v >> 32);
+        std::memcpy(p, &lo, 4);
+        std::memcpy(p + 4, &hi, 2);
+    } else if constexpr (BPP == 4) {
+        const auto lo = static_cast<std::uint32_t>(v);
+        std::memcpy(p, &lo, 4);
+    } else if constexpr (BPP == 3) {
+        const auto lo = static_cast<std::uint16_t>(v);
+        p[2] = static_cast<unsigned char>(v >> 16);
+        std::memcpy(p, &lo, 2);
+    } else if constexpr (BPP == 2) {
+        const auto lo = static_cast<std::uint16_t>(v);
+        std::memcpy(p, &lo, 2);
+    } else {
+        p[0] = static_cast<unsigned char>(v);
+    }
 }
 
-/// Undoes filter `type` on row (n bytes) given the unfiltered prior row.
-/// False for a filter type over 4.
+template <int BPP>
+void unfilter_simd(unsigned type, unsigned char* row, const unsigned char* prior, std::size_t n) {
+    const __m128i mask = _mm_set1_epi16(0xFF);
+    const __m128i zero = _mm_setzero_si128();
+    __m128i a = zero, c = zero;
+    const std::size_t pixels = n / BPP;
+    if (type == 1) {
+        for (std::size_t x = 0; x < pixels; ++x) {
+            a = _mm_and_si128(_mm_add_epi16(load_px(row + x * BPP), a), mask);
+            store_px<BPP>(row + x * BPP, a);
+        }
+    } else if (type == 3) {
+        for (std::size_t x = 0; x < pixels; ++x) {
+            const __m128i b = load_px(prior + x * BPP);
+            const __m128i avg = _mm_srli_epi16(_mm_add_epi16(a, b), 1);
+            a = _mm_and_si128(_mm_add_epi16(load_px(row + x * BPP), avg), mask);
+            store_px<BPP>(row + x * BPP, a);
+        }
+    } else {
+        for (std::size_t x = 0; x < pixels; ++x) {
+            const __m128i b = load_px(prior + x * BPP);
+            // pa = |b - c|, pb = |a - c|, pc = |a + b - 2c|; a wins ties,
+            // then b (the PNG specification's order).
+            const __m128i bc = _mm_sub_epi16(b, c), ac = _mm_sub_epi16(a, c);
+            const __m128i abc = _mm_add_epi16(bc, ac);
+            const __m128i pa = _mm_max_epi16(bc, _mm_sub_epi16(zero, bc));
+            const __m128i pb = _mm_max_epi16(ac, _mm_sub_epi16(zero, ac));
+            const __m128i pc = _mm_max_epi16(abc, _mm_sub_epi16(zero, abc));
+            const __m128i smallest = _mm_min_epi16(pc, _mm_min_epi16(pa, pb));
+            const __m128i use_a = _mm_cmpeq_epi16(pa, smallest);
+            const __m128i use_b = _mm_cmpeq_epi16(pb, smallest);
+            const __m128i bc_pick =
+                _mm_or_si128(_mm_and_si128(use_b, b), _mm_andnot_si128(use_b, c));
+            const __m128i pred =
+                _mm_or_si128(_mm_and_si128(use_a, a), _mm_andnot_si128(use_a, bc_pick));
+            a = _mm_and_si128(_mm_add_epi16(load_px(row + x * BPP), pred), mask);
+            c = b;
+            store_px<BPP>(row + x * BPP, a);
+        }
+    }
+}
+
+/// Undoes filter `type` on row (n bytes, a whole number of bpp-byte pixels)
+/// given the unfiltered prior row. False for a filter type over 4.
 bool unfilter_row(unsigned type, unsigned char* row, const unsigned char* prior, std::size_t n,
                   int bpp) {
-    const auto b = static_cast<std::size_t>(bpp);
-    switch (type) {
-    case 0: return true;
-    case 1:
-        for (std::size_t i = b; i < n; ++i)
-            row[i] = static_cast<unsigned char>(row[i] + row[i - b]);
-        return true;
-    case 2:
+    if (type > 4) return false;
+    if (type == 0) return true;
+    if (type == 2) {
         for (std::size_t i = 0; i < n; ++i)
             row[i] = static_cast<unsigned char>(row[i] + prior[i]);
         return true;
-    case 3:
-        for (std::size_t i = 0; i < b && i < n; ++i)
-            row[i] = static_cast<unsigned char>(row[i] + (prior[i] >> 1));
-        for (std::size_t i = b; i < n; ++i)
-            row[i] = static_cast<unsigned char>(row[i] + ((row[i - b] + prior[i]) >> 1));
-        return true;
-    case 4:
-        for (std::size_t i = 0; i < b && i < n; ++i)
-            row[i] = static_cast<unsigned char>(row[i] + prior[i]);
-        for (std::size_t i = b; i < n; ++i)
-            row[i] = static_cast<unsigned char>(row[i] + paeth(row[i - b], prior[i], prior[i - b]));
-        return true;
+    }
+    switch (bpp) {
+    case 1: unfilter_simd<1>(type, row, prior, n); break;
+    case 2: unfilter_simd<2>(type, row, prior, n); break;
+    case 3: unfilter_simd<3>(type, row, prior, n); break;
+    case 4: unfilter_simd<4>(type, row, prior, n); break;
+    case 6: unfilter_simd<6>(type, row, prior, n); break;
+    case 8: unfilter_simd<8>(type, row, prior, n); break;
     default: return false;
     }
+    return true;
 }
 
 std::string filter_problem(unsigned type, int row) {
@@ -361,8 +425,8 @@ Status PngDecoder::open(const unsigned char* bytes, std::size_t size) {
         pos = c.next();
     }
     if (have_time) header_.text.insert(header_.text.begin(), PngText{"DateTime", datetime});
-    prev_.assign(row_bytes_ + 1, 0);
-    cur_.assign(row_bytes_ + 1, 0);
+    prev_.assign(row_bytes_ + 1 + kRowSlack, 0);
+    cur_.assign(row_bytes_ + 1 + kRowSlack, 0);
     return {};
 }
 
@@ -564,12 +628,15 @@ Status PngDecoder::read_all(float* dst, const Execution& exec) {
         }
         const std::size_t stride = row_bytes_ + 1;
         const std::size_t total = stride * static_cast<std::size_t>(header_.height);
-        std::vector<unsigned char> filtered(total);
+        // Uninitialized: every byte is written by the inflate.
+        const auto filtered_buf =
+            std::make_unique_for_overwrite<unsigned char[]>(total + kRowSlack);
+        unsigned char* const filtered = filtered_buf.get();
         libdeflate_decompressor* d = libdeflate_alloc_decompressor();
         if (d == nullptr) return input_error("out of memory (libdeflate)");
         std::size_t used_in = 0;
-        const libdeflate_result r = libdeflate_zlib_decompress_ex(d, in, in_size, filtered.data(),
-                                                                  total, &used_in, nullptr);
+        const libdeflate_result r =
+            libdeflate_zlib_decompress_ex(d, in, in_size, filtered, total, &used_in, nullptr);
         libdeflate_free_decompressor(d);
         if (r == LIBDEFLATE_SHORT_OUTPUT)
             return fail("not enough image data: the zlib stream is shorter than the rows");
@@ -593,20 +660,19 @@ Status PngDecoder::read_all(float* dst, const Execution& exec) {
         if (Status st = check_tail(pos); !st) return st;
         // Unfilter (serial: each row needs the one above), then convert in
         // parallel, band by band so the converted rows are still in cache.
-        const std::vector<unsigned char> zero(row_bytes_, 0);
+        const std::vector<unsigned char> zero(row_bytes_ + kRowSlack, 0);
         const std::size_t samples = row_bytes_ / static_cast<std::size_t>(header_.bit_depth / 8);
         const int threads = resolve_threads(exec.threads);
         for (int y = 0; y < header_.height; ++y) {
-            unsigned char* row = filtered.data() + stride * static_cast<std::size_t>(y);
+            unsigned char* row = filtered + stride * static_cast<std::size_t>(y);
             const unsigned char* prior =
-                y == 0 ? zero.data()
-                       : filtered.data() + stride * static_cast<std::size_t>(y - 1) + 1;
+                y == 0 ? zero.data() : filtered + stride * static_cast<std::size_t>(y - 1) + 1;
             if (!unfilter_row(row[0], row + 1, prior, row_bytes_, bpp_))
                 return fail(filter_problem(row[0], y));
         }
         parallel_rows(header_.height, header_.width, threads, [&](int begin, int end) {
             for (int y = begin; y < end; ++y)
-                row_to_float(filtered.data() + stride * static_cast<std::size_t>(y) + 1, row_bytes_,
+                row_to_float(filtered + stride * static_cast<std::size_t>(y) + 1, row_bytes_,
                              header_.bit_depth, dst + samples * static_cast<std::size_t>(y));
         });
         rows_done_ = header_.height;
@@ -629,18 +695,24 @@ bool deflate_make_joinable(std::vector<unsigned char>& data, std::size_t size) {
     std::uint64_t last_start = 0;  // the first block starts at bit 0
     std::uint64_t end_bit = 0;
     bool ok = false;
+    // With Z_BLOCK, inflate stops before each block header (data_type has
+    // 128; the low 3 bits are the unused bits of the last byte read), also
+    // right after the final block's end code (128 + 64: the last flag).
     for (;;) {
         z.next_out = sink.data();
         z.avail_out = sink.size();
         const int r = inflate(&z, Z_BLOCK);
-        if (r == Z_STREAM_END) {
-            end_bit = std::uint64_t{z.total_in} * 8 - static_cast<unsigned>(z.data_type & 7);
-            ok = true;
-            break;
-        }
         if (r != Z_OK && !(r == Z_BUF_ERROR && z.avail_out == 0)) break;
-        if ((z.data_type & 128) != 0 && (z.data_type & 64) == 0)
-            last_start = std::uint64_t{z.total_in} * 8 - static_cast<unsigned>(z.data_type & 7);
+        if ((z.data_type & 128) != 0) {
+            const std::uint64_t bit =
+                std::uint64_t{z.total_in} * 8 - static_cast<unsigned>(z.data_type & 7);
+            if ((z.data_type & 64) != 0) {
+                end_bit = bit;
+                ok = true;
+                break;
+            }
+            last_start = bit;
+        }
         if (z.avail_in == 0 && z.avail_out != 0) break;  // cut off
     }
     inflateEnd(&z);
@@ -672,56 +744,80 @@ namespace {
 
 constexpr std::size_t kBandBytes = std::size_t{1} << 20;
 
+inline int paeth_predict(int a, int b, int c) {
+    const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
+    return (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c);
+}
+
+inline unsigned cost_of(unsigned char f) {
+    const int v = static_cast<signed char>(f);
+    return static_cast<unsigned>(v < 0 ? -v : v);
+}
+
 /// Filters one row (n bytes, prior unfiltered row or zeros) into out[0..n]:
 /// out[0] is the filter type, chosen by the minimum sum of absolute
-/// differences over the five filters (libpng's heuristic).
+/// differences over the five filters (libpng's heuristic; ties go to the
+/// lower type). One pass sums all five, a second writes the chosen one.
 void filter_row(const unsigned char* row, const unsigned char* prior, std::size_t n, int bpp,
-                unsigned char* out, unsigned char* scratch) {
-    const auto b = static_cast<std::size_t>(bpp);
-    auto cost = [n](const unsigned char* f) {
-        std::uint64_t sum = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-            const int v = static_cast<signed char>(f[i]);
-            sum += static_cast<std::uint64_t>(v < 0 ? -v : v);
+                unsigned char* out) {
+    const auto b = std::min(static_cast<std::size_t>(bpp), n);
+    std::uint64_t sum[5] = {0, 0, 0, 0, 0};
+    for (std::size_t i = 0; i < b; ++i) {
+        sum[0] += cost_of(row[i]);
+        sum[1] += cost_of(row[i]);
+        sum[2] += cost_of(static_cast<unsigned char>(row[i] - prior[i]));
+        sum[3] += cost_of(static_cast<unsigned char>(row[i] - (prior[i] >> 1)));
+        sum[4] += cost_of(static_cast<unsigned char>(row[i] - prior[i]));
+    }
+    // Blocks of 4096 bytes in 32-bit sums (at most 128 * 4096 each).
+    for (std::size_t start = b; start < n; start += 4096) {
+        const std::size_t end = std::min(n, start + 4096);
+        unsigned s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0;
+        for (std::size_t i = start; i < end; ++i) {
+            const unsigned char x = row[i], a = row[i - b], up = prior[i], c = prior[i - b];
+            s0 += cost_of(x);
+            s1 += cost_of(static_cast<unsigned char>(x - a));
+            s2 += cost_of(static_cast<unsigned char>(x - up));
+            s3 += cost_of(static_cast<unsigned char>(x - ((a + up) >> 1)));
+            s4 += cost_of(static_cast<unsigned char>(x - paeth_predict(a, up, c)));
         }
-        return sum;
-    };
-    unsigned char* best = out + 1;
-    // 0: none
-    std::memcpy(best, row, n);
-    std::uint64_t best_cost = cost(best);
-    unsigned best_type = 0;
-    auto consider = [&](unsigned type) {
-        const std::uint64_t c = cost(scratch);
-        if (c < best_cost) {
-            best_cost = c;
-            best_type = type;
-            std::memcpy(best, scratch, n);
-        }
-    };
-    // 1: sub
-    for (std::size_t i = 0; i < b && i < n; ++i)
-        scratch[i] = row[i];
-    for (std::size_t i = b; i < n; ++i)
-        scratch[i] = static_cast<unsigned char>(row[i] - row[i - b]);
-    consider(1);
-    // 2: up
-    for (std::size_t i = 0; i < n; ++i)
-        scratch[i] = static_cast<unsigned char>(row[i] - prior[i]);
-    consider(2);
-    // 3: average
-    for (std::size_t i = 0; i < b && i < n; ++i)
-        scratch[i] = static_cast<unsigned char>(row[i] - (prior[i] >> 1));
-    for (std::size_t i = b; i < n; ++i)
-        scratch[i] = static_cast<unsigned char>(row[i] - ((row[i - b] + prior[i]) >> 1));
-    consider(3);
-    // 4: paeth
-    for (std::size_t i = 0; i < b && i < n; ++i)
-        scratch[i] = static_cast<unsigned char>(row[i] - prior[i]);
-    for (std::size_t i = b; i < n; ++i)
-        scratch[i] = static_cast<unsigned char>(row[i] - paeth(row[i - b], prior[i], prior[i - b]));
-    consider(4);
-    out[0] = static_cast<unsigned char>(best_type);
+        sum[0] += s0;
+        sum[1] += s1;
+        sum[2] += s2;
+        sum[3] += s3;
+        sum[4] += s4;
+    }
+    unsigned type = 0;
+    for (unsigned t = 1; t < 5; ++t)
+        if (sum[t] < sum[type]) type = t;
+    out[0] = static_cast<unsigned char>(type);
+    unsigned char* f = out + 1;
+    switch (type) {
+    case 0: std::memcpy(f, row, n); break;
+    case 1:
+        for (std::size_t i = 0; i < b; ++i)
+            f[i] = row[i];
+        for (std::size_t i = b; i < n; ++i)
+            f[i] = static_cast<unsigned char>(row[i] - row[i - b]);
+        break;
+    case 2:
+        for (std::size_t i = 0; i < n; ++i)
+            f[i] = static_cast<unsigned char>(row[i] - prior[i]);
+        break;
+    case 3:
+        for (std::size_t i = 0; i < b; ++i)
+            f[i] = static_cast<unsigned char>(row[i] - (prior[i] >> 1));
+        for (std::size_t i = b; i < n; ++i)
+            f[i] = static_cast<unsigned char>(row[i] - ((row[i - b] + prior[i]) >> 1));
+        break;
+    default:
+        for (std::size_t i = 0; i < b; ++i)
+            f[i] = static_cast<unsigned char>(row[i] - prior[i]);
+        for (std::size_t i = b; i < n; ++i)
+            f[i] = static_cast<unsigned char>(row[i] -
+                                              paeth_predict(row[i - b], prior[i], prior[i - b]));
+        break;
+    }
 }
 
 /// One band: its unfiltered big-endian rows (with the row above, or zeros)
@@ -738,18 +834,17 @@ struct Band {
 
 Status compress_band(Band& band, std::size_t row_bytes, int bpp, int level) {
     const std::size_t stride = row_bytes + 1;
-    std::vector<unsigned char> filtered(stride * static_cast<std::size_t>(band.rows));
-    std::vector<unsigned char> scratch(row_bytes);
+    const std::size_t n = stride * static_cast<std::size_t>(band.rows);
+    const auto filtered_buf = std::make_unique_for_overwrite<unsigned char[]>(n);
+    unsigned char* const filtered = filtered_buf.get();
     for (int y = 0; y < band.rows; ++y) {
         const unsigned char* prior = band.raw.data() + row_bytes * static_cast<std::size_t>(y);
         filter_row(prior + row_bytes, prior, row_bytes, bpp,
-                   filtered.data() + stride * static_cast<std::size_t>(y), scratch.data());
+                   filtered + stride * static_cast<std::size_t>(y));
     }
     band.raw = {};
-    band.filtered_size = filtered.size();
-    band.adler =
-        static_cast<std::uint32_t>(libdeflate_adler32(1, filtered.data(), filtered.size()));
-    const std::size_t n = filtered.size();
+    band.filtered_size = n;
+    band.adler = static_cast<std::uint32_t>(libdeflate_adler32(1, filtered, n));
     if (level == 0) {
         // Stored blocks of up to 65535 bytes; the band's last block is final
         // only in the last band.
@@ -763,7 +858,7 @@ Status compress_band(Band& band, std::size_t row_bytes, int bpp, int level) {
             *o++ = static_cast<unsigned char>(len >> 8);
             *o++ = static_cast<unsigned char>(~len);
             *o++ = static_cast<unsigned char>(~len >> 8);
-            std::memcpy(o, filtered.data() + at, len);
+            std::memcpy(o, filtered + at, len);
             o += len;
             at += len;
         }
@@ -774,7 +869,7 @@ Status compress_band(Band& band, std::size_t row_bytes, int bpp, int level) {
         isal_deflate_stateless_init(&z);
         std::vector<unsigned char> level_buf(ISAL_DEF_LVL1_DEFAULT);
         band.out.resize(n + n / 8 + 1024);
-        z.next_in = filtered.data();
+        z.next_in = filtered;
         z.avail_in = static_cast<std::uint32_t>(n);
         z.next_out = band.out.data();
         z.avail_out = static_cast<std::uint32_t>(band.out.size());
@@ -794,7 +889,7 @@ Status compress_band(Band& band, std::size_t row_bytes, int bpp, int level) {
     if (c == nullptr) return input_error("out of memory (libdeflate)");
     band.out.resize(libdeflate_deflate_compress_bound(c, n) + 8);
     const std::size_t size =
-        libdeflate_deflate_compress(c, filtered.data(), n, band.out.data(), band.out.size());
+        libdeflate_deflate_compress(c, filtered, n, band.out.data(), band.out.size());
     libdeflate_free_compressor(c);
     if (size == 0) return internal_error("libdeflate compression failed");
     band.out.resize(size);
@@ -830,7 +925,7 @@ struct PngEncoder::State {
         put_be32(head, static_cast<std::uint32_t>(n));
         std::memcpy(head + 4, type, 4);
         std::uint32_t crc = static_cast<std::uint32_t>(libdeflate_crc32(0, head + 4, 4));
-        crc = static_cast<std::uint32_t>(libdeflate_crc32(crc, data, n));
+        if (n > 0) crc = static_cast<std::uint32_t>(libdeflate_crc32(crc, data, n));
         unsigned char tail[4];
         put_be32(tail, crc);
         if (Status st = sink(head, 8); !st) return st;
@@ -903,7 +998,7 @@ struct PngEncoder::State {
         }
         in_flight.push_back(std::move(f));
         bands.push_back(std::move(band));
-        return drain(static_cast<std::size_t>(threads) - 1);
+        return drain(static_cast<std::size_t>(threads));
     }
 };
 
