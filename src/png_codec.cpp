@@ -389,7 +389,7 @@ Status PngDecoder::open(const unsigned char* bytes, std::size_t size) {
                                           8);
     bpp_ = std::max(1, samples * depth / 8);
 
-    std::string datetime;
+    std::string datetime, resolution_unit;
     bool have_time = false;
     for (std::size_t pos = c.next();;) {
         problem = read_chunk(bytes, size, pos, c);
@@ -414,6 +414,11 @@ Status PngDecoder::open(const unsigned char* bytes, std::size_t size) {
             parse_text(c, false, header_.text);
         } else if (type_is(c.type, "iTXt")) {
             parse_text(c, true, header_.text);
+        } else if (type_is(c.type, "pHYs") && c.length == 9) {
+            resolution_unit = c.data[8] == 1 ? "inch" : "none";
+        } else if (type_is(c.type, "iCCP") || type_is(c.type, "eXIf") ||
+                   type_is(c.type, "cICP")) {
+            header_.text_complete = false;
         } else if (type_is(c.type, "tIME") && c.length == 7) {
             char buf[64];
             std::snprintf(buf, sizeof buf, "%4d:%02d:%02d %02d:%02d:%02d",
@@ -424,7 +429,19 @@ Status PngDecoder::open(const unsigned char* bytes, std::size_t size) {
         }
         pos = c.next();
     }
+    for (const auto& t : header_.text)
+        if (iequals(t.key, "XML:com.adobe.xmp") || iequals(t.key, "Raw profile type exif"))
+            header_.text_complete = false;
     if (have_time) header_.text.insert(header_.text.begin(), PngText{"DateTime", datetime});
+    if (!resolution_unit.empty()) set_text(header_.text, "ResolutionUnit", resolution_unit);
+    // OpenImageIO sets oiio:ColorSpace before anything else (from sRGB, gAMA
+    // or by default), so a text chunk of that name takes the first place.
+    for (std::size_t i = 0; i < header_.text.size(); ++i)
+        if (iequals(header_.text[i].key, "oiio:ColorSpace")) {
+            std::rotate(header_.text.begin(), header_.text.begin() + static_cast<std::ptrdiff_t>(i),
+                        header_.text.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+            break;
+        }
     prev_.assign(row_bytes_ + 1 + kRowSlack, 0);
     cur_.assign(row_bytes_ + 1 + kRowSlack, 0);
     return {};
@@ -638,22 +655,13 @@ Status PngDecoder::read_all(float* dst, const Execution& exec) {
         const libdeflate_result r =
             libdeflate_zlib_decompress_ex(d, in, in_size, filtered, total, &used_in, nullptr);
         libdeflate_free_decompressor(d);
-        if (r == LIBDEFLATE_SHORT_OUTPUT)
-            return fail("not enough image data: the zlib stream is shorter than the rows");
-        if (r == LIBDEFLATE_INSUFFICIENT_SPACE)
-            return fail("too much image data: the zlib stream holds more than the rows");
         if (r != LIBDEFLATE_SUCCESS) {
-            // libdeflate does not say whether the stream is cut off or bad:
-            // ask zlib for the cause, as the streaming path reports it.
-            stream_.reset();
-            rows_done_ = 0;
-            std::vector<unsigned char> row(row_bytes_ + 1);
-            stream_ = std::make_unique<Stream>();
-            if (inflateInit(&stream_->z) != Z_OK) return input_error("out of memory (zlib)");
-            stream_->inited = true;
-            for (; rows_done_ < header_.height; ++rows_done_)
-                if (Status st = next_row(row.data()); !st) return st;
-            if (Status st = finish_stream(); !st) return st;
+            // libdeflate says only that the stream is short, long or bad:
+            // decode by rows for the cause the row path gives (the first
+            // problem in stream order, a bad filter type included).
+            std::vector<unsigned char> row(row_bytes_ + kRowSlack);
+            for (int y = 0; y < header_.height; ++y)
+                if (Status st = read_rows_raw(1, row.data()); !st) return st;
             return fail("corrupt image data (zlib stream)");
         }
         if (used_in != in_size) return fail("extra data after the end of the zlib stream");
@@ -1068,7 +1076,11 @@ Status PngEncoder::begin(int width, int height, int channels, int bit_depth,
                 if (Status st = s.chunk("tIME", tm, 7); !st) return st;
                 continue;
             }
-            if (t.key.size() >= 5 && iequals(t.key.substr(0, 5), "oiio:")) continue;
+            // Not written by OpenImageIO's PNG writer either.
+            if (iequals(t.key, "planarconfig") || iequals(t.key, "compression") ||
+                iequals(t.key, "ResolutionUnit") || iequals(t.key, "XResolution") ||
+                iequals(t.key, "YResolution"))
+                continue;
             const std::string key = key_of_oiio_name(t.key);
             if (!valid_key(key))
                 return internal_error("PNG text key '" + key + "' is not 1-79 bytes without NUL");

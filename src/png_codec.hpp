@@ -20,8 +20,10 @@
 // "Author" and "Title" (any case) named "ImageDescription", "Artist" and
 // "DocumentName"; a later chunk with the same name replaces the earlier
 // value. zTXt and compressed iTXt are skipped (bumpkit drops them before OIIO
-// sees them too). Colour-space attributes OIIO derives (oiio:ColorSpace from
-// sRGB / gAMA) are not produced.
+// sees them too). OIIO's own oiio:ColorSpace (from sRGB, gAMA or its default
+// "sRGB") is not produced; a text chunk of that name is, first in the list,
+// where OIIO has it. pHYs gives "ResolutionUnit" ("inch" for metres, else
+// "none") last, as OIIO does (its float X/YResolution are not strings).
 //
 // Encoder. Rows are filtered per row by the minimum sum of absolute
 // differences (libpng's heuristic), grouped in bands of a fixed number of
@@ -35,8 +37,10 @@
 //   2..9   libdeflate level 2..9 (6, the default, is within 0.1% of zlib 6)
 // The text entries are written as tEXt chunks the way OpenImageIO writes them:
 // "ImageDescription", "Artist" and "DocumentName" as "Description", "Author"
-// and "Title"; "DateTime" as a tIME chunk (an empty value writes none); names
-// with an "oiio:" prefix are not written.
+// and "Title"; "DateTime" as a tIME chunk (none when it is empty or not
+// "YYYY:MM:DD HH:MM:SS"); "compression", "planarconfig", "ResolutionUnit",
+// "XResolution" and "YResolution" are not written; every other name is
+// (OIIO 2.4 writes "oiio:ColorSpace" too).
 #pragma once
 
 #include <cstddef>
@@ -63,6 +67,10 @@ struct PngHeader {
     int color_type = 0;
     bool has_plte = false, has_trns = false;
     std::vector<PngText> text;
+    /// False when the file holds metadata OpenImageIO decodes into more
+    /// attributes than `text` has (an ICC profile, eXIf, an XMP or Exif text
+    /// chunk, cICP): a caller that needs every attribute asks OIIO.
+    bool text_complete = true;
 };
 
 /// What the fast decoder handles (see the top of this file).

@@ -23,6 +23,7 @@ add_executable(bumpkit_unit_tests
   unit/test_io_reliability.cpp
   unit/test_lut.cpp
   unit/test_mip.cpp
+  unit/test_png_codec.cpp
   unit/test_polar.cpp
   unit/test_shade.cpp
   unit/test_synth.cpp
@@ -32,8 +33,9 @@ add_executable(bumpkit_unit_tests
 target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 # White-box tests of internal pieces (format_guard.hpp).
 target_include_directories(bumpkit_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
-# test_io_reliability.cpp compares bumpkit's reads with OpenImageIO's own.
-target_link_libraries(bumpkit_unit_tests PRIVATE PkgConfig::OIIO)
+# test_io_reliability.cpp and test_png_codec.cpp compare with OpenImageIO directly;
+# test_png_codec.cpp also checks its output with zlib and libdeflate.
+target_link_libraries(bumpkit_unit_tests PRIVATE PkgConfig::OIIO PkgConfig::ZLIB PkgConfig::LIBDEFLATE)
 add_dependencies(bumpkit_unit_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
