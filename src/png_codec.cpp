@@ -416,8 +416,7 @@ Status PngDecoder::open(const unsigned char* bytes, std::size_t size) {
             parse_text(c, true, header_.text);
         } else if (type_is(c.type, "pHYs") && c.length == 9) {
             resolution_unit = c.data[8] == 1 ? "inch" : "none";
-        } else if (type_is(c.type, "iCCP") || type_is(c.type, "eXIf") ||
-                   type_is(c.type, "cICP")) {
+        } else if (type_is(c.type, "iCCP") || type_is(c.type, "eXIf") || type_is(c.type, "cICP")) {
             header_.text_complete = false;
         } else if (type_is(c.type, "tIME") && c.length == 7) {
             char buf[64];
@@ -1018,8 +1017,9 @@ PngEncoder::~PngEncoder() {
     }
 }
 
-int PngEncoder::band_rows(std::size_t row_bytes) noexcept {
-    return static_cast<int>(std::clamp<std::size_t>(kBandBytes / (row_bytes + 1), 1, 1u << 20));
+int PngEncoder::band_rows(std::size_t row_bytes, std::size_t band_bytes) noexcept {
+    if (band_bytes == 0) band_bytes = kBandBytes;
+    return static_cast<int>(std::clamp<std::size_t>(band_bytes / (row_bytes + 1), 1, 1u << 20));
 }
 
 Status PngEncoder::begin(int width, int height, int channels, int bit_depth,
@@ -1044,7 +1044,7 @@ Status PngEncoder::begin(int width, int height, int channels, int bit_depth,
         s.threads = resolve_threads(o.exec.threads);
         s.bpp = channels * bit_depth / 8;
         s.row_bytes = static_cast<std::size_t>(width) * static_cast<std::size_t>(s.bpp);
-        s.band_rows = band_rows(s.row_bytes);
+        s.band_rows = band_rows(s.row_bytes, o.band_bytes);
         s.sink = std::move(sink);
         s.last_row.assign(s.row_bytes, 0);
         if (Status st = s.sink(kSignature, 8); !st) return st;

@@ -127,6 +127,10 @@ struct PngWriteOptions {
     int level = 6;  ///< 0..9, see the top of this file
     Execution exec;
     std::vector<PngText> text;
+    /// Filtered bytes per band, 0 = 1 MiB (the default; tests use small
+    /// bands to cross band boundaries on small images). Part of the output's
+    /// identity: the bytes depend on it, never on exec.threads.
+    std::size_t band_bytes = 0;
 };
 
 /// Writes a PNG row by row; output goes to the sink as it is made.
@@ -145,8 +149,9 @@ public:
     /// Writes the last IDAT and IEND; every row must have been written.
     Status finish();
 
-    /// Rows per band for a row of `row_bytes` unfiltered bytes.
-    static int band_rows(std::size_t row_bytes) noexcept;
+    /// Rows per band for a row of `row_bytes` unfiltered bytes and bands of
+    /// about `band_bytes` filtered bytes (0: the default 1 MiB).
+    static int band_rows(std::size_t row_bytes, std::size_t band_bytes = 0) noexcept;
 
 private:
     struct State;

@@ -72,7 +72,8 @@ OiioResult oiio_read(Bytes bytes, bool pixels = true) {
         if (p.type() == OIIO::TypeDesc::STRING)
             r.text.push_back({p.name().string(), p.get_string()});
     if (pixels) {
-        r.pixels.resize(static_cast<std::size_t>(spec.width) * static_cast<std::size_t>(spec.height) *
+        r.pixels.resize(static_cast<std::size_t>(spec.width) *
+                        static_cast<std::size_t>(spec.height) *
                         static_cast<std::size_t>(spec.nchannels));
         if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, r.pixels.data()))
             return r;
@@ -111,8 +112,7 @@ OurResult our_read(const Bytes& bytes, bool pixels = true) {
     const std::size_t row = n / static_cast<std::size_t>(r.header.height);
     for (int y = 0, step = 1; y < r.header.height; y += step, step = step % 3 + 1) {
         const int count = std::min(step, r.header.height - y);
-        if (Status s = d2.read_rows(count, r.rows.data() + row * static_cast<std::size_t>(y));
-            !s) {
+        if (Status s = d2.read_rows(count, r.rows.data() + row * static_cast<std::size_t>(y)); !s) {
             r.rows_error = s.cause();
             break;
         }
@@ -216,8 +216,10 @@ PixelBuffer test_image(int depth, int w, int h, int c, unsigned seed = 1) {
     return px;
 }
 
-Bytes encode(const PixelBuffer& px, int level, int threads, std::vector<PngText> text = {}) {
+Bytes encode(const PixelBuffer& px, int level, int threads, std::vector<PngText> text = {},
+             std::size_t band_bytes = 0) {
     PngWriteOptions o;
+    o.band_bytes = band_bytes;
     o.level = level;
     o.exec.threads = threads;
     o.text = std::move(text);
@@ -230,7 +232,8 @@ Bytes encode(const PixelBuffer& px, int level, int threads, std::vector<PngText>
 /// Samples of `px` as the floats a reader gives (code * (1 / max)).
 std::vector<float> floats_of(const PixelBuffer& px) {
     std::vector<float> f;
-    const std::size_t n = static_cast<std::size_t>(px.width()) * static_cast<std::size_t>(px.channels());
+    const std::size_t n =
+        static_cast<std::size_t>(px.width()) * static_cast<std::size_t>(px.channels());
     for (int y = 0; y < px.height(); ++y)
         for (std::size_t i = 0; i < n; ++i)
             f.push_back(px.type() == PixelType::u16
@@ -264,7 +267,8 @@ std::string zlib_samples(const Bytes& png, int w, int h, int c, int depth) {
     for (int y = 0; y < h; ++y) {
         const unsigned char* f = raw.data() + (rb + 1) * static_cast<std::size_t>(y);
         for (std::size_t i = 0; i < rb; ++i) {
-            const int a = i >= bpp ? cur[i - bpp] : 0, b = prior[i], cc = i >= bpp ? prior[i - bpp] : 0;
+            const int a = i >= bpp ? cur[i - bpp] : 0, b = prior[i],
+                      cc = i >= bpp ? prior[i - bpp] : 0;
             int pred = 0;
             switch (f[0]) {
             case 0: pred = 0; break;
@@ -330,55 +334,74 @@ TEST(PngCodec, EveryLevelDepthAndChannelCountReadsBack) {
                 }
 }
 
+// Small bands (4 KiB of filtered bytes) so that small images cross many
+// band boundaries; the default 1 MiB bands are checked at the fast levels.
+constexpr std::size_t kSmallBand = 4096;
+
 TEST(PngCodec, ManyBandsAndWideRowsReadBackAtEveryLevel) {
-    // 9000 x 3 x 16-bit rows: 54001 filtered bytes, 19 rows per band, so 46
-    // rows are three bands (the last one short).
-    const PixelBuffer px = test_image(16, 9000, 46, 3);
-    ASSERT_EQ(PngEncoder::band_rows(9000 * 6), 19);
+    // 150 x 3 x 16-bit rows: 901 filtered bytes, 4 rows per band, so 46 rows
+    // are 12 bands (the last one short).
+    const PixelBuffer px = test_image(16, 150, 46, 3);
+    ASSERT_EQ(PngEncoder::band_rows(150 * 6, kSmallBand), 4);
     for (int level = 0; level <= 9; ++level) {
         SCOPED_TRACE("level " + std::to_string(level));
-        expect_reads_back(px, encode(px, level, 3));
+        expect_reads_back(px, encode(px, level, 3, {}, kSmallBand));
+        // 8-bit grey, 1 channel: the one-byte filter distance.
+        const PixelBuffer grey = test_image(8, 300, 50, 1);
+        expect_reads_back(grey, encode(grey, level, 2, {}, kSmallBand));
     }
-    // One row wider than a band of filtered bytes: a band per row.
-    const PixelBuffer wide = test_image(8, 300000, 3, 4);
-    ASSERT_EQ(PngEncoder::band_rows(300000 * 4), 1);
-    expect_reads_back(wide, encode(wide, 6, 2));
-    expect_reads_back(wide, encode(wide, 1, 2));
+    // Rows wider than a band: a band per row.
+    const PixelBuffer wide = test_image(8, 3000, 5, 4);
+    ASSERT_EQ(PngEncoder::band_rows(3000 * 4, kSmallBand), 1);
+    expect_reads_back(wide, encode(wide, 6, 2, {}, kSmallBand));
+    // The default bands: 9000 x 3 x 16-bit rows (54001 filtered bytes) are
+    // 19 rows per band, so 40 rows are three bands.
+    const PixelBuffer big = test_image(16, 9000, 40, 3);
+    ASSERT_EQ(PngEncoder::band_rows(9000 * 6), 19);
+    for (int level : {0, 1, 6}) {
+        SCOPED_TRACE("default bands, level " + std::to_string(level));
+        expect_reads_back(big, encode(big, level, 2));
+    }
 }
 
 TEST(PngCodec, BytesDoNotDependOnTheThreadCount) {
-    const PixelBuffer px = test_image(16, 9000, 46, 3);
-    for (int level : {0, 1, 2, 6, 9}) {
+    const PixelBuffer px = test_image(16, 150, 46, 3);
+    for (int level = 0; level <= 9; ++level) {
         SCOPED_TRACE("level " + std::to_string(level));
-        const Bytes one = encode(px, level, 1);
+        const Bytes one = encode(px, level, 1, {}, kSmallBand);
         for (int threads : {2, 3, 8})
-            EXPECT_TRUE(encode(px, level, threads) == one) << threads << " threads";
+            EXPECT_TRUE(encode(px, level, threads, {}, kSmallBand) == one) << threads << " threads";
     }
+    const PixelBuffer big = test_image(16, 9000, 40, 3);
+    EXPECT_TRUE(encode(big, 6, 1) == encode(big, 6, 3));
 }
 
 TEST(PngCodec, StreamingWritesMatchTheWholeBuffer) {
     // Rows given one, two and five at a time make the same bytes, and the sink
-    // sees them as they are made (the signature before the last row).
-    const PixelBuffer px = test_image(16, 9000, 46, 3);
-    const Bytes whole = encode(px, 6, 2);
+    // sees them as they are made (bands before the last row).
+    const PixelBuffer px = test_image(16, 150, 46, 3);
+    const Bytes whole = encode(px, 6, 2, {}, kSmallBand);
     Bytes streamed;
     std::size_t before_last = 0;
     PngEncoder enc;
     PngWriteOptions o;
     o.exec.threads = 1;  // each band is written as soon as it is made
+    o.band_bytes = kSmallBand;
     ASSERT_TRUE(enc.begin(px.width(), px.height(), px.channels(), 16, o,
                           [&](const unsigned char* p, std::size_t n) {
                               streamed.insert(streamed.end(), p, p + n);
                               return Status{};
                           })
                     .ok());
-    for (int y = 0, step = 1; y < px.height(); y += step, step = step == 1 ? 2 : step == 2 ? 5 : 1) {
+    for (int y = 0, step = 1; y < px.height(); y += step, step = step == 1   ? 2
+                                                                 : step == 2 ? 5
+                                                                             : 1) {
         if (y + step >= px.height()) before_last = streamed.size();
         ASSERT_TRUE(enc.write_rows(std::min(step, px.height() - y), px.row<std::uint16_t>(y)).ok());
     }
     ASSERT_TRUE(enc.finish().ok());
     EXPECT_TRUE(streamed == whole);
-    EXPECT_GT(before_last, 100000u) << "bands were held back instead of written";
+    EXPECT_GT(before_last, whole.size() / 2) << "bands were held back instead of written";
 }
 
 TEST(PngCodec, EncoderRefusesMisuseAndPassesSinkErrors) {
@@ -414,7 +437,7 @@ TEST(PngCodec, EncoderRefusesMisuseAndPassesSinkErrors) {
 TEST(PngCodec, LevelsTradeSizeForSpeed) {
     // Stored is the raw size plus headers; every compressing level is far
     // smaller on a compressible image; 9 is no larger than 6, 6 no larger than 1.
-    const PixelBuffer px = test_image(16, 9000, 46, 3);
+    const PixelBuffer px = test_image(16, 600, 46, 3);
     const std::size_t stored = encode(px, 0, 2).size();
     EXPECT_GT(stored, px.size_bytes());
     const std::size_t l1 = encode(px, 1, 2).size(), l6 = encode(px, 6, 2).size(),
@@ -645,14 +668,16 @@ TEST(PngCodec, NamesEachCorruption) {
         return b;
     };
     EXPECT_EQ(our_error(with_data(filtered)), "");
-    EXPECT_NE(our_error(with_data(Bytes(filtered.begin(), filtered.end() - 1))).find("not enough image data"),
+    EXPECT_NE(our_error(with_data(Bytes(filtered.begin(), filtered.end() - 1)))
+                  .find("not enough image data"),
               std::string::npos);
     Bytes longer = filtered;
     longer.push_back(0);
     EXPECT_NE(our_error(with_data(longer)).find("too much image data"), std::string::npos);
     Bytes bad_filter = filtered;
     bad_filter[rb * 5] = 5;
-    EXPECT_EQ(our_error(with_data(bad_filter)), "bad row filter type 5 in row 5 (the types are 0-4)");
+    EXPECT_EQ(our_error(with_data(bad_filter)),
+              "bad row filter type 5 in row 5 (the types are 0-4)");
     {
         // Extra bytes after the zlib stream inside the IDAT.
         Bytes z(compressBound(static_cast<uLong>(filtered.size())));
