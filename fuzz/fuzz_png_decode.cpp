@@ -34,8 +34,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     BUMPKIT_FUZZ_CHECK(h.width > 0 && h.height > 0 && h.channels >= 1 && h.channels <= 4);
     if (!d.supported_fast()) return 0;
     // The caller checks max_pixels from the header before reading.
-    const std::uint64_t samples = std::uint64_t(h.width) * std::uint64_t(h.height) *
-                                  std::uint64_t(h.channels);
+    const std::uint64_t samples =
+        std::uint64_t(h.width) * std::uint64_t(h.height) * std::uint64_t(h.channels);
     if (samples > (std::uint64_t{1} << 22)) return 0;
     std::vector<float> all(samples), rows(samples);
     const Status a = d.read_all(all.data(), Execution{2});
@@ -44,7 +44,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     Status r;
     const std::size_t row = samples / static_cast<std::size_t>(h.height);
     for (int y = 0; y < h.height && r.ok(); y += 2)
-        r = d2.read_rows(std::min(2, h.height - y), rows.data() + row * static_cast<std::size_t>(y));
+        r = d2.read_rows(std::min(2, h.height - y),
+                         rows.data() + row * static_cast<std::size_t>(y));
     BUMPKIT_FUZZ_CHECK(a.ok() == r.ok());
     if (!a.ok()) {
         BUMPKIT_FUZZ_CHECK(one_line(a) && a.cause() == r.cause());

@@ -10,9 +10,9 @@
 #include <OpenImageIO/imageio.h>
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <cstdio>
 #include <vector>
 
 #include "bumpkit/bumpkit.hpp"
@@ -128,8 +128,7 @@ void BM_PngDecodeRows(benchmark::State& state) {
     std::vector<float> dst(float_count(in.samples));
     for (auto _ : state) {
         PngDecoder d;
-        if (!d.open(in.png.data(), in.png.size()) ||
-            !d.read_rows(in.samples.height(), dst.data()))
+        if (!d.open(in.png.data(), in.png.size()) || !d.read_rows(in.samples.height(), dst.data()))
             state.SkipWithError("decode failed");
         benchmark::DoNotOptimize(dst.data());
     }
