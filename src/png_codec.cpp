@@ -959,8 +959,13 @@ struct PngEncoder::State {
             put_be32(a, adler);
             d.insert(d.end(), a, a + 4);
         }
-        // IDAT chunks of at most 2^31-1 bytes (a band is far smaller).
-        return chunk("IDAT", d.data(), d.size());
+        // IDAT chunks of at most 1 GiB (a band is one chunk unless a single
+        // row is that long).
+        constexpr std::size_t kMaxIdat = std::size_t{1} << 30;
+        for (std::size_t at = 0; at < d.size(); at += kMaxIdat)
+            if (Status st = chunk("IDAT", d.data() + at, std::min(kMaxIdat, d.size() - at)); !st)
+                return st;
+        return {};
     }
 
     Status drain(std::size_t keep) {
