@@ -31,10 +31,20 @@
 // deflated on its own thread into a byte-aligned, non-final piece of one zlib
 // stream; pieces are written as IDAT chunks in order as they complete, so only
 // the bands in flight are held. The output bytes are identical for every
-// thread count. Levels:
-//   0      stored blocks
-//   1      ISA-L igzip level 1 (fastest; smaller than OpenCV's default PNG)
-//   2..9   libdeflate level 2..9 (6, the default, is within 0.1% of zlib 6)
+// thread count. Levels (sizes: the 4096^2 16-bit RGB `bumpkit from-height`
+// output of `bumpkit synth --size 4096 --depth 16`, 100.7 MB of filtered
+// bytes; OIIO / libpng + zlib 6 writes 21,269,386 B, OpenCV's default 28.1 MB):
+//   0      stored blocks                          100,676,424 B
+//   1      ISA-L igzip level 1 (the fastest)       26,294,000 B
+//   2..9   libdeflate level 2..9                   23,154,641 (2), 22,471,872 (3),
+//          21,415,531 (6, the default: +0.7% over zlib 6), 19,926,941 (9)
+// libdeflate ends each band in a final block: the band is walked with zlib's
+// inflate(Z_BLOCK) to clear that block's BFINAL bit and append an empty
+// stored block at its end bit (deflate_make_joinable; about 12% of the
+// level-6 time, 40% of level 2's). ISA-L and stored bands join natively.
+// Filters: libpng's heuristic picks the same filter per row as libpng does;
+// fixed Sub or Up would be 5% smaller on this smooth map but 3.5% larger on a
+// noise map, so the heuristic stays.
 // The text entries are written as tEXt chunks the way OpenImageIO writes them:
 // "ImageDescription", "Artist" and "DocumentName" as "Description", "Author"
 // and "Title"; "DateTime" as a tIME chunk (none when it is empty or not
