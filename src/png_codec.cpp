@@ -614,6 +614,27 @@ Status PngDecoder::read_all(float* dst, const Execution& exec) {
     if (failed_) return internal_error("PNG decoder used after an error");
     if (!supported_fast()) return internal_error("PNG layout not supported by the fast decoder");
     if (rows_done_ != 0 || stream_) return internal_error("read_all after read_rows");
+    const Status st = whole_image(dst, exec);
+    if (st.ok() || !failed_) return st;  // done, or out of memory / no thread
+    // A malformed file: name the problem the row path meets first (in
+    // stream order: a bad filter type before a bad CRC or a corrupt stream
+    // further on), so both paths give the same cause.
+    failed_ = false;
+    stream_.reset();
+    rows_done_ = 0;
+    std::fill(prev_.begin(), prev_.end(), 0);
+    try {
+        std::vector<unsigned char> row(row_bytes_ + kRowSlack);
+        for (int y = 0; y < header_.height; ++y)
+            if (Status r = read_rows_raw(1, row.data()); !r) return r;
+    } catch (const std::bad_alloc&) {
+        return input_error("out of memory decoding the PNG");
+    }
+    failed_ = true;
+    return st;
+}
+
+Status PngDecoder::whole_image(float* dst, const Execution& exec) {
     try {
         // The IDAT run: one chunk is used in place, several are joined.
         std::vector<unsigned char> joined;
@@ -654,17 +675,9 @@ Status PngDecoder::read_all(float* dst, const Execution& exec) {
         const libdeflate_result r =
             libdeflate_zlib_decompress_ex(d, in, in_size, filtered, total, &used_in, nullptr);
         libdeflate_free_decompressor(d);
-        if (r != LIBDEFLATE_SUCCESS) {
-            // libdeflate says only that the stream is short, long or bad:
-            // decode by rows for the cause the row path gives (the first
-            // problem in stream order, a bad filter type included).
-            std::vector<unsigned char> row(row_bytes_ + kRowSlack);
-            for (int y = 0; y < header_.height; ++y)
-                if (Status st = read_rows_raw(1, row.data()); !st) return st;
-            return fail("corrupt image data (zlib stream)");
-        }
-        if (used_in != in_size) return fail("extra data after the end of the zlib stream");
-        if (Status st = check_tail(pos); !st) return st;
+        // libdeflate says only that the stream is short, long or bad; the
+        // caller asks the row path for the precise cause.
+        if (r != LIBDEFLATE_SUCCESS) return fail("corrupt image data (zlib stream)");
         // Unfilter (serial: each row needs the one above), then convert in
         // parallel, band by band so the converted rows are still in cache.
         const std::vector<unsigned char> zero(row_bytes_ + kRowSlack, 0);
@@ -677,6 +690,8 @@ Status PngDecoder::read_all(float* dst, const Execution& exec) {
             if (!unfilter_row(row[0], row + 1, prior, row_bytes_, bpp_))
                 return fail(filter_problem(row[0], y));
         }
+        if (used_in != in_size) return fail("extra data after the end of the zlib stream");
+        if (Status st = check_tail(pos); !st) return st;
         parallel_rows(header_.height, header_.width, threads, [&](int begin, int end) {
             for (int y = begin; y < end; ++y)
                 row_to_float(filtered + stride * static_cast<std::size_t>(y) + 1, row_bytes_,

@@ -120,6 +120,7 @@ private:
     Status next_row(unsigned char* out);  // one unfiltered row into out
     Status finish_stream();               // after the last row: stream end, IEND
     Status check_tail(std::size_t pos);   // chunks after the IDAT run up to IEND
+    Status whole_image(float* dst, const Execution& exec);
 
     const unsigned char* bytes_ = nullptr;
     std::size_t size_ = 0;
