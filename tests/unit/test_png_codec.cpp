@@ -679,6 +679,13 @@ TEST(PngCodec, NamesEachCorruption) {
     EXPECT_EQ(our_error(with_data(bad_filter)),
               "bad row filter type 5 in row 5 (the types are 0-4)");
     {
+        // A bad filter type and a cut-off tail: both paths name the filter
+        // (the first problem in stream order; read_all once named the tail).
+        Bytes b = with_data(bad_filter);
+        b.resize(b.size() - 4);
+        EXPECT_EQ(our_error(b), "bad row filter type 5 in row 5 (the types are 0-4)");
+    }
+    {
         // Extra bytes after the zlib stream inside the IDAT.
         Bytes z(compressBound(static_cast<uLong>(filtered.size())));
         uLongf zn = static_cast<uLongf>(z.size());
