@@ -27,6 +27,7 @@ add_library(bumpkit
   mip_reference.cpp
   normal_codec.cpp
   parse.cpp
+  png_codec.cpp
   polar.cpp
   shade.cpp
   shade_auto.cpp
@@ -50,6 +51,7 @@ target_compile_features(bumpkit PUBLIC cxx_std_20)
 # (codec_module.cpp), so start-up loads none of its ~260 libraries.
 target_link_libraries(bumpkit
   PRIVATE PkgConfig::OCIO PkgConfig::OPENEXR PkgConfig::FFTW PkgConfig::XXHASH ${CMAKE_DL_LIBS}
+          PkgConfig::LIBDEFLATE PkgConfig::ISAL PkgConfig::ZLIB
   PUBLIC Threads::Threads)
 # Compile-time only, so they stay out of the exported link interface: the
 # flag sets, and glm (header-only: a consumer needs no glm package).

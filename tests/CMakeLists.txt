@@ -24,6 +24,7 @@ add_executable(bumpkit_unit_tests
   unit/test_io_exr.cpp
   unit/test_lut.cpp
   unit/test_mip.cpp
+  unit/test_png_codec.cpp
   unit/test_polar.cpp
   unit/test_shade.cpp
   unit/test_synth.cpp
@@ -33,9 +34,10 @@ add_executable(bumpkit_unit_tests
 target_link_libraries(bumpkit_unit_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 # White-box tests of internal pieces (format_guard.hpp).
 target_include_directories(bumpkit_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
-# test_io_reliability.cpp and test_io_exr.cpp compare bumpkit's reads and
-# writes with OpenImageIO's own.
-target_link_libraries(bumpkit_unit_tests PRIVATE PkgConfig::OIIO)
+# test_io_reliability.cpp, test_io_exr.cpp and test_png_codec.cpp compare
+# bumpkit's reads and writes with OpenImageIO's own; test_png_codec.cpp also
+# checks its output with zlib and libdeflate.
+target_link_libraries(bumpkit_unit_tests PRIVATE PkgConfig::OIIO PkgConfig::ZLIB PkgConfig::LIBDEFLATE)
 add_dependencies(bumpkit_unit_tests bumpkit_cli)
 gtest_discover_tests(bumpkit_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
@@ -82,8 +84,11 @@ if(BUMPKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(bumpkit_bench bench/bench_from_height.cpp bench/bench_polar.cpp
     bench/bench_shade.cpp bench/bench_mip.cpp bench/bench_check.cpp bench/bench_convert_blend.cpp
-    bench/bench_to_height.cpp bench/main.cpp)
+    bench/bench_to_height.cpp bench/bench_png.cpp bench/main.cpp)
   target_link_libraries(bumpkit_bench PRIVATE bumpkit::bumpkit benchmark::benchmark bumpkit_warnings)
+  # bench_png.cpp: the internal PNG codec (src/) against OpenImageIO's PNG.
+  target_include_directories(bumpkit_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(bumpkit_bench PRIVATE PkgConfig::OIIO)
 endif()
 
 # The accuracy tables of docs/accuracy.md (deterministic).
