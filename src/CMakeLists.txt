@@ -15,6 +15,7 @@ add_library(bumpkit
   conventions.cpp
   execution.cpp
   height_prep.cpp
+  height_stream.cpp
   height_to_normal.cpp
   height_to_normal_reference.cpp
   image.cpp

@@ -7,6 +7,9 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "bumpkit/height_to_normal.hpp"
@@ -90,8 +93,9 @@ inline int resolve_edge(int i, int n, EdgeMode mode) noexcept {
 }
 
 /// The single-channel height plane an input resolves to: a view of the input
-/// itself when it already is one finite channel, otherwise `storage` filled
-/// with the selected channel (luma/avg mixed, non-finite replaced by nan_as).
+/// itself when it already is one channel and nan_as is unset, otherwise
+/// `storage` filled with the selected channel (luma/avg mixed, non-finite
+/// replaced by nan_as when set; kept otherwise, for the kernel to report).
 /// Precondition: validate_height_input() succeeded.
 ConstImageView height_plane(ConstImageView input, const HeightToNormalOptions& options,
                             Image& storage);
@@ -107,5 +111,81 @@ Status nonfinite_height_error(ConstImageView input, const HeightToNormalOptions&
 
 /// Channel index of alpha in an input with `channels` channels, -1 if none.
 int alpha_index(int channels) noexcept;
+
+/// height_plane() into `out` (width x height x 1, the input's size): the
+/// selected channel, mixed, non-finite values replaced by nan_as when set.
+void height_plane_into(ConstImageView input, const HeightToNormalOptions& options, ImageView out);
+
+/// Position (x, y) of the first non-finite texel, in row-major order, of the
+/// channels the height reads (all of R, G, B for luma and avg), if any.
+std::optional<std::pair<int, int>> first_nonfinite_height(ConstImageView input,
+                                                          const HeightToNormalOptions& options);
+
+/// nonfinite_height_error() with the first non-finite height already found
+/// (`first`, ignored when nan_as is set): the whole-image and the streaming
+/// path give the same message.
+Status nonfinite_height_error(const HeightToNormalOptions& options, long bad_texels,
+                              std::optional<std::pair<int, int>> first);
+
+/// The checks of validate_height_input() on an image's shape alone (a
+/// streamed input has no view yet).
+Status validate_height_shape(int width, int height, int channels,
+                             const HeightToNormalOptions& options);
+
+/// Rows of the single-channel height plane as the kernel reads them: a
+/// window of consecutive rows [first, first + count) and, for a streamed
+/// input whose window has moved on, copies of the first `head_rows` and the
+/// last `tail_rows` rows (what the edge modes read beyond either end). The
+/// whole-image path has one window holding every row.
+struct HeightRows {
+    int width = 0;
+    int height = 0;
+    const float* window = nullptr;
+    std::ptrdiff_t stride = 0;  ///< floats from one window row to the next
+    int first = 0, count = 0;
+    const float* head = nullptr;  ///< rows [0, head_rows), width floats each
+    int head_rows = 0;
+    const float* tail = nullptr;  ///< rows [height - tail_rows, height)
+    int tail_rows = 0;
+
+    /// Row r in [0, height), which the caller guarantees is held.
+    const float* row(int r) const noexcept {
+        if (r >= first && r - first < count) return window + (r - first) * stride;
+        if (r < head_rows) return head + static_cast<std::ptrdiff_t>(r) * width;
+        return tail + static_cast<std::ptrdiff_t>(r - (height - tail_rows)) * width;
+    }
+};
+
+/// Everything the kernel needs for a run of output rows, fixed beforehand.
+struct NormalPlan {
+    HeightRows rows;
+    /// The original (interleaved) input rows from image row `source_first`
+    /// on, for the alpha channel; alpha is the channel, -1 = no alpha output.
+    ConstImageView source;
+    int source_first = 0;
+    int alpha = -1;
+    EdgeMode edge = EdgeMode::wrap;
+    GradientKernel kernel = GradientKernel::sobel;
+    double gain_x = 1.0;  ///< n = normalize(-gain_x g_x, gain_y g_y, 1), slope units
+    double gain_y = 1.0;
+    bool stream = false;  ///< output far larger than the caches: non-temporal stores
+};
+
+/// The plan for `options` on an input `source_channels` wide and `width`
+/// texels wide (rows, source and source_first are the caller's to set).
+NormalPlan make_normal_plan(int width, int source_channels, const HeightToNormalOptions& options);
+
+/// Output channels: 3, or 4 with keep_alpha.
+int normal_output_channels(const HeightToNormalOptions& options) noexcept;
+
+/// Radius of the kernel's taps (rows read above and below an output row).
+int kernel_radius(GradientKernel kernel) noexcept;
+
+/// The one kernel body of every height_to_normal path: output rows [y0, y1)
+/// encoded as `type` (u8, u16 codes; f16/f32 floats) with `channels` (3 or
+/// 4) channels, row y at out + (y - y0) * row bytes, on exec's threads.
+/// Returns the number of texels whose slope was not finite (stored flat).
+long normal_rows(const NormalPlan& plan, const Execution& exec, int y0, int y1, PixelType type,
+                 int channels, void* out);
 
 }  // namespace bumpkit::detail

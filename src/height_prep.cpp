@@ -4,7 +4,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "height_kernels.hpp"
 #include "parallel.hpp"
@@ -58,15 +60,15 @@ int channel_index(HeightChannel c, int channels) noexcept {
     }
 }
 
-ConstImageView height_plane(ConstImageView in, const HeightToNormalOptions& o, Image& storage) {
+void height_plane_into(ConstImageView in, const HeightToNormalOptions& o, ImageView out) {
     const int index = channel_index(o.channel, in.channels);
-    if (in.channels == 1 && !o.nan_as) return in;  // already a finite plane
-    storage = Image(in.width, in.height, 1);
+    // Without nan_as a non-finite height stays as it is, so the kernel finds
+    // it (an error naming it), as it does in a one-channel input.
+    const bool replace = o.nan_as.has_value();
     const float fallback = o.nan_as.value_or(0.0f);
     const float wr = o.channel == HeightChannel::luma ? 0.2126f : 1.0f / 3.0f;
     const float wg = o.channel == HeightChannel::luma ? 0.7152f : 1.0f / 3.0f;
     const float wb = o.channel == HeightChannel::luma ? 0.0722f : 1.0f / 3.0f;
-    ImageView out = storage.view();
     parallel_rows(in.height, in.width, resolve_threads(o.exec.threads), [&](int y0, int y1) {
         for (int y = y0; y < y1; ++y) {
             const float* src = in.row(y);
@@ -75,10 +77,16 @@ ConstImageView height_plane(ConstImageView in, const HeightToNormalOptions& o, I
             for (int x = 0; x < in.width; ++x) {
                 const float* p = src + x * c;
                 const float v = index >= 0 ? p[index] : wr * p[0] + wg * p[1] + wb * p[2];
-                dst[x] = std::isfinite(v) ? v : fallback;
+                dst[x] = std::isfinite(v) || !replace ? v : fallback;
             }
         }
     });
+}
+
+ConstImageView height_plane(ConstImageView in, const HeightToNormalOptions& o, Image& storage) {
+    if (in.channels == 1 && !o.nan_as) return in;  // already a finite plane
+    storage = Image::uninitialized(in.width, in.height, 1);
+    height_plane_into(in, o, storage.view());
     return storage.view();
 }
 
@@ -104,7 +112,21 @@ std::string describe(const HeightToNormalOptions& o) {
 
 namespace detail {
 
-Status nonfinite_height_error(ConstImageView in, const HeightToNormalOptions& o, long bad_texels) {
+std::optional<std::pair<int, int>> first_nonfinite_height(ConstImageView in,
+                                                          const HeightToNormalOptions& o) {
+    const int index = channel_index(o.channel, in.channels);
+    const int first = index >= 0 ? index : 0;
+    const int last = index >= 0 ? index : 2;
+    for (int y = 0; y < in.height; ++y)
+        for (int x = 0; x < in.width; ++x)
+            for (int c = first; c <= last; ++c)
+                if (!std::isfinite(in.row(y)[static_cast<std::ptrdiff_t>(x) * in.channels + c]))
+                    return std::pair{x, y};
+    return std::nullopt;
+}
+
+Status nonfinite_height_error(const HeightToNormalOptions& o, long bad_texels,
+                              std::optional<std::pair<int, int>> first) {
     if (o.nan_as) {
         // The NaN/Inf heights were replaced: what overflowed is a slope.
         char value[32];
@@ -115,20 +137,39 @@ Status nonfinite_height_error(ConstImageView in, const HeightToNormalOptions& o,
                                  " replaced the NaN/Inf heights (choose a value nearer the "
                                  "other heights)");
     }
-    const int index = channel_index(o.channel, in.channels);
-    const int first = index >= 0 ? index : 0;
-    const int last = index >= 0 ? index : 2;
-    for (int y = 0; y < in.height; ++y)
-        for (int x = 0; x < in.width; ++x)
-            for (int c = first; c <= last; ++c)
-                if (!std::isfinite(in.row(y)[static_cast<std::ptrdiff_t>(x) * in.channels + c]))
-                    return Status::error(ErrorCode::input, "from-height", "",
-                                         "NaN/Inf height texels (first at x=" + std::to_string(x) +
-                                             ", y=" + std::to_string(y) +
-                                             "); use --nan-as VALUE to replace them");
+    if (first)
+        return Status::error(ErrorCode::input, "from-height", "",
+                             "NaN/Inf height texels (first at x=" + std::to_string(first->first) +
+                                 ", y=" + std::to_string(first->second) +
+                                 "); use --nan-as VALUE to replace them");
     return Status::error(ErrorCode::input, "from-height", "",
                          std::to_string(bad_texels) +
                              " texels have slopes too large for float (heights near 1e19 or more)");
+}
+
+Status nonfinite_height_error(ConstImageView in, const HeightToNormalOptions& o, long bad_texels) {
+    return nonfinite_height_error(o, bad_texels,
+                                  o.nan_as ? std::nullopt : first_nonfinite_height(in, o));
+}
+
+Status validate_height_shape(int width, int height, int channels, const HeightToNormalOptions& o) {
+    const char* what = "from-height";
+    if (width <= 0 || height <= 0 || channels <= 0)
+        return Status::error(ErrorCode::input, what, "", "the height image is empty (0 pixels)");
+    if (o.channel == HeightChannel::a && alpha_index(channels) < 0)
+        return Status::error(ErrorCode::usage, what, "",
+                             "--channel a: the image has no alpha channel");
+    if (o.keep_alpha && alpha_index(channels) < 0)
+        return Status::error(ErrorCode::usage, what, "",
+                             "--keep-alpha: the image has no alpha channel");
+    const double gain = texel_gain(o, width);
+    const double s = o.texel_strength ? *o.texel_strength : o.strength;
+    if (!std::isfinite(gain) || s < 0.0 || s > kMaxStrength)
+        return Status::error(ErrorCode::usage, what, "",
+                             "strength must be in [0, " + std::to_string(kMaxStrength) + "]");
+    if (o.nan_as && !std::isfinite(*o.nan_as))
+        return Status::error(ErrorCode::usage, what, "", "--nan-as must be a finite number");
+    return {};
 }
 
 }  // namespace detail
@@ -138,24 +179,9 @@ double texel_gain(const HeightToNormalOptions& o, int width) noexcept {
 }
 
 Status validate_height_input(ConstImageView in, const HeightToNormalOptions& o) {
-    const char* what = "from-height";
-    if (in.empty())
-        return Status::error(ErrorCode::input, what, "", "the height image is empty (0 pixels)");
-    if (o.channel == HeightChannel::a && detail::alpha_index(in.channels) < 0)
-        return Status::error(ErrorCode::usage, what, "",
-                             "--channel a: the image has no alpha channel");
-    if (o.keep_alpha && detail::alpha_index(in.channels) < 0)
-        return Status::error(ErrorCode::usage, what, "",
-                             "--keep-alpha: the image has no alpha channel");
-    const double gain = texel_gain(o, in.width);
-    const double s = o.texel_strength ? *o.texel_strength : o.strength;
-    if (!std::isfinite(gain) || s < 0.0 || s > kMaxStrength)
-        return Status::error(ErrorCode::usage, what, "",
-                             "strength must be in [0, " + std::to_string(kMaxStrength) + "]");
-    if (o.nan_as && !std::isfinite(*o.nan_as))
-        return Status::error(ErrorCode::usage, what, "", "--nan-as must be a finite number");
-
-    return {};
+    if (in.empty())  // a null view too
+        return detail::validate_height_shape(0, 0, 0, o);
+    return detail::validate_height_shape(in.width, in.height, in.channels, o);
 }
 
 }  // namespace bumpkit

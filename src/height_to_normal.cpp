@@ -28,17 +28,7 @@ namespace {
 
 using detail::KernelTaps;
 
-// Everything a row task needs, fixed before the parallel loop.
-struct Plan {
-    ConstImageView height;  // one channel
-    ConstImageView source;  // the original input (alpha lives here)
-    int alpha = -1;         // alpha channel in source, -1 = no alpha output
-    EdgeMode edge = EdgeMode::wrap;
-    GradientKernel kernel = GradientKernel::sobel;
-    double gain_x = 1.0;  // n = normalize(-gain_x g_x, gain_y g_y, 1), slope units
-    double gain_y = 1.0;
-    bool stream = false;  // output far larger than the caches: non-temporal stores
-};
+using Plan = detail::NormalPlan;
 
 // Outputs above this size bypass the caches when stored (a hint; the bytes
 // written are the same either way).
@@ -133,8 +123,8 @@ BUMPKIT_INLINE void vertical(const Plan& p, int y, float* __restrict s, float* _
     std::array<const float*, static_cast<std::size_t>(N)> rows;
     for (int j = 0; j < N; ++j)
         rows[static_cast<std::size_t>(j)] =
-            p.height.row(detail::resolve_edge(y + j - R, p.height.height, p.edge));
-    const int w = p.height.width;
+            p.rows.row(detail::resolve_edge(y + j - R, p.rows.height, p.edge));
+    const int w = p.rows.width;
     for (int x = 0; x < w; ++x) {
         auto column = [&](int j) { return rows[static_cast<std::size_t>(j)][x]; };
         s[x] = smooth<K, R>(column);
@@ -206,11 +196,11 @@ BUMPKIT_INLINE int store_normal(float nx, float ny, int x, T* __restrict r, T* _
 // Planar codes (+ alpha) -> the interleaved output row.
 template <class T, int C, bool Avx2>
 BUMPKIT_INLINE void store_row(const Plan& p, Scratch<T>& sc, int y, T* __restrict out) {
-    const int w = p.height.width;
+    const int w = p.rows.width;
     if constexpr (C == 3) {
         detail::interleave3<Avx2>(sc.r.data(), sc.g.data(), sc.b.data(), out, w, p.stream);
     } else {
-        const float* src = p.source.row(y) + p.alpha;
+        const float* src = p.source.row(y - p.source_first) + p.alpha;
         const auto stride = static_cast<std::ptrdiff_t>(p.source.channels);
         for (int x = 0; x < w; ++x) {
             out[4 * x + 0] = sc.r[static_cast<std::size_t>(x)];
@@ -225,8 +215,8 @@ BUMPKIT_INLINE void store_row(const Plan& p, Scratch<T>& sc, int y, T* __restric
 // normalize-and-encode. Returns the count of non-finite texels.
 template <const KernelTaps& K, class T, int C, bool Avx2>
 BUMPKIT_INLINE long rows_single(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride) {
-    Scratch<T> sc(p.height.width);
-    const int w = p.height.width;
+    Scratch<T> sc(p.rows.width);
+    const int w = p.rows.width;
     const float kx = static_cast<float>(-p.gain_x * K.scale());
     const float ky = static_cast<float>(p.gain_y * K.scale());
     long bad = 0;
@@ -243,7 +233,7 @@ BUMPKIT_INLINE long rows_single(const Plan& p, int y0, int y1, T* out, std::ptrd
             row_bad += store_normal<T>(kx * gx, ky * gy, x, r, g, b);
         }
         bad += row_bad;
-        store_row<T, C, Avx2>(p, sc, y, out + static_cast<std::ptrdiff_t>(y) * stride);
+        store_row<T, C, Avx2>(p, sc, y, out + static_cast<std::ptrdiff_t>(y - y0) * stride);
     }
     return bad;
 }
@@ -257,7 +247,7 @@ BUMPKIT_INLINE void accumulate_term(const Plan& p, Scratch<T>& sc, int y, double
     const float c = static_cast<float>(weight * K.scale());
     float* __restrict gx = sc.gx.data();
     float* __restrict gy = sc.gy.data();
-    const int w = p.height.width;
+    const int w = p.rows.width;
     for (int x = 0; x < w; ++x) {
         const auto [hx, hy] = horizontal<K>(s, d, x);
         if constexpr (First) {
@@ -273,8 +263,8 @@ BUMPKIT_INLINE void accumulate_term(const Plan& p, Scratch<T>& sc, int y, double
 // Multiscale: four Sobel terms blended into gx/gy, then normalize-and-encode.
 template <class T, int C, bool Avx2>
 BUMPKIT_INLINE long rows_multiscale(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride) {
-    Scratch<T> sc(p.height.width);
-    const int w = p.height.width;  // a local: stores through T* could alias p
+    Scratch<T> sc(p.rows.width);
+    const int w = p.rows.width;  // a local: stores through T* could alias p
     const auto& wt = detail::kMultiscaleWeights;
     const float kx = static_cast<float>(-p.gain_x), ky = static_cast<float>(p.gain_y);
     long bad = 0;
@@ -292,7 +282,7 @@ BUMPKIT_INLINE long rows_multiscale(const Plan& p, int y0, int y1, T* out, std::
         for (int x = 0; x < w; ++x)
             row_bad += store_normal<T>(kx * gx[x], ky * gy[x], x, r, g, b);
         bad += row_bad;
-        store_row<T, C, Avx2>(p, sc, y, out + static_cast<std::ptrdiff_t>(y) * stride);
+        store_row<T, C, Avx2>(p, sc, y, out + static_cast<std::ptrdiff_t>(y - y0) * stride);
     }
     return bad;
 }
@@ -325,46 +315,37 @@ long rows_baseline(const Plan& p, int y0, int y1, T* out, std::ptrdiff_t stride)
     return rows_impl<T, C, false>(p, y0, y1, out, stride);
 }
 
-// Runs every row; returns the number of texels with a non-finite slope.
+// Runs rows [y0, y1) (row y0 at out); returns the number of texels with a
+// non-finite slope.
 template <class T, int C>
-long run(const Plan& p, const Execution& exec, T* out) {
+long run(const Plan& p, const Execution& exec, int y0, int y1, T* out) {
     const bool avx2 = detail::use_avx2(exec.simd);
-    const std::ptrdiff_t stride = static_cast<std::ptrdiff_t>(p.height.width) * C;
+    const std::ptrdiff_t stride = static_cast<std::ptrdiff_t>(p.rows.width) * C;
     std::atomic<long> bad{0};
-    detail::parallel_rows(p.height.height, p.height.width, resolve_threads(exec.threads),
-                          [&](int y0, int y1) {
-                              bad += avx2 ? rows_avx2<T, C>(p, y0, y1, out, stride)
-                                          : rows_baseline<T, C>(p, y0, y1, out, stride);
-                          });
+    detail::parallel_rows(y1 - y0, p.rows.width, resolve_threads(exec.threads), [&](int b, int e) {
+        T* at = out + static_cast<std::ptrdiff_t>(b) * stride;
+        bad += avx2 ? rows_avx2<T, C>(p, y0 + b, y0 + e, at, stride)
+                    : rows_baseline<T, C>(p, y0 + b, y0 + e, at, stride);
+    });
     return bad.load();
 }
 
 template <class T>
-long run_channels(const Plan& p, const Execution& exec, T* out, int channels) {
-    return channels == 4 ? run<T, 4>(p, exec, out) : run<T, 3>(p, exec, out);
-}
-
-Plan make_plan(ConstImageView source, ConstImageView plane, const HeightToNormalOptions& o) {
-    Plan p;
-    p.height = plane;
-    p.source = source;
-    p.alpha = o.keep_alpha ? detail::alpha_index(source.channels) : -1;
-    p.edge = o.edge;
-    p.kernel = o.kernel;
-    const double k = texel_gain(o, plane.width) * (o.invert ? -1.0 : 1.0);
-    p.gain_x = k;
-    p.gain_y = o.y == YConvention::up ? k : -k;
-    return p;
-}
-
-int output_channels(const HeightToNormalOptions& o) {
-    return o.keep_alpha ? 4 : 3;
+long run_channels(const Plan& p, const Execution& exec, int y0, int y1, T* out, int channels) {
+    return channels == 4 ? run<T, 4>(p, exec, y0, y1, out) : run<T, 3>(p, exec, y0, y1, out);
 }
 
 // Validation, height-plane extraction and plan: shared by both entry points.
 Status prepare(ConstImageView height, const HeightToNormalOptions& o, Image& storage, Plan& plan) {
     if (Status s = validate_height_input(height, o); !s) return s;
-    plan = make_plan(height, detail::height_plane(height, o, storage), o);
+    const ConstImageView plane = detail::height_plane(height, o, storage);
+    plan = detail::make_normal_plan(height.width, height.channels, o);
+    plan.rows.width = plane.width;
+    plan.rows.height = plane.height;
+    plan.rows.window = plane.data;
+    plan.rows.stride = plane.row_stride;
+    plan.rows.count = plane.height;
+    plan.source = height;
     return {};
 }
 
@@ -377,20 +358,53 @@ Status check_finite(long bad, ConstImageView height, const HeightToNormalOptions
 
 }  // namespace
 
+namespace detail {
+
+NormalPlan make_normal_plan(int width, int source_channels, const HeightToNormalOptions& o) {
+    NormalPlan p;
+    p.alpha = o.keep_alpha ? alpha_index(source_channels) : -1;
+    p.edge = o.edge;
+    p.kernel = o.kernel;
+    const double k = texel_gain(o, width) * (o.invert ? -1.0 : 1.0);
+    p.gain_x = k;
+    p.gain_y = o.y == YConvention::up ? k : -k;
+    return p;
+}
+
+int normal_output_channels(const HeightToNormalOptions& o) noexcept {
+    return o.keep_alpha ? 4 : 3;
+}
+
+int kernel_radius(GradientKernel kernel) noexcept {
+    switch (kernel) {
+    case GradientKernel::sobel5: return kSobel5.radius;
+    case GradientKernel::multiscale: return kSobel9.radius;
+    default: return 1;
+    }
+}
+
+long normal_rows(const NormalPlan& plan, const Execution& exec, int y0, int y1, PixelType type,
+                 int channels, void* out) {
+    switch (type) {
+    case PixelType::u8:
+        return run_channels(plan, exec, y0, y1, static_cast<std::uint8_t*>(out), channels);
+    case PixelType::u16:
+        return run_channels(plan, exec, y0, y1, static_cast<std::uint16_t*>(out), channels);
+    default: return run_channels(plan, exec, y0, y1, static_cast<float*>(out), channels);
+    }
+}
+
+}  // namespace detail
+
 Status height_to_normal_encoded(ConstImageView height, const HeightToNormalOptions& o,
                                 PixelType type, PixelBuffer& out) {
     Image storage;
     Plan plan;
     if (Status s = prepare(height, o, storage, plan); !s) return s;
-    const int c = output_channels(o);
+    const int c = detail::normal_output_channels(o);
     out.reset(type, height.width, height.height, c);
     plan.stream = out.size_bytes() >= kStreamBytes;
-    long bad = 0;
-    switch (type) {
-    case PixelType::u8: bad = run_channels(plan, o.exec, out.row<std::uint8_t>(0), c); break;
-    case PixelType::u16: bad = run_channels(plan, o.exec, out.row<std::uint16_t>(0), c); break;
-    default: bad = run_channels(plan, o.exec, out.row<float>(0), c); break;
-    }
+    const long bad = detail::normal_rows(plan, o.exec, 0, height.height, type, c, out.bytes());
     return check_finite(bad, height, o);
 }
 
@@ -398,9 +412,9 @@ Status height_to_normal(ConstImageView height, const HeightToNormalOptions& o, I
     Image storage;
     Plan plan;
     if (Status s = prepare(height, o, storage, plan); !s) return s;
-    const int c = output_channels(o);
+    const int c = detail::normal_output_channels(o);
     out = Image::uninitialized(height.width, height.height, c);
-    return check_finite(run_channels(plan, o.exec, out.data(), c), height, o);
+    return check_finite(run_channels(plan, o.exec, 0, height.height, out.data(), c), height, o);
 }
 
 }  // namespace bumpkit

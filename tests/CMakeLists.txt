@@ -18,6 +18,7 @@ add_executable(bumpkit_unit_tests
   unit/test_conventions.cpp
   unit/test_convert.cpp
   unit/test_format_guard.cpp
+  unit/test_height_stream.cpp
   unit/test_height_to_normal.cpp
   unit/test_io.cpp
   unit/test_io_reliability.cpp

@@ -470,6 +470,29 @@ TEST(FromHeight, NonFiniteHeightsAreAnErrorUnlessReplaced) {
     }
 }
 
+// An RGBA or grey+alpha input is no exception: its height channel's NaN is
+// an error too (it was read as 0 once), and nan_as replaces it.
+TEST(FromHeight, NonFiniteHeightsInAMultiChannelInputAreAnErrorToo) {
+    for (int channels : {2, 3, 4})
+        for (HeightChannel ch : {HeightChannel::r, HeightChannel::luma}) {
+            Image img(12, 9, channels, 0.5f);
+            img.at(4, 6, 0) = std::nanf("");
+            HeightToNormalOptions o;
+            o.channel = ch;
+            Image n;
+            const Status s = height_to_normal(img.view(), o, n);
+            EXPECT_EQ(s.code(), ErrorCode::input) << channels;
+            EXPECT_NE(s.cause().find("x=4, y=6"), std::string::npos) << s.message();
+            PixelBuffer b;
+            EXPECT_EQ(height_to_normal_encoded(img.view(), o, PixelType::u8, b).code(),
+                      ErrorCode::input);
+            std::vector<double> r;
+            EXPECT_EQ(height_to_normal_reference(img.view(), o, r).code(), ErrorCode::input);
+            o.nan_as = 0.5f;
+            EXPECT_TRUE(height_to_normal(img.view(), o, n).ok());
+        }
+}
+
 TEST(FromHeight, OverflowingSlopesAreReportedNotWrittenAsNaN) {
     Image img = from_function(8, 8, [](int x, int) { return x % 2 ? 3e38 : -3e38; });
     HeightToNormalOptions o;
