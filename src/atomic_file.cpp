@@ -75,6 +75,23 @@ Status os_error(const std::string& path, const char* doing, int err) {
                          std::string(doing) + ": " + std::strerror(err));
 }
 
+// Creates the registered temporary file for `target` (write-only, never
+// through a link); returns its descriptor, or -1 with errno set and nothing
+// left registered.
+int create_temp(const std::string& target, std::string& temp, int& slot) {
+    const fs::path t(target);
+    temp = (t.parent_path() / temp_name_for(t)).string();
+    slot = register_temp(temp);
+    const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        const int err = errno;
+        unregister_temp(slot);
+        slot = -1;
+        errno = err;
+    }
+    return fd;
+}
+
 // Writes all bytes to fd, retrying short writes and EINTR.
 int write_all(int fd, const unsigned char* p, std::size_t n) {
     while (n > 0) {
@@ -168,6 +185,75 @@ PendingRestore::~PendingRestore() {
     unregister_temp(slot_);
 }
 
+AtomicFileWriter::~AtomicFileWriter() {
+    discard();
+}
+
+void AtomicFileWriter::discard() noexcept {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+    if (!temp_.empty()) ::unlink(temp_.c_str());
+    temp_.clear();
+    unregister_temp(slot_);
+    slot_ = -1;
+}
+
+Status AtomicFileWriter::fail(Status s) {
+    discard();
+    error_ = s;
+    return s;
+}
+
+Status AtomicFileWriter::open(const std::string& target,
+                              const std::vector<std::string>& protected_paths) {
+    if (!error_) return error_;
+    if (fd_ >= 0 || !target_.empty())
+        return fail(Status::error(ErrorCode::internal, "write", target, "opened twice"));
+    target_ = target;
+    for (const std::string& p : protected_paths)
+        if (same_file(p, target))
+            return fail(Status::error(ErrorCode::output, "write", target,
+                                      "refusing to overwrite an input file"));
+    struct stat st {};
+    if (::stat(target.c_str(), &st) == 0) {
+        if (S_ISDIR(st.st_mode))
+            return fail(Status::error(ErrorCode::output, "write", target, "is a directory"));
+        if (!S_ISREG(st.st_mode))
+            return fail(Status::error(ErrorCode::output, "write", target,
+                                      "is a FIFO/device, not a regular file"));
+    }
+    fd_ = create_temp(target, temp_, slot_);
+    if (fd_ < 0) {
+        const int err = errno;
+        temp_.clear();
+        return fail(os_error(target, "cannot create a file in its folder", err));
+    }
+    return {};
+}
+
+Status AtomicFileWriter::append(const unsigned char* bytes, std::size_t size) {
+    if (!error_) return error_;
+    if (fd_ < 0) return fail(Status::error(ErrorCode::internal, "write", target_, "not open"));
+    if (const int err = write_all(fd_, bytes, size); err != 0)
+        return fail(os_error(target_, "writing failed", err));
+    written_ += size;
+    return {};
+}
+
+Status AtomicFileWriter::commit() {
+    if (!error_) return error_;
+    if (fd_ < 0) return fail(Status::error(ErrorCode::internal, "write", target_, "not open"));
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) return fail(os_error(target_, "writing failed", errno));
+    if (::rename(temp_.c_str(), target_.c_str()) != 0)
+        return fail(os_error(target_, "writing failed", errno));
+    temp_.clear();
+    unregister_temp(slot_);
+    slot_ = -1;
+    return {};
+}
+
 Status write_file_atomically(const std::string& path, const unsigned char* bytes,
                              std::size_t size) {
     return write_files_atomically({{path, bytes, size}});
@@ -195,14 +281,11 @@ Status write_files_atomically(const std::vector<FileBytes>& files) {
         }
     };
     for (const FileBytes& f : files) {
-        const fs::path target(f.path);
-        const std::string temp = (target.parent_path() / temp_name_for(target)).string();
-        const int slot = register_temp(temp);
-        const int fd =
-            ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+        std::string temp;
+        int slot = -1;
+        const int fd = create_temp(f.path, temp, slot);
         if (fd < 0) {
             const int err = errno;
-            unregister_temp(slot);
             discard(0);
             return os_error(f.path, "cannot create a file in its folder", err);
         }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,44 @@ public:
 
 private:
     int slot_;
+};
+
+/// A file written piece by piece, atomically: open() creates the hidden
+/// temporary file of write_file_atomically (same name, registered for
+/// remove_pending_temp_files() so a signal removes it), append() writes with
+/// the same checks (short writes retried, EINTR, a full disk or a file size
+/// limit an error), commit() closes (checked) and renames it over the
+/// target. Until commit() succeeds the target is untouched; a writer
+/// destroyed or failed before that removes its temporary file. After the
+/// first error every call returns that error. For outputs too large to
+/// encode in memory first (streamed from-height).
+class AtomicFileWriter {
+public:
+    AtomicFileWriter() = default;
+    ~AtomicFileWriter();
+    AtomicFileWriter(const AtomicFileWriter&) = delete;
+    AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+
+    /// Refuses a target that is one of `protected_paths`, a folder, or
+    /// exists as anything but a regular file (a FIFO, a device: a rename
+    /// would replace it); then creates the temporary file beside it.
+    Status open(const std::string& target, const std::vector<std::string>& protected_paths = {});
+    Status append(const unsigned char* bytes, std::size_t size);
+    Status commit();
+    /// Removes the temporary file now (what the destructor does).
+    void discard() noexcept;
+
+    std::uint64_t bytes_written() const noexcept { return written_; }
+    /// The temporary file while open ("" before open and after commit).
+    const std::string& temp_path() const noexcept { return temp_; }
+
+private:
+    Status fail(Status s);
+    std::string target_, temp_;
+    int fd_ = -1;
+    int slot_ = -1;
+    std::uint64_t written_ = 0;
+    Status error_;
 };
 
 /// One file of write_files_atomically.
