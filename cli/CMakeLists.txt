@@ -27,6 +27,8 @@ add_library(bumpkit_cli_objects OBJECT
 )
 target_link_libraries(bumpkit_cli_objects PUBLIC bumpkit::bumpkit CLI11::CLI11 bumpkit_warnings)
 target_include_directories(bumpkit_cli_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# from-height streams through the library's internal row interfaces (src/height_stream*.hpp).
+target_include_directories(bumpkit_cli_objects PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(bumpkit_cli_objects PUBLIC BUMPKIT_BUILD_TYPE="$<IF:$<CONFIG:>,unknown,$<CONFIG>>")
 
 add_executable(bumpkit_cli main.cpp)

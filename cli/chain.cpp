@@ -142,6 +142,9 @@ Status check_chain(const std::vector<std::unique_ptr<Stage>>& stages) {
 Status execute_chain(std::vector<std::unique_ptr<Stage>>& stages, const std::string& key_text,
                      std::vector<std::string>& summaries) {
     StageData d;
+    // Known before the load: a stage with none after it may stream its input.
+    for (std::size_t k = 0; k < stages.size(); ++k)
+        stages[k]->downstream = k + 1 < stages.size();
     if (Status s = stages.front()->load(d); !s) return s;
     // The key holds the hash of the bytes the input was decoded from, not of
     // the file as it is before or after: an input replaced during the run
@@ -149,7 +152,6 @@ Status execute_chain(std::vector<std::unique_ptr<Stage>>& stages, const std::str
     d.hash = output_key(key_text, d.info.content_hash);
     for (std::size_t k = 0; k < stages.size(); ++k) {
         Stage& stage = *stages[k];
-        stage.downstream = k + 1 < stages.size();
         const std::string given = describe_given(stage);
         const std::string step = std::string(stage.name()) + (given.empty() ? "" : " " + given);
         d.history = d.history.empty() ? step : d.history + " | " + step;

@@ -1,11 +1,38 @@
 // bumpkit from-height IN -o OUT: height map -> normal map (a chainable stage).
 #include <algorithm>
+#include <cctype>
 #include <cfloat>
+#include <filesystem>
+#include <optional>
 
+#include "height_stream.hpp"
+#include "height_stream_png.hpp"
 #include "stage.hpp"
 
-namespace bumpkit::cli {
+namespace bumpkit {
+
+/// from-height --stream: whether rows stream through decode, kernel and
+/// encode (memory bounded by the width) instead of the whole image.
+enum class StreamMode { automatic, on, off };
+
+template <>
+struct EnumNames<StreamMode> {
+    static constexpr std::array<std::pair<StreamMode, std::string_view>, 3> table{{
+        {StreamMode::automatic, "auto"},
+        {StreamMode::on, "on"},
+        {StreamMode::off, "off"},
+    }};
+};
+
+namespace cli {
 namespace {
+
+bool is_png_path(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& ch : ext)
+        ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return ext == ".png";
+}
 
 class FromHeightStage final : public Stage {
 public:
@@ -14,7 +41,9 @@ public:
     std::optional<PixelType> depth;
     std::optional<double> nan_as;  // any finite double; stored as float, clamped to FLT_MAX
     int compression = -1;
+    StreamMode stream = StreamMode::automatic;
     Image heights_;  ///< the input, kept for this stage's own (fused) output
+    std::shared_ptr<detail::StreamedInput> streamed_;  ///< set when the rows stream
 
     const char* name() const override { return "from-height"; }
 
@@ -30,6 +59,83 @@ public:
 
     std::string settings() const override { return describe(resolved()); }
 
+    Status load(StageData& d) override {
+        if (Status s = open_stream(d); !s || streamed_) return s;
+        return Stage::load(d);
+    }
+
+    // Streams when from-height is the only stage, reads a PNG the row
+    // decoder reads and writes a PNG file, and --stream is on or (auto) the
+    // image is large: above 64 Mpx, or when only the stream fits
+    // --max-memory. Otherwise leaves streamed_ unset (the whole image is read).
+    Status open_stream(StageData& d) {
+        if (stream == StreamMode::off) return {};
+        const bool on = stream == StreamMode::on;
+        auto refuse = [&](const std::string& why) -> Status {
+            if (!on) return {};
+            return Status::error(ErrorCode::usage, "--stream on", input, why);
+        };
+        if (downstream || input == "-" || output == "-" || !is_png_path(output))
+            return refuse("streams only as the only stage, from a PNG file to a PNG file");
+        if (!on) {  // the header decides whether streaming pays
+            ReadOptions peek = common.read;
+            peek.max_memory = 0;
+            auto info = read_image_info(input, peek);
+            if (!info || info.value().format != "png") return {};
+            const ImageInfo& i = info.value();
+            const auto type = resolve_output_type(depth, i.type, output);
+            if (!type) return {};
+            if (!detail::stream_pays(i.width, i.height,
+                                     estimated_memory(i.width, i.height, i.channels),
+                                     detail::stream_buffer_bytes(i.width, i.height, i.channels,
+                                                                 resolved(), type.value()),
+                                     common.read.max_memory))
+                return {};
+        }
+        auto opened = detail::open_streamed_png(input, common.read);
+        if (!opened) return opened.status();
+        if (!opened.value())
+            return refuse(detail::png_streaming_available()
+                              ? "not a PNG the row decoder reads (interlaced or paletted)"
+                              : "this build has no streaming PNG decoder");
+        detail::StreamedInput& in = *opened.value();
+        const auto type = resolve_output_type(depth, in.info.type, output);
+        if (!type) return type.status();
+        const std::uint64_t need =
+            in.file_bytes + detail::stream_buffer_bytes(in.info.width, in.info.height,
+                                                        in.info.channels, resolved(), type.value());
+        if (common.read.max_memory > 0 && need > common.read.max_memory)
+            return Status::error(ErrorCode::input, "read", input,
+                                 std::to_string(in.info.width) + "x" +
+                                     std::to_string(in.info.height) + " streamed needs about " +
+                                     std::to_string(need >> 20) + " MiB, over --max-memory " +
+                                     std::to_string(common.read.max_memory >> 20) + " MiB");
+        d.info = in.info;
+        d.origin = input;
+        d.payload = Samples{};
+        streamed_ = std::make_shared<detail::StreamedInput>(std::move(in));
+        return {};
+    }
+
+    std::string summary(int width, int height, int channels, PixelType type) const {
+        return "bumpkit: from-height: wrote " + output + " (" + std::to_string(width) + "x" +
+               std::to_string(height) + ", " + depth_label(type) +
+               (channels == 4 ? " RGBA" : " RGB") + ", " + settings() + ")";
+    }
+
+    Result<std::string> write_streamed(const StageData& d, PixelType type, const WriteOptions& w) {
+        detail::StreamedInput& in = *streamed_;
+        const HeightToNormalOptions o = resolved();
+        if (Status s = detail::write_png_streamed(*in.rows, o, type, output, w); !s) {
+            // The kernel's errors name the input; the source's and the
+            // writer's name their files already.
+            if (s.what() == name() && s.file().empty())
+                return Status::error(s.code(), name(), d.origin, s.cause());
+            return s;
+        }
+        return summary(in.info.width, in.info.height, o.keep_alpha ? 4 : 3, type);
+    }
+
     Status run(StageData& d) override {
         if (!d.is<Samples>())
             return Status::error(ErrorCode::usage, name(), "",
@@ -38,6 +144,10 @@ public:
             !format_stores_alpha(output_format_path(output, common.format)))
             return Status::error(ErrorCode::usage, "--keep-alpha", output,
                                  "this format (JPEG) stores no alpha channel");
+        if (streamed_) {  // the rows are read by write()
+            d.payload = Normals{Image{}, options.y};
+            return {};
+        }
         heights_ = std::move(d.get<Samples>().image);
         // Downstream stages get float normals in the Y-up frame; this stage's
         // own output is encoded from the heights with its --y (fused kernel).
@@ -58,17 +168,16 @@ public:
         const std::string target = output_format_path(output, common.format);
         auto type = resolve_output_type(depth, d.info.type, target);
         if (!type) return type.status();
+        WriteOptions w = stage_write_options(*this, d, type.value());
+        w.compression = compression;
+        w.format = common.format.empty() ? "png" : common.format;
+        if (streamed_) return write_streamed(d, type.value(), w);
         PixelBuffer normals;
         if (Status s = height_to_normal_encoded(heights_.view(), resolved(), type.value(), normals);
             !s)
             return Status::error(s.code(), name(), d.origin, s.cause());
-        WriteOptions w = stage_write_options(*this, d, type.value());
-        w.compression = compression;
-        w.format = common.format.empty() ? "png" : common.format;
         if (Status s = write_image(output, normals, w); !s) return s;
-        return "bumpkit: from-height: wrote " + output + " (" + std::to_string(normals.width()) +
-               "x" + std::to_string(normals.height()) + ", " + depth_label(w.type) +
-               (normals.channels() == 4 ? " RGBA" : " RGB") + ", " + settings() + ")";
+        return summary(normals.width(), normals.height(), normals.channels(), w.type);
     }
 };
 
@@ -104,7 +213,12 @@ void add_from_height(Registry& r) {
         ->check(finite_number());
     sub->add_option("--compression", stage->compression, "PNG zlib level / TIFF zip level (0-9)")
         ->check(Range(0, 9));
+    add_enum(sub, "--stream", stage->stream,
+             "Stream rows through decode, kernel and encode (memory bounded by the width; PNG "
+             "to PNG, from-height alone): auto does so above 64 Mpx or when only the stream "
+             "fits --max-memory; the bytes are the same either way");
     sub->callback([stage, &r] { r.stage = std::make_unique<FromHeightStage>(*stage); });
 }
 
-}  // namespace bumpkit::cli
+}  // namespace cli
+}  // namespace bumpkit

@@ -34,6 +34,7 @@ constexpr Neutral kNeutralOptions[] = {
     {"--json", "a report file beside the output"},
     {"--explain", "prints the shading plan"},
     {"--if-changed", "decides whether to run, not what is written"},
+    {"--stream", "from-height's streamed and whole-image paths write the same bytes"},
 };
 
 struct FileOption {

@@ -16,6 +16,7 @@ add_library(bumpkit
   execution.cpp
   height_prep.cpp
   height_stream.cpp
+  height_stream_png.cpp
   height_to_normal.cpp
   height_to_normal_reference.cpp
   image.cpp

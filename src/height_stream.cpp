@@ -75,6 +75,14 @@ int stream_band_rows(int width) noexcept {
     return static_cast<int>(std::max<long>(16, kBandPixels / std::max(width, 1)));
 }
 
+bool stream_pays(int width, int height, std::uint64_t whole_bytes, std::uint64_t stream_bytes,
+                 std::uint64_t max_memory) noexcept {
+    const auto pixels = static_cast<std::uint64_t>(std::max(width, 0)) *
+                        static_cast<std::uint64_t>(std::max(height, 0));
+    if (pixels > kStreamAbovePixels) return true;
+    return max_memory > 0 && whole_bytes > max_memory && stream_bytes <= max_memory;
+}
+
 std::size_t stream_buffer_bytes(int width, int height, int channels, const HeightToNormalOptions& o,
                                 PixelType type) {
     return bytes_of(layout_for(width, height, channels, o, type, 0), width, channels, o);

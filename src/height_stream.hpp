@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 #include "bumpkit/height_to_normal.hpp"
 
@@ -48,6 +49,16 @@ int stream_band_rows(int width) noexcept;
 /// reports), for memory estimates before the run.
 std::size_t stream_buffer_bytes(int width, int height, int channels,
                                 const HeightToNormalOptions& options, PixelType type);
+
+/// Pixels above which from-height streams by default (64 Mpx: the
+/// whole-image path then holds about 2.5 GB).
+inline constexpr std::uint64_t kStreamAbovePixels = std::uint64_t{64} << 20;
+
+/// Whether streaming pays for an image: above kStreamAbovePixels, or when
+/// the whole-image path's estimate (estimated_memory, io.hpp: `whole_bytes`)
+/// exceeds `max_memory` (0 = no limit) while the stream's fits.
+bool stream_pays(int width, int height, std::uint64_t whole_bytes, std::uint64_t stream_bytes,
+                 std::uint64_t max_memory) noexcept;
 
 /// Converts the source's rows and writes every output row to `sink` in
 /// order. The sink's bytes, concatenated, are exactly height_to_normal_encoded's

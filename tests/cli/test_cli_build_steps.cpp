@@ -157,7 +157,7 @@ TEST(CliBuildSteps, OutputNeutralOptionsLeaveTheBytesAlone) {
         Args extra_neutral;
     };
     const std::vector<Sub> subs{
-        {{"from-height", h}, {}},
+        {{"from-height", h}, {"--stream", "off"}},
         {{"polar", n}, {}},
         {{"convert", n, "--to", "octahedral"}, {}},
         {{"blend", n, n}, {}},

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "bumpkit/bumpkit.hpp"
+#include "contract.hpp"
 #include "run.hpp"
 
 namespace fs = std::filesystem;
@@ -250,4 +251,71 @@ TEST(CliFromHeight, HelpAndVersion) {
     EXPECT_NE(h.out.find(enum_choices<GradientKernel>()), std::string::npos) << h.out;
     EXPECT_NE(h.out.find("default sobel"), std::string::npos);
     EXPECT_NE(h.out.find("default wrap"), std::string::npos);
+}
+
+// --stream (issue 14): the streamed path (rows through decode, kernel and
+// encode) writes the bytes of the whole-image path, key and provenance
+// included. Where this build has no streaming PNG codec, --stream on says
+// so (exit 2) and the comparison is skipped; auto and off read whole.
+TEST(CliFromHeight, StreamedAndWholeImageOutputsAreTheSameBytes) {
+    const std::string dir = test::temp_dir("cli_stream");
+    const std::string h16 = synth_file(dir, "h16.png", "16", "noise", 160);
+    const std::string h8 = synth_file(dir, "h8.png", "8", "bumps", 97);
+    const std::vector<std::vector<std::string>> cases{
+        {h16, "--edge", "wrap", "--kernel", "multiscale"},
+        {h16, "--edge", "mirror", "--depth", "8", "--invert"},
+        {h8, "--edge", "clamp", "--y", "down", "--kernel", "sobel5"},
+    };
+    const std::vector<std::string> modes{"", "off", "auto", "on"};
+    std::vector<test::Args> runs;
+    for (std::size_t c = 0; c < cases.size(); ++c)
+        for (const std::string& mode : modes) {
+            test::Args a{"from-height"};
+            a.insert(a.end(), cases[c].begin(), cases[c].end());
+            a.insert(a.end(), {"-q", "-o", dir + "/" + std::to_string(c) + mode + ".png"});
+            if (!mode.empty()) a.insert(a.end(), {"--stream", mode});
+            runs.push_back(a);
+        }
+    const auto r = test::run_all(runs);
+    for (std::size_t c = 0; c < cases.size(); ++c) {
+        const std::string plain = dir + "/" + std::to_string(c) + ".png";
+        for (std::size_t m = 0; m < modes.size(); ++m) {
+            const test::RunResult& run = r[c * modes.size() + m];
+            const std::string out = dir + "/" + std::to_string(c) + modes[m] + ".png";
+            if (modes[m] == "on" && run.exit_code == 2 &&
+                run.err.find("no streaming PNG decoder") != std::string::npos) {
+                EXPECT_FALSE(fs::exists(out));  // a build without the codec
+                continue;
+            }
+            ASSERT_EQ(run.exit_code, 0) << run.err;
+            EXPECT_EQ(bytes_of(out), bytes_of(plain)) << modes[m] << " " << c;
+        }
+    }
+}
+
+TEST(CliFromHeight, StreamOnRefusesWhatCannotStream) {
+    const std::string dir = test::temp_dir("cli_stream_refused");
+    const std::string h = synth_file(dir, "h.png", "16", "noise", 32);
+    ASSERT_EQ(
+        run_bumpkit({"from-height", h, "--stream", "off", "-q", "-o", dir + "/x.exr"}).exit_code,
+        0);
+    fs::remove(dir + "/x.exr");
+    const std::vector<std::vector<std::string>> refused{
+        {"from-height", h, "--stream", "on", "-o", dir + "/n.exr"},  // not a PNG output
+        {"from-height", h, "--stream", "on", "-o", "-"},             // standard output
+        {"from-height", h, "--stream", "on", "then", "shade", "-o", dir + "/s.png"},  // a chain
+    };
+    std::vector<test::Args> runs(refused.begin(), refused.end());
+    runs.push_back({"from-height", h, "--stream", "on", "-o", dir + "/n.png"});
+    runs.push_back({"from-height", h, "--stream", "sometimes", "-o", dir + "/m.png"});
+    const auto r = test::run_all(runs);
+    for (std::size_t i = 0; i < refused.size(); ++i)
+        test::expect_clean_failure(r[i], {{2}, {"--stream on", "h.png"}, {"only stage", "PNG"}});
+    if (r[3].exit_code != 0)  // a build without the streaming codec
+        test::expect_clean_failure(r[3],
+                                   {{2}, {"--stream on", "h.png"}, {"no streaming PNG decoder"}});
+    EXPECT_EQ(r[4].exit_code, 2);
+    EXPECT_FALSE(fs::exists(dir + "/m.png"));
+    EXPECT_FALSE(fs::exists(dir + "/n.exr"));
+    EXPECT_FALSE(fs::exists(dir + "/s.png"));
 }

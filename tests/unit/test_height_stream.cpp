@@ -346,3 +346,12 @@ TEST(HeightStream, PeakBuffersDoNotGrowWithTheHeight) {
     // An eighth of what the whole-image path holds for its output alone.
     EXPECT_LT(peak[1], std::size_t{8000} * w * 6 / 8);
 }
+
+TEST(HeightStream, StreamingPaysAbove64MpxOrWhenOnlyTheStreamFitsTheMemoryLimit) {
+    EXPECT_FALSE(detail::stream_pays(8192, 8192, 1u << 30, 1u << 20, 0));  // 64 Mpx: not above
+    EXPECT_TRUE(detail::stream_pays(8192, 8193, 1u << 30, 1u << 20, 0));
+    EXPECT_TRUE(detail::stream_pays(16384, 16384, 0, 0, 0));
+    EXPECT_TRUE(detail::stream_pays(1000, 1000, 40u << 20, 1u << 20, 10u << 20));
+    EXPECT_FALSE(detail::stream_pays(1000, 1000, 40u << 20, 1u << 20, 50u << 20));
+    EXPECT_FALSE(detail::stream_pays(1000, 1000, 40u << 20, 20u << 20, 10u << 20));  // neither fits
+}

@@ -1,0 +1,197 @@
+// The PNG ends of a streamed from-height (see height_stream_png.hpp).
+//
+// The codec half is compiled when png_codec.hpp (bumpkit's own PNG codec,
+// branch png) is in the tree. Its API as agreed:
+//   PngDecoder::open(bytes, size), header(), supported_fast(),
+//   read_rows(count, float* dst)  (next rows as code / max, interleaved);
+//   PngEncoder::begin(width, height, channels, bit_depth, PngWriteOptions,
+//   Sink), write_rows(count, rows), finish().
+// What the lead checks when merging it: the PngHeader field names, and that
+// png_write_options() below gives the bytes write_image() writes for a PNG
+// (text chunks in the same order, the same compression level), so that a
+// streamed output is byte for byte the whole-image one.
+#include "height_stream_png.hpp"
+
+#include "height_kernels.hpp"
+
+#if __has_include("png_codec.hpp")
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <vector>
+
+#include "bumpkit/content_hash.hpp"
+#include "format_guard.hpp"
+#include "png_codec.hpp"
+#endif
+
+namespace bumpkit::detail {
+
+Status write_png_streamed(RowSource& rows, const HeightToNormalOptions& normal, PixelType type,
+                          const std::string& path, const WriteOptions& options,
+                          StreamStats* stats) {
+    AtomicFileWriter file;  // removed unless committed
+    if (Status s = file.open(path, options.protected_paths); !s) return s;
+    auto sink = png_row_sink(file, rows.width(), rows.height(), normal_output_channels(normal),
+                             type, options);
+    if (!sink) return sink.status();
+    if (Status s = height_to_normal_stream(rows, normal, type, *sink.value(), stats); !s) return s;
+    if (Status s = sink.value()->finish(); !s) return s;
+    return file.commit();
+}
+
+#if __has_include("png_codec.hpp")
+
+namespace {
+
+Status input_error(const std::string& path, const std::string& cause) {
+    return Status::error(ErrorCode::input, "read", path, cause);
+}
+
+// The file's bytes, read once (the checks, the hash and the decoder all see
+// these). TODO(lead): for inputs over ~400 MB, see the report: a pull API
+// on PngDecoder would let the bytes stream through a small buffer instead.
+Result<std::vector<unsigned char>> read_all(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return input_error(path, std::strerror(errno));
+    std::vector<unsigned char> bytes;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && st.st_size > 0)
+        bytes.reserve(static_cast<std::size_t>(st.st_size));
+    unsigned char buf[1 << 16];
+    for (;;) {
+        const ssize_t k = ::read(fd, buf, sizeof buf);
+        if (k < 0 && errno == EINTR) continue;
+        if (k < 0) {
+            const int err = errno;
+            ::close(fd);
+            return input_error(path, std::strerror(err));
+        }
+        if (k == 0) break;
+        bytes.insert(bytes.end(), buf, buf + k);
+    }
+    ::close(fd);
+    return bytes;
+}
+
+class PngRows final : public RowSource {
+public:
+    PngRows(std::vector<unsigned char> bytes, std::string path)
+        : bytes_(std::move(bytes)), path_(std::move(path)) {}
+    Status open() { return tag(decoder_.open(bytes_.data(), bytes_.size())); }
+    const PngHeader& header() const { return decoder_.header(); }
+    bool supported_fast() const { return decoder_.supported_fast(); }
+    int width() const override { return decoder_.header().width; }
+    int height() const override { return decoder_.header().height; }
+    int channels() const override { return decoder_.header().channels; }
+    Status read_rows(int count, float* dst) override { return tag(decoder_.read_rows(count, dst)); }
+    Status restart() override {
+        decoder_ = PngDecoder();
+        return open();
+    }
+
+private:
+    // Decoder errors name the input file.
+    Status tag(Status s) const {
+        if (s.ok() || !s.file().empty()) return s;
+        return Status::error(
+            s.code() == ErrorCode::internal ? ErrorCode::internal : ErrorCode::input, "read", path_,
+            s.cause());
+    }
+    std::vector<unsigned char> bytes_;
+    std::string path_;
+    PngDecoder decoder_;
+};
+
+class PngRowSink final : public EncodedRowSink {
+public:
+    Status begin(AtomicFileWriter& file, int w, int h, int c, PixelType type,
+                 const WriteOptions& o) {
+        PngWriteOptions p = png_write_options(o);  // TODO(lead): the codec's mapping
+        return encoder_.begin(
+            w, h, c, type == PixelType::u8 ? 8 : 16, p,
+            [&file](const unsigned char* bytes, std::size_t n) { return file.append(bytes, n); });
+    }
+    Status write_rows(int count, const void* rows) override {
+        return encoder_.write_rows(count, rows);
+    }
+    Status finish() override { return encoder_.finish(); }
+
+private:
+    PngEncoder encoder_;
+};
+
+}  // namespace
+
+bool png_streaming_available() noexcept {
+    return true;
+}
+
+Result<std::optional<StreamedInput>> open_streamed_png(const std::string& path,
+                                                       const ReadOptions& read) {
+    auto bytes = read_all(path);
+    if (!bytes) return bytes.status();
+    std::vector<unsigned char>& b = bytes.value();
+    if (!is_png_signature(b.data(), b.size())) return std::optional<StreamedInput>{};
+    const ReadAt at = [&b](std::uint64_t offset, unsigned char* dst, std::size_t n) {
+        if (offset >= b.size()) return std::size_t{0};
+        const std::size_t k = std::min<std::size_t>(n, b.size() - offset);
+        std::memcpy(dst, b.data() + offset, k);
+        return k;
+    };
+    if (const std::string problem = png_layout_problem(at, b.size()); !problem.empty())
+        return input_error(path, problem);
+    StreamedInput in;
+    in.info.content_hash = content_hash(b.data(), b.size());  // before any chunk is dropped
+    drop_png_compressed_text(b);
+    in.file_bytes = b.size();
+    auto rows = std::make_unique<PngRows>(std::move(b), path);
+    if (Status s = rows->open(); !s) return s;
+    if (!rows->supported_fast()) return std::optional<StreamedInput>{};
+    const auto pixels =
+        static_cast<std::uint64_t>(rows->width()) * static_cast<std::uint64_t>(rows->height());
+    if (pixels > read.max_pixels)
+        return input_error(path, std::to_string(rows->width()) + "x" +
+                                     std::to_string(rows->height()) + " exceeds --max-pixels " +
+                                     std::to_string(read.max_pixels));
+    in.info.width = rows->width();
+    in.info.height = rows->height();
+    in.info.channels = rows->channels();
+    in.info.alpha_channel = rows->channels() == 2 ? 1 : rows->channels() == 4 ? 3 : -1;
+    in.info.type = rows->header().bit_depth == 16 ? PixelType::u16 : PixelType::u8;
+    in.info.format = "png";
+    // TODO(lead): channel_names and the tEXt attributes, as read_image gives them.
+    in.rows = std::move(rows);
+    return std::optional<StreamedInput>{std::move(in)};
+}
+
+Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter& file, int width, int height,
+                                                     int channels, PixelType type,
+                                                     const WriteOptions& options) {
+    auto sink = std::make_unique<PngRowSink>();
+    if (Status s = sink->begin(file, width, height, channels, type, options); !s) return s;
+    return std::unique_ptr<EncodedRowSink>(std::move(sink));
+}
+
+#else  // no PNG codec in this build: nothing streams
+
+bool png_streaming_available() noexcept {
+    return false;
+}
+
+Result<std::optional<StreamedInput>> open_streamed_png(const std::string&, const ReadOptions&) {
+    return std::optional<StreamedInput>{};
+}
+
+Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter&, int, int, int, PixelType,
+                                                     const WriteOptions&) {
+    return Status::error(ErrorCode::internal, "write", "",
+                         "this build has no streaming PNG encoder");
+}
+
+#endif
+
+}  // namespace bumpkit::detail
