@@ -36,7 +36,7 @@ Status write_png_streamed(RowSource& rows, const HeightToNormalOptions& normal, 
     AtomicFileWriter file;  // removed unless committed
     if (Status s = file.open(path, options.protected_paths); !s) return s;
     auto sink = png_row_sink(file, rows.width(), rows.height(), normal_output_channels(normal),
-                             type, options);
+                             type, options, normal.exec);
     if (!sink) return sink.status();
     if (Status s = height_to_normal_stream(rows, normal, type, *sink.value(), stats); !s) return s;
     if (Status s = sink.value()->finish(); !s) return s;
@@ -81,20 +81,22 @@ class PngRows final : public RowSource {
 public:
     PngRows(std::vector<unsigned char> bytes, std::string path)
         : bytes_(std::move(bytes)), path_(std::move(path)) {}
-    Status open() { return tag(decoder_.open(bytes_.data(), bytes_.size())); }
-    const PngHeader& header() const { return decoder_.header(); }
-    bool supported_fast() const { return decoder_.supported_fast(); }
-    int width() const override { return decoder_.header().width; }
-    int height() const override { return decoder_.header().height; }
-    int channels() const override { return decoder_.header().channels; }
-    Status read_rows(int count, float* dst) override { return tag(decoder_.read_rows(count, dst)); }
-    Status restart() override {
-        decoder_ = PngDecoder();
-        return open();
+    Status open() {
+        decoder_ = std::make_unique<PngDecoder>();
+        return tag(decoder_->open(bytes_.data(), bytes_.size()));
     }
+    const PngHeader& header() const { return decoder_->header(); }
+    bool supported_fast() const { return decoder_->supported_fast(); }
+    int width() const override { return header().width; }
+    int height() const override { return header().height; }
+    int channels() const override { return header().channels; }
+    Status read_rows(int count, float* dst) override {
+        return tag(decoder_->read_rows(count, dst));
+    }
+    Status restart() override { return open(); }  // a second pass over the same bytes
 
 private:
-    // Decoder errors name the input file.
+    // Decoder errors have no file name: the input's.
     Status tag(Status s) const {
         if (s.ok() || !s.file().empty()) return s;
         return Status::error(
@@ -103,14 +105,20 @@ private:
     }
     std::vector<unsigned char> bytes_;
     std::string path_;
-    PngDecoder decoder_;
+    std::unique_ptr<PngDecoder> decoder_;
 };
 
 class PngRowSink final : public EncodedRowSink {
 public:
     Status begin(AtomicFileWriter& file, int w, int h, int c, PixelType type,
                  const WriteOptions& o) {
-        PngWriteOptions p = png_write_options(o);  // TODO(lead): the codec's mapping
+        // TODO(lead): the mapping write_image() uses for a PNG (one shared
+        // function), so both paths write the same bytes.
+        PngWriteOptions p;
+        p.level = o.compression < 0 ? 6 : o.compression;
+        p.exec = exec_;
+        for (const auto& [key, value] : o.metadata)
+            p.text.push_back({key, value});
         return encoder_.begin(
             w, h, c, type == PixelType::u8 ? 8 : 16, p,
             [&file](const unsigned char* bytes, std::size_t n) { return file.append(bytes, n); });
@@ -119,6 +127,8 @@ public:
         return encoder_.write_rows(count, rows);
     }
     Status finish() override { return encoder_.finish(); }
+
+    Execution exec_;
 
 private:
     PngEncoder encoder_;
@@ -163,15 +173,19 @@ Result<std::optional<StreamedInput>> open_streamed_png(const std::string& path,
     in.info.alpha_channel = rows->channels() == 2 ? 1 : rows->channels() == 4 ? 3 : -1;
     in.info.type = rows->header().bit_depth == 16 ? PixelType::u16 : PixelType::u8;
     in.info.format = "png";
-    // TODO(lead): channel_names and the tEXt attributes, as read_image gives them.
+    for (const PngText& t : rows->header().text)
+        in.info.attributes.emplace_back(t.key, t.value);
+    // TODO(lead): channel_names as read_image gives them (not used by from-height).
     in.rows = std::move(rows);
     return std::optional<StreamedInput>{std::move(in)};
 }
 
 Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter& file, int width, int height,
                                                      int channels, PixelType type,
-                                                     const WriteOptions& options) {
+                                                     const WriteOptions& options,
+                                                     const Execution& exec) {
     auto sink = std::make_unique<PngRowSink>();
+    sink->exec_ = exec;
     if (Status s = sink->begin(file, width, height, channels, type, options); !s) return s;
     return std::unique_ptr<EncodedRowSink>(std::move(sink));
 }
@@ -187,7 +201,7 @@ Result<std::optional<StreamedInput>> open_streamed_png(const std::string&, const
 }
 
 Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter&, int, int, int, PixelType,
-                                                     const WriteOptions&) {
+                                                     const WriteOptions&, const Execution&) {
     return Status::error(ErrorCode::internal, "write", "",
                          "this build has no streaming PNG encoder");
 }
