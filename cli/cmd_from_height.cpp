@@ -77,19 +77,19 @@ public:
         };
         if (downstream || input == "-" || output == "-" || !is_png_path(output))
             return refuse("streams only as the only stage, from a PNG file to a PNG file");
-        if (!on) {  // the header decides whether streaming pays
-            ReadOptions peek = common.read;
-            peek.max_memory = 0;
-            auto info = read_image_info(input, peek);
-            if (!info || info.value().format != "png") return {};
-            const ImageInfo& i = info.value();
-            const auto type = resolve_output_type(depth, i.type, output);
+        if (!on) {  // the header alone decides whether streaming pays
+            const auto png = detail::peek_png(input);
+            if (!png || png->interlaced || png->paletted || !detail::png_streaming_available())
+                return {};
+            const auto type = resolve_output_type(
+                depth, png->bit_depth == 16 ? PixelType::u16 : PixelType::u8, output);
             if (!type) return {};
-            if (!detail::stream_pays(i.width, i.height,
-                                     estimated_memory(i.width, i.height, i.channels),
-                                     detail::stream_buffer_bytes(i.width, i.height, i.channels,
-                                                                 resolved(), type.value()),
-                                     common.read.max_memory))
+            if (!detail::stream_pays(
+                    png->width, png->height,
+                    estimated_memory(png->width, png->height, png->channels),
+                    detail::stream_buffer_bytes(png->width, png->height, png->channels, resolved(),
+                                                type.value()),
+                    common.read.max_memory))
                 return {};
         }
         auto opened = detail::open_streamed_png(input, common.read);

@@ -14,7 +14,6 @@
 
 #include "height_kernels.hpp"
 
-#if __has_include("png_codec.hpp")
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -23,12 +22,46 @@
 #include <cstring>
 #include <vector>
 
-#include "bumpkit/content_hash.hpp"
 #include "format_guard.hpp"
+
+#if __has_include("png_codec.hpp")
+#include "bumpkit/content_hash.hpp"
 #include "png_codec.hpp"
 #endif
 
 namespace bumpkit::detail {
+
+std::optional<PngPeek> peek_png(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return std::nullopt;
+    unsigned char b[33];
+    std::size_t got = 0;
+    while (got < sizeof b) {
+        const ssize_t k = ::read(fd, b + got, sizeof b - got);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) break;
+        got += static_cast<std::size_t>(k);
+    }
+    ::close(fd);
+    if (got < sizeof b || !is_png_signature(b, got) || std::memcmp(b + 12, "IHDR", 4) != 0)
+        return std::nullopt;
+    auto be32 = [&](int at) {
+        return static_cast<std::uint32_t>(b[at]) << 24 |
+               static_cast<std::uint32_t>(b[at + 1]) << 16 |
+               static_cast<std::uint32_t>(b[at + 2]) << 8 | static_cast<std::uint32_t>(b[at + 3]);
+    };
+    const std::uint32_t w = be32(16), h = be32(20);
+    if (w == 0 || h == 0 || w > 0x7fffffffu || h > 0x7fffffffu) return std::nullopt;
+    PngPeek p;
+    p.width = static_cast<int>(w);
+    p.height = static_cast<int>(h);
+    p.bit_depth = b[24];
+    const int colour = b[25];
+    p.channels = colour == 0 ? 1 : colour == 2 ? 3 : colour == 3 ? 1 : colour == 4 ? 2 : 4;
+    p.paletted = colour == 3;
+    p.interlaced = b[28] != 0;
+    return p;
+}
 
 Status write_png_streamed(RowSource& rows, const HeightToNormalOptions& normal, PixelType type,
                           const std::string& path, const WriteOptions& options,

@@ -31,6 +31,17 @@ struct StreamedInput {
     std::uint64_t file_bytes = 0;  ///< the input's bytes this process holds while streaming
 };
 
+/// A PNG's size and layout from its first 33 bytes (signature and IHDR).
+struct PngPeek {
+    int width = 0, height = 0, channels = 0, bit_depth = 0;
+    bool interlaced = false, paletted = false;
+};
+
+/// Reads only the signature and IHDR of `path` (std::nullopt: not a PNG, or
+/// unreadable: the whole-image read then reports it), so that deciding
+/// whether to stream costs no read of the file.
+std::optional<PngPeek> peek_png(const std::string& path);
+
 /// True when this build streams PNG (bumpkit's PNG codec is built in).
 bool png_streaming_available() noexcept;
 

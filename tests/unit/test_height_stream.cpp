@@ -12,7 +12,10 @@
 #include <vector>
 
 #include "bumpkit/bumpkit.hpp"
+#include "contract.hpp"
 #include "height_stream.hpp"
+#include "height_stream_png.hpp"
+#include "run.hpp"
 
 using namespace bumpkit;
 using detail::RowSink;
@@ -354,4 +357,29 @@ TEST(HeightStream, StreamingPaysAbove64MpxOrWhenOnlyTheStreamFitsTheMemoryLimit)
     EXPECT_TRUE(detail::stream_pays(1000, 1000, 40u << 20, 1u << 20, 10u << 20));
     EXPECT_FALSE(detail::stream_pays(1000, 1000, 40u << 20, 1u << 20, 50u << 20));
     EXPECT_FALSE(detail::stream_pays(1000, 1000, 40u << 20, 20u << 20, 10u << 20));  // neither fits
+}
+
+// Whether to stream is decided from the IHDR alone (33 bytes, no read of
+// the file): size, channels, depth; anything else is no PNG to stream.
+TEST(HeightStream, PeekReadsThePngHeaderOnly) {
+    const std::string dir = test::temp_dir("stream_peek");
+    const std::string png = dir + "/h.png";
+    PixelBuffer px(PixelType::u16, 37, 23, 4);
+    std::memset(px.bytes(), 0, px.size_bytes());
+    WriteOptions w;
+    w.type = PixelType::u16;
+    ASSERT_TRUE(write_image(png, px, w).ok());
+    const auto p = detail::peek_png(png);
+    ASSERT_TRUE(p.has_value());
+    EXPECT_EQ(p->width, 37);
+    EXPECT_EQ(p->height, 23);
+    EXPECT_EQ(p->channels, 4);
+    EXPECT_EQ(p->bit_depth, 16);
+    EXPECT_FALSE(p->interlaced);
+    EXPECT_FALSE(p->paletted);
+    test::write_bytes(dir + "/short.png", test::read_bytes(png).substr(0, 32));
+    EXPECT_FALSE(detail::peek_png(dir + "/short.png").has_value());
+    test::write_bytes(dir + "/not.png", std::string(64, 'x'));
+    EXPECT_FALSE(detail::peek_png(dir + "/not.png").has_value());
+    EXPECT_FALSE(detail::peek_png(dir + "/missing.png").has_value());
 }
