@@ -266,7 +266,8 @@ TEST(CliFromHeight, StreamedAndWholeImageOutputsAreTheSameBytes) {
         {h16, "--edge", "mirror", "--depth", "8", "--invert"},
         {h8, "--edge", "clamp", "--y", "down", "--kernel", "sobel5"},
     };
-    const std::vector<std::string> modes{"", "off", "auto", "on"};
+    // (--stream off is in CliBuildSteps.OutputNeutralOptionsLeaveTheBytesAlone.)
+    const std::vector<std::string> modes{"", "auto", "on"};
     std::vector<test::Args> runs;
     for (std::size_t c = 0; c < cases.size(); ++c)
         for (const std::string& mode : modes) {
