@@ -68,8 +68,8 @@ Status write_png_streamed(RowSource& rows, const HeightToNormalOptions& normal, 
                           StreamStats* stats) {
     AtomicFileWriter file;  // removed unless committed
     if (Status s = file.open(path, options.protected_paths); !s) return s;
-    auto sink = png_row_sink(file, rows.width(), rows.height(), normal_output_channels(normal),
-                             type, options, normal.exec);
+    auto sink = png_row_sink(file, path, rows.width(), rows.height(),
+                             normal_output_channels(normal), type, options, normal.exec);
     if (!sink) return sink.status();
     if (Status s = height_to_normal_stream(rows, normal, type, *sink.value(), stats); !s) return s;
     if (Status s = sink.value()->finish(); !s) return s;
@@ -143,27 +143,34 @@ private:
 
 class PngRowSink final : public EncodedRowSink {
 public:
-    Status begin(AtomicFileWriter& file, int w, int h, int c, PixelType type,
-                 const WriteOptions& o) {
+    Status begin(AtomicFileWriter& file, const std::string& path, int w, int h, int c,
+                 PixelType type, const WriteOptions& o, const Execution& exec) {
+        path_ = path;
         // TODO(lead): the mapping write_image() uses for a PNG (one shared
         // function), so both paths write the same bytes.
         PngWriteOptions p;
         p.level = o.compression < 0 ? 6 : o.compression;
-        p.exec = exec_;
+        p.exec = exec;
         for (const auto& [key, value] : o.metadata)
             p.text.push_back({key, value});
-        return encoder_.begin(
+        return tag(encoder_.begin(
             w, h, c, type == PixelType::u8 ? 8 : 16, p,
-            [&file](const unsigned char* bytes, std::size_t n) { return file.append(bytes, n); });
+            [&file](const unsigned char* bytes, std::size_t n) { return file.append(bytes, n); }));
     }
     Status write_rows(int count, const void* rows) override {
-        return encoder_.write_rows(count, rows);
+        return tag(encoder_.write_rows(count, rows));
     }
-    Status finish() override { return encoder_.finish(); }
-
-    Execution exec_;
+    Status finish() override { return tag(encoder_.finish()); }
 
 private:
+    // Encoder errors have no file name: the output's (the writer's own
+    // errors name it already).
+    Status tag(Status s) const {
+        if (s.ok() || !s.file().empty()) return s;
+        return Status::error(s.code() == ErrorCode::ok ? ErrorCode::internal : s.code(), "write",
+                             path_, s.cause());
+    }
+    std::string path_;
     PngEncoder encoder_;
 };
 
@@ -213,13 +220,14 @@ Result<std::optional<StreamedInput>> open_streamed_png(const std::string& path,
     return std::optional<StreamedInput>{std::move(in)};
 }
 
-Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter& file, int width, int height,
+Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter& file,
+                                                     const std::string& path, int width, int height,
                                                      int channels, PixelType type,
                                                      const WriteOptions& options,
                                                      const Execution& exec) {
     auto sink = std::make_unique<PngRowSink>();
-    sink->exec_ = exec;
-    if (Status s = sink->begin(file, width, height, channels, type, options); !s) return s;
+    if (Status s = sink->begin(file, path, width, height, channels, type, options, exec); !s)
+        return s;
     return std::unique_ptr<EncodedRowSink>(std::move(sink));
 }
 
@@ -233,8 +241,9 @@ Result<std::optional<StreamedInput>> open_streamed_png(const std::string&, const
     return std::optional<StreamedInput>{};
 }
 
-Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter&, int, int, int, PixelType,
-                                                     const WriteOptions&, const Execution&) {
+Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter&, const std::string&, int,
+                                                     int, int, PixelType, const WriteOptions&,
+                                                     const Execution&) {
     return Status::error(ErrorCode::internal, "write", "",
                          "this build has no streaming PNG encoder");
 }

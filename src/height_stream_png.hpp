@@ -57,9 +57,11 @@ Result<std::optional<StreamedInput>> open_streamed_png(const std::string& path,
 
 /// A sink encoding `width` x `height` x `channels` rows of `type` (u8 or
 /// u16) as the PNG write_image() would write with `options` (compression,
-/// metadata), appending the bytes to `file` (already open); the encoder's
+/// metadata), appending the bytes to `file` (already open, for `path`:
+/// encoder errors are reported naming it); the encoder's
 /// bands run on exec's threads (the bytes do not depend on them).
-Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter& file, int width, int height,
+Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter& file,
+                                                     const std::string& path, int width, int height,
                                                      int channels, PixelType type,
                                                      const WriteOptions& options,
                                                      const Execution& exec);
