@@ -320,3 +320,30 @@ TEST(CliFromHeight, StreamOnRefusesWhatCannotStream) {
     EXPECT_FALSE(fs::exists(dir + "/n.exr"));
     EXPECT_FALSE(fs::exists(dir + "/s.png"));
 }
+
+// A corrupt IDAT late in the file: the streamed path fails mid-stream (rows
+// before it were already encoded into the temporary file), exit 3 naming the
+// input, and leaves nothing behind, as the whole-image path does.
+TEST(CliFromHeight, StreamedInputCorruptMidwayLeavesNoOutput) {
+    const std::string dir = test::temp_dir("cli_stream_corrupt");
+    const std::string h = synth_file(dir, "h.png", "16", "noise", 200);
+    std::string bytes = test::read_bytes(h);
+    const auto idat = bytes.rfind("IDAT");
+    ASSERT_NE(idat, std::string::npos);
+    const auto length = (static_cast<unsigned char>(bytes[idat - 4]) << 24) |
+                        (static_cast<unsigned char>(bytes[idat - 3]) << 16) |
+                        (static_cast<unsigned char>(bytes[idat - 2]) << 8) |
+                        static_cast<unsigned char>(bytes[idat - 1]);
+    bytes[idat + 4 + static_cast<std::size_t>(length) / 2] ^= '\xff';
+    const std::string bad = dir + "/bad.png";
+    test::write_bytes(bad, bytes);
+    fs::remove(h);
+    const auto r = test::run_all({{"from-height", bad, "--stream", "on", "-o", dir + "/on.png"},
+                                  {"from-height", bad, "--stream", "off", "-o", dir + "/off.png"}});
+    if (r[0].exit_code == 2)  // a build without the streaming codec
+        test::expect_clean_failure(r[0], {{2}, {"bad.png"}, {"no streaming PNG decoder"}});
+    else
+        test::expect_clean_failure(r[0], {{3}, {"bad.png"}, {}});
+    test::expect_clean_failure(r[1], {{3}, {"bad.png"}, {}});
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+}
