@@ -289,7 +289,8 @@ TEST(CliFromHeight, StreamedAndWholeImageOutputsAreTheSameBytes) {
                 continue;
             }
             ASSERT_EQ(run.exit_code, 0) << run.err;
-            EXPECT_EQ(bytes_of(out), bytes_of(plain)) << modes[m] << " " << c;
+            EXPECT_TRUE(bytes_of(out) == bytes_of(plain))
+                << modes[m] << " " << c << ": not the bytes of the whole-image run";
         }
     }
 }
