@@ -79,6 +79,7 @@ std::string output_format_path(const std::string& output, const std::string& for
 WriteOptions stage_write_options(const Stage& stage, const StageData& d, PixelType type) {
     WriteOptions w;
     w.type = type;
+    w.threads = stage.common.exec.threads;
     const std::string given = describe_given(stage);
     const std::string here = std::string(stage.name()) + (given.empty() ? "" : " " + given);
     const std::string chain = d.history.empty() ? here : d.history;

@@ -79,8 +79,7 @@ public:
             return refuse("streams only as the only stage, from a PNG file to a PNG file");
         if (!on) {  // the header alone decides whether streaming pays
             const auto png = detail::peek_png(input);
-            if (!png || png->interlaced || png->paletted || !detail::png_streaming_available())
-                return {};
+            if (!png || png->interlaced || png->paletted) return {};
             const auto type = resolve_output_type(
                 depth, png->bit_depth == 16 ? PixelType::u16 : PixelType::u8, output);
             if (!type) return {};
@@ -95,9 +94,7 @@ public:
         auto opened = detail::open_streamed_png(input, common.read);
         if (!opened) return opened.status();
         if (!opened.value())
-            return refuse(detail::png_streaming_available()
-                              ? "not a PNG the row decoder reads (interlaced or paletted)"
-                              : "this build has no streaming PNG decoder");
+            return refuse("not a PNG the row decoder reads (interlaced or paletted)");
         detail::StreamedInput& in = *opened.value();
         const auto type = resolve_output_type(depth, in.info.type, output);
         if (!type) return type.status();

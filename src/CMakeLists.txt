@@ -22,6 +22,7 @@ add_library(bumpkit
   image.cpp
   io.cpp
   io_exr.cpp
+  io_png.cpp
   io_timings.cpp
   codec_module.cpp
   lut.cpp

@@ -20,7 +20,7 @@ namespace bumpkit::codec {
 
 /// Bumped whenever anything in this header changes shape; the loader
 /// refuses a module built against another version.
-inline constexpr int kInterfaceVersion = 1;
+inline constexpr int kInterfaceVersion = 2;
 
 /// Stored sample kinds (the decoder's native type; the encoder's buffer and
 /// stored type).
@@ -67,6 +67,7 @@ struct EncodeRequest {
     std::vector<Plane> images;
     Sample stored = Sample::u8;              ///< u8, u16, f16 or f32
     int compression = -1;                    ///< -1: the format's default
+    int threads = 0;                         ///< encoder threads (0 = all cores)
     std::vector<std::string> channel_names;  ///< empty: R, G, B, A by count
     /// String metadata (OIIO names: Software, ImageDescription, bumpkit:*,
     /// ...); DateTime is among them (possibly empty).

@@ -1,15 +1,8 @@
 // The PNG ends of a streamed from-height (see height_stream_png.hpp).
 //
-// The codec half is compiled when png_codec.hpp (bumpkit's own PNG codec,
-// branch png) is in the tree. Its API as agreed:
-//   PngDecoder::open(bytes, size), header(), supported_fast(),
-//   read_rows(count, float* dst)  (next rows as code / max, interleaved);
-//   PngEncoder::begin(width, height, channels, bit_depth, PngWriteOptions,
-//   Sink), write_rows(count, rows), finish().
-// What the lead checks when merging it: the PngHeader field names, and that
-// png_write_options() below gives the bytes write_image() writes for a PNG
-// (text chunks in the same order, the same compression level), so that a
-// streamed output is byte for byte the whole-image one.
+// Both ends go through bumpkit's PNG codec (png_codec.hpp) with the options
+// write_image() uses for a PNG (png_write_options, io_png.hpp), so a streamed
+// output is byte for byte the whole-image one.
 #include "height_stream_png.hpp"
 
 #include "height_kernels.hpp"
@@ -24,10 +17,9 @@
 
 #include "format_guard.hpp"
 
-#if __has_include("png_codec.hpp")
 #include "bumpkit/content_hash.hpp"
+#include "io_png.hpp"
 #include "png_codec.hpp"
-#endif
 
 namespace bumpkit::detail {
 
@@ -75,8 +67,6 @@ Status write_png_streamed(RowSource& rows, const HeightToNormalOptions& normal, 
     if (Status s = sink.value()->finish(); !s) return s;
     return file.commit();
 }
-
-#if __has_include("png_codec.hpp")
 
 namespace {
 
@@ -146,13 +136,8 @@ public:
     Status begin(AtomicFileWriter& file, const std::string& path, int w, int h, int c,
                  PixelType type, const WriteOptions& o, const Execution& exec) {
         path_ = path;
-        // TODO(lead): the mapping write_image() uses for a PNG (one shared
-        // function), so both paths write the same bytes.
-        PngWriteOptions p;
-        p.level = o.compression < 0 ? 6 : o.compression;
-        p.exec = exec;
-        for (const auto& [key, value] : o.metadata)
-            p.text.push_back({key, value});
+        // The mapping write_image() uses, so both paths write the same bytes.
+        const PngWriteOptions p = png_write_options(write_metadata(o), o.compression, exec);
         return tag(encoder_.begin(
             w, h, c, type == PixelType::u8 ? 8 : 16, p,
             [&file](const unsigned char* bytes, std::size_t n) { return file.append(bytes, n); }));
@@ -175,10 +160,6 @@ private:
 };
 
 }  // namespace
-
-bool png_streaming_available() noexcept {
-    return true;
-}
 
 Result<std::optional<StreamedInput>> open_streamed_png(const std::string& path,
                                                        const ReadOptions& read) {
@@ -230,24 +211,5 @@ Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter& file,
         return s;
     return std::unique_ptr<EncodedRowSink>(std::move(sink));
 }
-
-#else  // no PNG codec in this build: nothing streams
-
-bool png_streaming_available() noexcept {
-    return false;
-}
-
-Result<std::optional<StreamedInput>> open_streamed_png(const std::string&, const ReadOptions&) {
-    return std::optional<StreamedInput>{};
-}
-
-Result<std::unique_ptr<EncodedRowSink>> png_row_sink(AtomicFileWriter&, const std::string&, int,
-                                                     int, int, PixelType, const WriteOptions&,
-                                                     const Execution&) {
-    return Status::error(ErrorCode::internal, "write", "",
-                         "this build has no streaming PNG encoder");
-}
-
-#endif
 
 }  // namespace bumpkit::detail

@@ -1,9 +1,7 @@
 // Private: the PNG ends of a streamed from-height (height_stream.hpp): a
 // RowSource over a PNG input and a RowSink that encodes a PNG into an
 // AtomicFileWriter, both through bumpkit's own PNG codec (png_codec.hpp),
-// which reads and writes rows in order. In a build without that codec
-// (png_codec.hpp absent) nothing streams: open_streamed_png() finds no input
-// it can stream and every caller reads the image whole.
+// which reads and writes rows in order.
 #pragma once
 
 #include <cstdint>
@@ -42,13 +40,10 @@ struct PngPeek {
 /// whether to stream costs no read of the file.
 std::optional<PngPeek> peek_png(const std::string& path);
 
-/// True when this build streams PNG (bumpkit's PNG codec is built in).
-bool png_streaming_available() noexcept;
-
 /// Opens `path` for streaming: reads its bytes once, runs the structural
 /// checks a whole-image read runs (format_guard), hashes them, and opens the
 /// decoder. std::nullopt (not an error) when the file is not a PNG the row
-/// decoder reads (PngDecoder::supported_fast(), or no codec in this build):
+/// decoder reads (PngDecoder::supported_fast()):
 /// the caller reads it whole instead. Errors name the file. `read`'s
 /// max_pixels applies; its max_memory is the caller's to check against
 /// stream_buffer_bytes() + file_bytes.

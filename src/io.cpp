@@ -28,6 +28,7 @@
 #include "codec_module.hpp"
 #include "format_guard.hpp"
 #include "io_exr.hpp"
+#include "io_png.hpp"
 #include "io_timings.hpp"
 
 namespace bumpkit {
@@ -210,9 +211,9 @@ Status check_layout(const std::string& path, const std::string& format,
 //
 // Which codec decodes a sniffed format and which encodes an output
 // extension. A null `open` or `encode` means the OpenImageIO module does
-// it (loaded on first need). bumpkit's own PNG codec (png_codec.hpp) plugs
-// in here: give the "png" row a decode_png_fast and an encode_png_fast of
-// these signatures and nothing else changes.
+// it (loaded on first need); an `open` that returns null with no error
+// declines the file (bumpkit's PNG decoder does for palettes, interlacing,
+// colour profiles: io_png.hpp), which then goes to the module too.
 using OpenFn = std::unique_ptr<codec::Reader> (*)(const std::string& name,
                                                   const unsigned char* bytes, std::size_t size,
                                                   std::string& error);
@@ -228,7 +229,7 @@ struct Codec {
 };
 
 const Codec kCodecs[] = {
-    {"png", {".png"}, nullptr /* decode_png_fast */, nullptr /* encode_png_fast */, false},
+    {"png", {".png"}, detail::open_png, detail::encode_png, false},
     {"openexr", {".exr"}, detail::open_exr, detail::encode_exr, true},
     {"tiff", {".tif", ".tiff"}, nullptr, nullptr, true},
     {"jpeg", {".jpg", ".jpeg"}, nullptr, nullptr, false},
@@ -282,9 +283,9 @@ Status open_input(const std::string& path, const ReadOptions& o, OpenInput& oi) 
     if (Status s = check_layout(path, format, d.bytes); !s) return s;
     const std::string name = path == "-" ? "stdin" : path;
     std::string error;
-    if (const Codec* c = codec_for_format(format); c != nullptr && c->open != nullptr) {
+    if (const Codec* c = codec_for_format(format); c != nullptr && c->open != nullptr)
         oi.in = c->open(name, d.bytes.data(), d.bytes.size(), error);
-    } else {
+    if (!oi.in && error.empty()) {
         codec::CodecModule* module = detail::oiio_module(error);
         if (module == nullptr) return input_error(path, error);
         oi.in = module->open(format, name, d.bytes.data(), d.bytes.size(), error);
@@ -376,20 +377,6 @@ Status check_output_target(const std::string& path, const WriteOptions& o) {
     return {};
 }
 
-std::string reproducible_datetime() {
-    const char* epoch = std::getenv("SOURCE_DATE_EPOCH");
-    if (epoch == nullptr || *epoch == '\0') return {};
-    char* end = nullptr;
-    const long long seconds = std::strtoll(epoch, &end, 10);
-    if (end == epoch || *end != '\0' || seconds < 0) return {};
-    const auto t = static_cast<std::time_t>(seconds);
-    std::tm utc{};
-    gmtime_r(&t, &utc);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &utc);
-    return buf;
-}
-
 Sample sample_of(PixelType t) {
     switch (t) {
     case PixelType::u8: return Sample::u8;
@@ -413,14 +400,11 @@ codec::EncodeRequest encode_request(const std::string& name, std::span<const Pix
                             px.bytes(), px.row_bytes()});
     r.stored = sample_of(o.type);
     r.compression = o.compression;
+    r.threads = o.threads;
     r.channel_names = o.channel_names;
     // No wall-clock time in outputs, so reruns are byte-identical (OIIO would
-    // stamp EXR files with the current time): DateTime comes from
-    // SOURCE_DATE_EPOCH when set (the reproducible-builds convention), else
-    // it is left empty.
-    r.metadata.emplace_back("DateTime", reproducible_datetime());
-    for (const auto& kv : o.metadata)
-        r.metadata.push_back(kv);
+    // stamp EXR files with the current time): see reproducible_datetime().
+    r.metadata = detail::write_metadata(o);
     return r;
 }
 

@@ -104,6 +104,9 @@ struct WriteOptions {
     std::vector<std::string> protected_paths;
     /// Channel names (default R, G, B, A by count).
     std::vector<std::string> channel_names;
+    /// Threads the encoder may use (0 = all cores). The bytes written do not
+    /// depend on it.
+    int threads = 0;
     /// Format ("png", "exr", "tif", ...) when writing to standard output
     /// (path "-"), where no extension says it.
     std::string format;
