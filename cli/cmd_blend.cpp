@@ -49,6 +49,7 @@ public:
         const YConvention y_out = out_y.value_or(base.y);
         ConvertOptions c;
         c.to.y = y_out;
+        c.exec = common.exec;
         const std::string target =
             output_format_path(output.empty() ? "x.exr" : output, common.format);
         auto t = resolve_output_type(depth, d.info.type, target);

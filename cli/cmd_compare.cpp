@@ -80,7 +80,7 @@ Result<int> check(const CompareArgs& a, const CompareInput& ca) {
     if (!ib) return ib.status();
     CompareInput cb{
         ib.value().pixels.view(), ib.value().info.type, {a.y_b.value_or(a.y), a.reconstruct_z}};
-    auto r = compare_images(ca, cb, a.as);
+    auto r = compare_images(ca, cb, a.as, a.common.exec);
     if (!r)
         return Status::error(r.status().code(), "compare", a.a + " and " + a.b, r.status().cause());
     const CompareResult& res = r.value();

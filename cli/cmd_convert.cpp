@@ -61,7 +61,8 @@ public:
     Status decode(StageData& d, Image& alpha) {
         if (d.is<Samples>() && d.info.attribute("bumpkit:polar:version").empty()) {
             Image normals;
-            if (Status s = decode_layout(d.get<Samples>().image.view(), d.info.type, from, normals);
+            if (Status s = decode_layout(d.get<Samples>().image.view(), d.info.type, from, normals,
+                                          common.exec);
                 !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
             if (from.swizzle.identity()) alpha = alpha_of(d);
@@ -96,6 +97,7 @@ public:
         o.to.swizzle = *parse_swizzle(swizzle);
         o.normalize = !keep_length;
         o.keep_alpha = !drop_alpha;
+        o.exec = common.exec;
         const std::string target =
             output_format_path(output.empty() ? "x.exr" : output, common.format);
         auto t = resolve_output_type(depth, d.info.type, target);
@@ -112,7 +114,8 @@ public:
         back.swizzle = {};
         Image normals;
         if (o.to.swizzle.identity()) {
-            if (Status s = decode_layout(stored_samples(stored).view(), type, back, normals); !s)
+            if (Status s = decode_layout(stored_samples(stored).view(), type, back, normals, common.exec);
+                !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
             n.image = std::move(normals);
         }

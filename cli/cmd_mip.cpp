@@ -160,13 +160,14 @@ public:
             for (const MipLevel& level : chain.levels) {
                 if (!normals) {
                     levels.push_back(
-                        quantize(toksvig_map(level.length.view(), shininess).view(), type.value()));
+                        quantize(toksvig_map(level.length.view(), shininess).view(), type.value(),
+                                 common.exec));
                     continue;
                 }
                 PixelBuffer rgb =
-                    encode_normals(level.normals.view(), type.value(), d.get<Normals>().y);
+                    encode_normals(level.normals.view(), type.value(), d.get<Normals>().y, common.exec);
                 levels.push_back(length_in_alpha
-                                     ? with_alpha(rgb, quantize(level.length.view(), type.value()))
+                                     ? with_alpha(rgb, quantize(level.length.view(), type.value(), common.exec))
                                      : std::move(rgb));
             }
             if (subimages(path)) {

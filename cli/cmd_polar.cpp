@@ -145,17 +145,18 @@ public:
         if (!type) return type.status();
         const Normals& n = d.get<Normals>();
         const YConvention y = out_y.value_or(n.y);
-        const PixelBuffer encoded = encode_normals(n.image.view(), type.value(), y);
+        const PixelBuffer encoded = encode_normals(n.image.view(), type.value(), y, common.exec);
         WriteOptions w = stage_write_options(*this, d, type.value());
         w.format = common.format.empty() ? "png" : common.format;
         if (Status s = write_image(output, encoded, w); !s) return s;
         // What the output encoding adds on top of the polar map's own error.
         Image stored;
         if (Status s =
-                decode_normals(stored_samples(encoded).view(), type.value(), {y, false}, stored);
+                decode_normals(stored_samples(encoded).view(), type.value(), {y, false}, stored,
+                               common.exec);
             !s)
             return s;
-        const AngularError e = angular_error(n.image.view(), stored.view());
+        const AngularError e = angular_error(n.image.view(), stored.view(), common.exec);
         return "bumpkit: polar --inverse: wrote " + output + " (" + depth_label(w.type) + ", y " +
                std::string(to_string(y)) + ")\nencoding error: max " + number(e.max_deg) +
                " deg, mean " + number(e.mean_deg) + " deg, p99 " + number(e.p99_deg) + " deg";

@@ -71,7 +71,8 @@ public:
         if (d.is<Samples>()) {
             Image normals;
             if (Status s =
-                    decode_normals(d.get<Samples>().image.view(), d.info.type, decode, normals);
+                    decode_normals(d.get<Samples>().image.view(), d.info.type, decode, normals,
+                                   common.exec);
                 !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
             d.payload = Normals{std::move(normals), decode.y};

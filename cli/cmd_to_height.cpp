@@ -86,7 +86,7 @@ public:
         WriteOptions w = stage_write_options(*this, d, type.value());
         w.format = common.format.empty() ? "png" : common.format;
         const Image& heights = d.get<Samples>().image;
-        PixelBuffer stored = quantize(heights.view(), type.value());
+        PixelBuffer stored = quantize(heights.view(), type.value(), common.exec);
         clamped_ = clamp_to_storable(stored);  // raw heights beyond half's range
         if (Status s = write_image(output, stored, w); !s) return s;
         if (Status s = write_report(json, report_json(d), output, {d.origin}); !s) return s;

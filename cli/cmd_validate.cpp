@@ -65,7 +65,7 @@ Status write_heatmap(const ValidateArgs& a, const ValidateReport& r) {
 // The check on samples as read (or a chain's float normals, type f32);
 // returns the verdict, or an error.
 Result<int> check(const ValidateArgs& a, ConstImageView samples, PixelType type) {
-    auto v = validate_normal_map(samples, type);
+    auto v = validate_normal_map(samples, type, a.common.exec);
     if (!v) return Status::error(v.status().code(), "validate", a.input, v.status().cause());
     const ValidateReport& r = v.value();
     const bool confident = r.y_confidence >= kConfident;

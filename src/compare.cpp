@@ -2,17 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cfloat>
 #include <string>
+#include <vector>
+
+#include "angle_stats.hpp"
+#include "simd.hpp"
 
 namespace bumpkit {
 namespace {
 
-constexpr double kRadToDeg = 57.295779513082320876798;
-
 // Signed components as decode_normals gives them (3 channels, Y-up).
-Result<Image> decoded(const CompareInput& in) {
+Result<Image> decoded(const CompareInput& in, const Execution& exec) {
     Image out;
-    if (Status s = decode_normals(in.samples, in.type, in.decode, out); !s) return s;
+    if (Status s = decode_normals(in.samples, in.type, in.decode, out, exec); !s) return s;
     return out;
 }
 
@@ -21,62 +24,25 @@ double length_of(const float* p) {
     return std::sqrt(x * x + y * y + z * z);
 }
 
-bool valid(double len) {
-    return std::isfinite(len) && len > 0.0;
-}
-
-// atan2(|a x b|, a . b): accurate at small and large angles alike.
-double angle_deg(const float* a, const float* b) {
-    const double ax = a[0], ay = a[1], az = a[2], bx = b[0], by = b[1], bz = b[2];
-    const double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
-    return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz) *
-           kRadToDeg;
-}
-
-Result<CompareResult> compare_normals(const CompareInput& a, const CompareInput& b) {
-    auto na = decoded(a);
+// Angles by detail::angle_stats (atan2(|a x b|, a . b), accurate at small
+// and large angles alike; rows in parallel, the same result for any thread
+// count).
+Result<CompareResult> compare_normals(const CompareInput& a, const CompareInput& b,
+                                      const Execution& exec) {
+    auto na = decoded(a, exec);
     if (!na) return na.status();
-    auto nb = decoded(b);
+    auto nb = decoded(b, exec);
     if (!nb) return nb.status();
     const ConstImageView va = na.value().view(), vb = nb.value().view();
     CompareResult r;
     r.as = CompareAs::normals;
-    r.heatmap = Image(va.width, va.height, 1);
-    std::vector<float> all;
-    all.reserve(static_cast<std::size_t>(va.width) * static_cast<std::size_t>(va.height));
-    double sum = 0, sum2 = 0;
-    for (int y = 0; y < va.height; ++y) {
-        float* heat = r.heatmap.view().row(y);
-        for (int x = 0; x < va.width; ++x) {
-            const float* pa = va.row(y) + 3 * static_cast<std::ptrdiff_t>(x);
-            const float* pb = vb.row(y) + 3 * static_cast<std::ptrdiff_t>(x);
-            const bool ok_a = valid(length_of(pa)), ok_b = valid(length_of(pb));
-            if (!ok_a || !ok_b) {
-                ++r.angular.skipped;
-                heat[x] = ok_a == ok_b ? 0.0f : 180.0f;
-                continue;
-            }
-            const double d = angle_deg(pa, pb);
-            heat[x] = static_cast<float>(d);
-            r.angular.max_deg = std::max(r.angular.max_deg, d);
-            sum += d;
-            sum2 += d * d;
-            all.push_back(static_cast<float>(d));
-        }
-    }
-    r.angular.texels = static_cast<long>(all.size());
-    if (!all.empty()) {
-        const double n = static_cast<double>(all.size());
-        r.angular.mean_deg = sum / n;
-        r.angular.rms_deg = std::sqrt(sum2 / n);
-        const auto k = static_cast<std::ptrdiff_t>((n - 1.0) * 0.99);
-        std::nth_element(all.begin(), all.begin() + k, all.end());
-        r.angular.p99_deg = all[static_cast<std::size_t>(k)];
-    }
+    r.heatmap = Image::uninitialized(va.width, va.height, 1);
+    r.angular = detail::angle_stats(va, vb, r.heatmap.data(), exec);
     return r;
 }
 
-Result<CompareResult> compare_samples(const CompareInput& a, const CompareInput& b) {
+Result<CompareResult> compare_samples(const CompareInput& a, const CompareInput& b,
+                                      const Execution& exec) {
     const ConstImageView va = a.samples, vb = b.samples;
     if (va.channels != vb.channels)
         return Status::error(
@@ -84,32 +50,52 @@ Result<CompareResult> compare_samples(const CompareInput& a, const CompareInput&
             std::to_string(va.channels) + " channels against " + std::to_string(vb.channels));
     CompareResult r;
     r.as = CompareAs::image;
-    r.heatmap = Image(va.width, va.height, 1);
+    r.heatmap = Image::uninitialized(va.width, va.height, 1);
     const int c = va.channels;
-    std::vector<double> sum(static_cast<std::size_t>(c)), sum2(static_cast<std::size_t>(c));
-    r.channels.assign(static_cast<std::size_t>(c), {});
-    for (int y = 0; y < va.height; ++y) {
-        float* heat = r.heatmap.view().row(y);
-        for (int x = 0; x < va.width; ++x) {
-            double worst = 0;
-            for (int k = 0; k < c; ++k) {
-                const std::ptrdiff_t i = static_cast<std::ptrdiff_t>(x) * c + k;
-                double d = std::abs(double{va.row(y)[i]} - double{vb.row(y)[i]}) * 255.0;
-                if (!std::isfinite(d)) d = va.row(y)[i] == vb.row(y)[i] ? 0.0 : 1e30;  // inf vs inf
-                auto& e = r.channels[static_cast<std::size_t>(k)];
-                e.max_levels = std::max(e.max_levels, d);
-                sum[static_cast<std::size_t>(k)] += d;
-                sum2[static_cast<std::size_t>(k)] += d * d;
-                worst = std::max(worst, d);
+    const auto cs = static_cast<std::size_t>(c);
+    // Per row and channel: max, sum, sum of squares; rows combined in order.
+    std::vector<double> rows(static_cast<std::size_t>(va.height) * cs * 3);
+    const ImageView heatmap = r.heatmap.view();
+    detail::parallel_rows_simd(va.height, va.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        std::vector<double> d(static_cast<std::size_t>(va.width) * cs);
+        for (int y = y0; y < y1; ++y) {
+            const float* __restrict ra = va.row(y);
+            const float* __restrict rb = vb.row(y);
+            double* __restrict dr = d.data();
+            for (int i = 0; i < va.width * c; ++i) {
+                const double e = std::abs(double{ra[i]} - double{rb[i]}) * 255.0;
+                dr[i] = e <= DBL_MAX ? e : (ra[i] == rb[i] ? 0.0 : 1e30);  // inf vs inf
             }
-            heat[x] = static_cast<float>(std::min(worst, 1e30));
+            float* heat = heatmap.row(y);
+            double* acc = rows.data() + static_cast<std::size_t>(y) * cs * 3;
+            for (int x = 0; x < va.width; ++x) {
+                double worst = 0;
+                for (int k = 0; k < c; ++k) {
+                    const double e = dr[static_cast<std::ptrdiff_t>(x) * c + k];
+                    double* ak = acc + 3 * static_cast<std::size_t>(k);
+                    ak[0] = std::max(ak[0], e);
+                    ak[1] += e;
+                    ak[2] += e * e;
+                    worst = std::max(worst, e);
+                }
+                heat[x] = static_cast<float>(std::min(worst, 1e30));
+            }
         }
-    }
+    });
+    std::vector<double> sum(cs), sum2(cs);
+    r.channels.assign(cs, {});
+    for (int y = 0; y < va.height; ++y)  // in row order: the same for any thread count
+        for (std::size_t k = 0; k < cs; ++k) {
+            const double* ak = rows.data() + (static_cast<std::size_t>(y) * cs + k) * 3;
+            r.channels[k].max_levels = std::max(r.channels[k].max_levels, ak[0]);
+            sum[k] += ak[1];
+            sum2[k] += ak[2];
+        }
     const double n = static_cast<double>(va.width) * static_cast<double>(va.height);
-    for (int k = 0; k < c; ++k) {
-        auto& e = r.channels[static_cast<std::size_t>(k)];
-        e.mean_levels = sum[static_cast<std::size_t>(k)] / n;
-        e.rms_levels = std::sqrt(sum2[static_cast<std::size_t>(k)] / n);
+    for (std::size_t k = 0; k < cs; ++k) {
+        auto& e = r.channels[k];
+        e.mean_levels = sum[k] / n;
+        e.rms_levels = std::sqrt(sum2[k] / n);
         r.max_levels = std::max(r.max_levels, e.max_levels);
     }
     return r;
@@ -120,14 +106,23 @@ Result<CompareResult> compare_samples(const CompareInput& a, const CompareInput&
 bool looks_like_normal_map(const CompareInput& in) {
     const int c = in.samples.channels;
     if (!(c == 3 || c == 4 || (c == 2 && in.decode.reconstruct_z))) return false;
-    auto n = decoded(in);
-    if (!n) return false;
-    const ConstImageView v = n.value().view();
+    const ConstImageView v = in.samples;
+    if (v.empty()) return false;
+    // A sample is enough: up to 65536 texels, decoded alone.
+    const long total = static_cast<long>(v.width) * v.height;
+    const long step = std::max(1L, total / 65536);
+    const long count = (total + step - 1) / step;
+    Image picked = Image::uninitialized(static_cast<int>(count), 1, c);
+    for (long i = 0, j = 0; i < total; i += step, ++j) {
+        const float* src = v.row(static_cast<int>(i / v.width)) +
+                           static_cast<std::ptrdiff_t>(i % v.width) * c;
+        std::copy(src, src + c, picked.view().row(0) + static_cast<std::ptrdiff_t>(j) * c);
+    }
+    Image n;
+    if (!decode_normals(picked.view(), in.type, in.decode, n, Execution{1})) return false;
     std::vector<float> lengths;
-    const int step = std::max(1, v.width * v.height / 65536);  // a sample is enough
-    for (long i = 0; i < static_cast<long>(v.width) * v.height; i += step) {
-        const int y = static_cast<int>(i / v.width), x = static_cast<int>(i % v.width);
-        const double len = length_of(v.row(y) + 3 * static_cast<std::ptrdiff_t>(x));
+    for (int x = 0; x < n.width(); ++x) {
+        const double len = length_of(n.view().row(0) + 3 * static_cast<std::ptrdiff_t>(x));
         if (std::isfinite(len)) lengths.push_back(static_cast<float>(len));
     }
     if (lengths.empty()) return false;
@@ -136,7 +131,8 @@ bool looks_like_normal_map(const CompareInput& in) {
     return *mid >= 0.75f && *mid <= 1.25f;
 }
 
-Result<CompareResult> compare_images(const CompareInput& a, const CompareInput& b, CompareAs as) {
+Result<CompareResult> compare_images(const CompareInput& a, const CompareInput& b, CompareAs as,
+                                     const Execution& exec) {
     if (a.samples.width != b.samples.width || a.samples.height != b.samples.height)
         return Status::error(ErrorCode::input, "compare", "",
                              "sizes differ: " + std::to_string(a.samples.width) + "x" +
@@ -146,7 +142,7 @@ Result<CompareResult> compare_images(const CompareInput& a, const CompareInput& 
     if (as == CompareAs::automatic)
         as = looks_like_normal_map(a) && looks_like_normal_map(b) ? CompareAs::normals
                                                                   : CompareAs::image;
-    return as == CompareAs::normals ? compare_normals(a, b) : compare_samples(a, b);
+    return as == CompareAs::normals ? compare_normals(a, b, exec) : compare_samples(a, b, exec);
 }
 
 }  // namespace bumpkit

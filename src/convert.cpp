@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bumpkit/io.hpp"
+#include "parallel.hpp"
 
 namespace bumpkit {
 namespace {
@@ -73,7 +74,7 @@ std::string to_string(const Swizzle& s) {
 }
 
 Status decode_layout(ConstImageView stored, PixelType type, const NormalLayout& layout,
-                     Image& out) {
+                     Image& out, const Execution& exec) {
     const Swizzle& sw = layout.swizzle;
     for (int k = 0; k < sw.channels; ++k)
         if (sw.source[static_cast<std::size_t>(k)] >= stored.channels)
@@ -95,12 +96,14 @@ Status decode_layout(ConstImageView stored, PixelType type, const NormalLayout& 
     const auto sgn = [unorm](double v) { return unorm ? v * 2.0 - 1.0 : v; };
     const double flip = layout.y == YConvention::down ? -1.0 : 1.0;
     out = Image::uninitialized(stored.width, stored.height, 3);
-    for (int y = 0; y < stored.height; ++y) {
+    const ImageView ov = out.view();
+    detail::parallel_rows(stored.height, stored.width, resolve_threads(exec.threads), [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
         const float* src = stored.row(y);
-        float* dst = out.view().row(y);
+        float* dst = ov.row(y);
         for (int x = 0; x < stored.width; ++x) {
             const float* px = src + static_cast<std::ptrdiff_t>(x) * stored.channels;
-            double n[3];
+            double n[3] = {0.0, 0.0, 1.0};
             const double a = sgn(fetch_d(px, sw, 0)), b = sgn(fetch_d(px, sw, 1));
             switch (layout.encoding) {
             case NormalEncoding::rgb: {
@@ -125,6 +128,7 @@ Status decode_layout(ConstImageView stored, PixelType type, const NormalLayout& 
             dst[3 * x + 2] = static_cast<float>(n[2]);
         }
     }
+    });
     return {};
 }
 
@@ -156,15 +160,20 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
     const double flip = o.to.y == YConvention::down ? -1.0 : 1.0;
     const auto unsgn = [unorm](double v) { return unorm ? v * 0.5 + 0.5 : v; };
 
-    ConvertReport r;
     Image encoded = Image::uninitialized(normals.width, normals.height, available);
     Image reference = Image::uninitialized(normals.width, normals.height, 3);
     Image shuffled = Image::uninitialized(normals.width, normals.height, out_channels);
-    for (int y = 0; y < normals.height; ++y) {
+    // Rows in parallel, per-row counts summed after (integers: the same for
+    // any thread count); every texel in double precision as before.
+    std::vector<ConvertReport> rows(static_cast<std::size_t>(normals.height));
+    const ImageView ev = encoded.view(), refv = reference.view(), sv = shuffled.view();
+    detail::parallel_rows(normals.height, normals.width, resolve_threads(o.exec.threads), [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
         const float* src = normals.row(y);
-        float* e = encoded.view().row(y);
-        float* ref = reference.view().row(y);
-        float* out = shuffled.view().row(y);
+        float* e = ev.row(y);
+        float* ref = refv.row(y);
+        float* out = sv.row(y);
+        ConvertReport& r = rows[static_cast<std::size_t>(y)];
         for (int x = 0; x < normals.width; ++x, ++r.texels) {
             const float* in = src + static_cast<std::ptrdiff_t>(x) * normals.channels;
             double n[3] = {static_cast<double>(in[0]), static_cast<double>(in[1]),
@@ -221,17 +230,26 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
                 out[static_cast<std::ptrdiff_t>(x) * out_channels + k] = fetch(px, sw, k);
         }
     }
+    });
+    ConvertReport r;
+    for (const ConvertReport& row : rows) {
+        r.texels += row.texels;
+        r.renormalized += row.renormalized;
+        r.zero += row.zero;
+        r.nonfinite += row.nonfinite;
+        r.below_horizon += row.below_horizon;
+    }
     // The storage error: what a reader of the stored codes gets back.
-    PixelBuffer stored = quantize(encoded.view(), o.type);
+    PixelBuffer stored = quantize(encoded.view(), o.type, o.exec);
     Image decoded;
     NormalLayout back = o.to;
     back.swizzle = {};
-    if (Status s = decode_layout(stored_samples(stored).view(), o.type, back, decoded); !s)
+    if (Status s = decode_layout(stored_samples(stored).view(), o.type, back, decoded, o.exec); !s)
         return s;
-    r.error = angular_error(reference.view(), decoded.view());
+    r.error = angular_error(reference.view(), decoded.view(), o.exec);
     if (report) *report = r;
     if (sw.identity()) return stored;
-    return quantize(shuffled.view(), o.type);
+    return quantize(shuffled.view(), o.type, o.exec);
 }
 
 }  // namespace bumpkit

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
+
+#include "simd.hpp"
 
 namespace bumpkit {
 
@@ -90,32 +93,34 @@ std::size_t PixelBuffer::row_bytes() const noexcept {
 
 namespace {
 template <class T>
-void quantize_rows(ConstImageView in, PixelBuffer& out, float max) {
-    for (int y = 0; y < in.height; ++y) {
-        const float* src = in.row(y);
-        T* dst = out.row<T>(y);
-        const int n = in.width * in.channels;
-        for (int i = 0; i < n; ++i) {
-            const float v = std::isfinite(src[i]) ? std::clamp(src[i], 0.0f, 1.0f) : 0.0f;
-            dst[i] = static_cast<T>(v * max + 0.5f);
-        }
+BUMPKIT_INLINE void quantize_row(const float* __restrict src, T* __restrict dst, int n, float max) {
+    for (int i = 0; i < n; ++i) {
+        // Written so the loop vectorizes: NaN and +-Inf fail the first test.
+        const float v = src[i];
+        const bool finite = v <= FLT_MAX && v >= -FLT_MAX;
+        const float c = finite ? (v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v)) : 0.0f;
+        dst[i] = static_cast<T>(static_cast<std::int32_t>(c * max + 0.5f));
     }
 }
 }  // namespace
 
-PixelBuffer quantize(ConstImageView in, PixelType type) {
+PixelBuffer quantize(ConstImageView in, PixelType type, const Execution& exec) {
     PixelBuffer out(type, in.width, in.height, in.channels);
-    switch (type) {
-    case PixelType::u8: quantize_rows<std::uint8_t>(in, out, 255.0f); break;
-    case PixelType::u16: quantize_rows<std::uint16_t>(in, out, 65535.0f); break;
-    default:
-        for (int y = 0; y < in.height; ++y) {
+    const int n = in.width * in.channels;
+    detail::parallel_rows_simd(in.height, in.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        for (int y = y0; y < y1; ++y) {
             const float* src = in.row(y);
-            float* dst = out.row<float>(y);
-            for (int i = 0; i < in.width * in.channels; ++i)
-                dst[i] = std::isfinite(src[i]) ? src[i] : 0.0f;
+            switch (type) {
+            case PixelType::u8: quantize_row(src, out.row<std::uint8_t>(y), n, 255.0f); break;
+            case PixelType::u16: quantize_row(src, out.row<std::uint16_t>(y), n, 65535.0f); break;
+            default: {
+                float* __restrict dst = out.row<float>(y);
+                for (int i = 0; i < n; ++i)
+                    dst[i] = std::isfinite(src[i]) ? src[i] : 0.0f;
+            }
+            }
         }
-    }
+    });
     return out;
 }
 

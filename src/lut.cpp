@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "bumpkit/polar_transform.hpp"
+#include "turn.hpp"
 
 namespace bumpkit {
 namespace {
@@ -51,10 +52,7 @@ bool get(const std::string& in, std::size_t& pos, T& v) {
 }  // namespace
 
 Turn turn_from_radians(double radians) noexcept {
-    double t = radians / kTwoPi;
-    t -= std::floor(t);  // [0, 1)
-    const double scaled = std::nearbyint(t * 4294967296.0);
-    return static_cast<Turn>(static_cast<std::uint64_t>(scaled) & 0xffffffffULL);
+    return detail::turn_from_radians_inline(radians);
 }
 
 double radians_from_turn(Turn t) noexcept {

@@ -4,11 +4,19 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <type_traits>
 #include <vector>
+
+#include "bumpkit/allocator.hpp"
+
+#include "angle_stats.hpp"
+#include "select.hpp"
+#include "simd.hpp"
 
 namespace bumpkit {
 
-Status decode_normals(ConstImageView in, PixelType type, const NormalDecodeOptions& o, Image& out) {
+Status decode_normals(ConstImageView in, PixelType type, const NormalDecodeOptions& o, Image& out,
+                      const Execution& exec) {
     if (in.empty()) return Status::error(ErrorCode::input, "decode", "", "the normal map is empty");
     const bool two = in.channels < 3;
     if (two && !o.reconstruct_z)
@@ -20,30 +28,96 @@ Status decode_normals(ConstImageView in, PixelType type, const NormalDecodeOptio
     const bool unorm = !is_float(type);
     const float sy = o.y == YConvention::down ? -1.0f : 1.0f;
     out = Image::uninitialized(in.width, in.height, 3);
-    for (int y = 0; y < in.height; ++y) {
-        const float* src = in.row(y);
-        float* dst = out.view().row(y);
-        for (int x = 0; x < in.width; ++x) {
-            const float* p = src + static_cast<std::ptrdiff_t>(x) * in.channels;
-            auto decode = [&](float v) { return unorm ? v * 2.0f - 1.0f : v; };
-            const float nx = decode(p[0]);
-            const float ny = in.channels >= 2 ? decode(p[1]) : 0.0f;
-            float nz;
-            if (two) {
-                const float r = 1.0f - nx * nx - ny * ny;
-                nz = r > 0.0f ? std::sqrt(r) : 0.0f;  // NaN inputs give r = NaN -> 0
-            } else {
-                nz = decode(p[2]);
+    const ImageView ov = out.view();
+    const int w = in.width, ch = in.channels;
+    // Rows in parallel; the common 3-channel case as one contiguous loop the
+    // compiler vectorizes (then the Y flip on every third sample).
+    detail::parallel_rows_simd(in.height, w, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        for (int y = y0; y < y1; ++y) {
+            const float* __restrict src = in.row(y);
+            float* __restrict dst = ov.row(y);
+            if (ch == 3) {
+                if (unorm)
+                    for (int i = 0; i < 3 * w; ++i)
+                        dst[i] = src[i] * 2.0f - 1.0f;
+                else
+                    for (int i = 0; i < 3 * w; ++i)
+                        dst[i] = src[i];
+                if (sy < 0.0f)
+                    for (int x = 0; x < w; ++x)
+                        dst[3 * x + 1] = sy * dst[3 * x + 1];  // as below (NaN keeps its sign)
+                continue;
             }
-            dst[3 * x + 0] = nx;
-            dst[3 * x + 1] = sy * ny;
-            dst[3 * x + 2] = nz;
+            for (int x = 0; x < w; ++x) {
+                const float* p = src + static_cast<std::ptrdiff_t>(x) * ch;
+                auto decode = [&](float v) { return unorm ? v * 2.0f - 1.0f : v; };
+                const float nx = decode(p[0]);
+                const float ny = ch >= 2 ? decode(p[1]) : 0.0f;
+                float nz;
+                if (two) {
+                    const float r = 1.0f - nx * nx - ny * ny;
+                    nz = r > 0.0f ? std::sqrt(r) : 0.0f;  // NaN inputs give r = NaN -> 0
+                } else {
+                    nz = decode(p[2]);
+                }
+                dst[3 * x + 0] = nx;
+                dst[3 * x + 1] = sy * ny;
+                dst[3 * x + 2] = nz;
+            }
         }
-    }
+    });
     return {};
 }
 
-PixelBuffer encode_normals(ConstImageView in, PixelType type, YConvention y) {
+namespace {
+
+// encode_unorm_reference without floor and fmin/fmax: for a finite v the
+// clamped value is in [0, 1], so truncation is floor; identical codes, and
+// the loop vectorizes.
+template <class T>
+BUMPKIT_INLINE T encode_code(float v, double max) {
+    const double u = std::min(std::max(static_cast<double>(v) * 0.5 + 0.5, 0.0), 1.0);
+    return static_cast<T>(static_cast<std::int32_t>(u * max + 0.5));
+}
+
+template <class T>
+BUMPKIT_INLINE void encode_row(const float* __restrict p, int channels, int w, float sy,
+                               T* __restrict out) {
+    const float s[3] = {1.0f, sy, 1.0f};
+    for (int x = 0; x < w; ++x)
+        for (int c = 0; c < 3; ++c) {
+            float v = s[c] * p[static_cast<std::ptrdiff_t>(x) * channels + c];
+            v = std::isfinite(v) ? v : 0.0f;
+            if constexpr (std::is_same_v<T, float>)
+                out[3 * x + c] = v;
+            else
+                out[3 * x + c] = encode_code<T>(v, sizeof(T) == 1 ? 255.0 : 65535.0);
+        }
+}
+
+}  // namespace
+
+PixelBuffer encode_normals(ConstImageView in, PixelType type, YConvention y,
+                           const Execution& exec) {
+    PixelBuffer out(type, in.width, in.height, 3);
+    const float sy = y == YConvention::down ? -1.0f : 1.0f;
+    detail::parallel_rows_simd(in.height, in.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        for (int r = y0; r < y1; ++r) {
+            const float* p = in.row(r);
+            if (type == PixelType::u8)
+                encode_row(p, in.channels, in.width, sy, out.row<std::uint8_t>(r));
+            else if (type == PixelType::u16)
+                encode_row(p, in.channels, in.width, sy, out.row<std::uint16_t>(r));
+            else
+                encode_row(p, in.channels, in.width, sy, out.row<float>(r));
+        }
+    });
+    return out;
+}
+
+/// The float64 reference of encode_normals, serial: encode_unorm_reference
+/// per sample (tests hold the fast path to it byte for byte).
+PixelBuffer encode_normals_reference(ConstImageView in, PixelType type, YConvention y) {
     PixelBuffer out(type, in.width, in.height, 3);
     const float sy = y == YConvention::down ? -1.0f : 1.0f;
     const int max = unorm_max(type);
@@ -67,7 +141,92 @@ PixelBuffer encode_normals(ConstImageView in, PixelType type, YConvention y) {
     return out;
 }
 
-AngularError angular_error(ConstImageView a, ConstImageView b) {
+namespace detail {
+
+AngularError angle_stats(ConstImageView a, ConstImageView b, float* heat, const Execution& exec) {
+    constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+    const int w = std::min(a.width, b.width), h = std::min(a.height, b.height);
+    AngularError e;
+    if (w <= 0 || h <= 0) return e;
+    const std::size_t row = static_cast<std::size_t>(w);
+    std::vector<float, ImageAllocator<float>> own;
+    const bool keep = heat != nullptr;
+    if (!keep) {
+        own.resize(row * static_cast<std::size_t>(h));
+        heat = own.data();
+    }
+    struct Row {
+        double sum = 0, sum2 = 0, max = 0;
+        long texels = 0;
+    };
+    std::vector<Row> rows(static_cast<std::size_t>(h));
+    const int ca = a.channels, cb = b.channels;
+    // Skipped texels are marked -1 (both) or -2 (one side) for the p99 pass.
+    detail::parallel_rows_simd(h, w, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        std::vector<double> d(row);
+        for (int y = y0; y < y1; ++y) {
+            const float* __restrict pa = a.row(y);
+            const float* __restrict pb = b.row(y);
+            float* __restrict hr = heat + static_cast<std::size_t>(y) * row;
+            double* __restrict dr = d.data();
+            for (int x = 0; x < w; ++x) {
+                const std::ptrdiff_t ia = static_cast<std::ptrdiff_t>(x) * ca,
+                                     ib = static_cast<std::ptrdiff_t>(x) * cb;
+                const double ax = pa[ia], ay = pa[ia + 1], az = pa[ia + 2];
+                const double bx = pb[ib], by = pb[ib + 1], bz = pb[ib + 2];
+                const double la = ax * ax + ay * ay + az * az, lb = bx * bx + by * by + bz * bz;
+                const bool ok_a = la > 0.0 && la <= DBL_MAX, ok_b = lb > 0.0 && lb <= DBL_MAX;
+                const double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+                const double angle =
+                    atan2_nonneg(std::sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz) *
+                    kRadToDeg;
+                const bool ok = ok_a && ok_b;
+                dr[x] = ok ? angle : -1.0;
+                hr[x] = ok ? static_cast<float>(angle) : (ok_a == ok_b ? -1.0f : -2.0f);
+            }
+            Row r;
+            for (int x = 0; x < w; ++x) {
+                if (!(dr[x] >= 0.0)) continue;
+                r.sum += dr[x];
+                r.sum2 += dr[x] * dr[x];
+                r.max = std::max(r.max, dr[x]);
+                ++r.texels;
+            }
+            rows[static_cast<std::size_t>(y)] = r;
+        }
+    });
+    double sum = 0, sum2 = 0;
+    for (const Row& r : rows) {  // in row order: the same sums for any thread count
+        sum += r.sum;
+        sum2 += r.sum2;
+        e.max_deg = std::max(e.max_deg, r.max);
+        e.texels += r.texels;
+    }
+    e.skipped = static_cast<long>(w) * h - e.texels;
+    const int threads = resolve_threads(exec.threads);
+    if (e.texels > 0) {
+        const double n = static_cast<double>(e.texels);
+        e.mean_deg = sum / n;
+        e.rms_deg = std::sqrt(sum2 / n);
+        const auto k = static_cast<std::uint64_t>((n - 1.0) * 0.99);
+        e.p99_deg = kth_nonnegative(heat, w, h, k, threads);
+    }
+    if (keep)
+        parallel_rows(h, w, threads, [&](int y0, int y1) {
+            for (float* p = heat + static_cast<std::size_t>(y0) * row;
+                 p < heat + static_cast<std::size_t>(y1) * row; ++p)
+                *p = *p == -1.0f ? 0.0f : (*p == -2.0f ? 180.0f : *p);
+        });
+    return e;
+}
+
+}  // namespace detail
+
+AngularError angular_error(ConstImageView a, ConstImageView b, const Execution& exec) {
+    return detail::angle_stats(a, b, nullptr, exec);
+}
+
+AngularError angular_error_reference(ConstImageView a, ConstImageView b) {
     AngularError e;
     std::vector<float> all;
     all.reserve(static_cast<std::size_t>(a.width) * static_cast<std::size_t>(a.height));

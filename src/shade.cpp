@@ -2,10 +2,13 @@
 #include "bumpkit/shade.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <sstream>
 
 #include "parallel.hpp"
+#include "simd.hpp"
+#include "turn.hpp"
 #include "shade_internal.hpp"
 
 namespace bumpkit {
@@ -278,6 +281,79 @@ GeometryBuffer build_geometry(const ShadeSetup& s, int threads) {
 namespace {
 
 // Texel data the chosen method reads, prepared once per image.
+//
+// unit_normals and polar_angles are the serial double loops they replaced,
+// rows in parallel and vectorized (AVX2 dispatch) with the same operations
+// in the same precision, so every float they store has the same bits
+// (tests/unit/test_pipeline_fast.cpp holds them to the per-texel reference
+// byte for byte).
+
+// Unit length once per texel (zero and non-finite texels: +Z), so the
+// kernels do no per-pixel normalization of N': detail::normalized in double.
+template <int Channels>
+BUMPKIT_INLINE void unit_row(const float* __restrict px, int channels, int w, float* __restrict nx,
+                             float* __restrict ny, float* __restrict nz) {
+    const int ch = Channels > 0 ? Channels : channels;
+    for (int x = 0; x < w; ++x) {
+        const double X = px[static_cast<std::ptrdiff_t>(x) * ch],
+                     Y = px[static_cast<std::ptrdiff_t>(x) * ch + 1],
+                     Z = px[static_cast<std::ptrdiff_t>(x) * ch + 2];
+        const double l = std::sqrt(X * X + Y * Y + Z * Z);
+        const bool ok = l > 1e-300 && l <= DBL_MAX;  // detail::normalized's test
+        nx[x] = ok ? static_cast<float>(X / l) : 0.0f;
+        ny[x] = ok ? static_cast<float>(Y / l) : 0.0f;
+        nz[x] = ok ? static_cast<float>(Z / l) : 1.0f;
+    }
+}
+
+void unit_normals(ConstImageView src, const Execution& exec, float* nx, float* ny, float* nz) {
+    const int w = src.width;
+    detail::parallel_rows_simd(src.height, w, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        for (int y = y0; y < y1; ++y) {
+            const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+            if (src.channels == 3)
+                unit_row<3>(src.row(y), 3, w, nx + i, ny + i, nz + i);
+            else if (src.channels == 4)
+                unit_row<4>(src.row(y), 4, w, nx + i, ny + i, nz + i);
+            else
+                unit_row<0>(src.row(y), src.channels, w, nx + i, ny + i, nz + i);
+        }
+    });
+}
+
+// Angles of the codes (decode_polar_angles) in radians and as Turns (exact
+// for table codes).
+void polar_angles(const PolarMap& pm, const Execution& exec, float* a_out, float* b_out,
+                  Turn* ta_out, Turn* tb_out) {
+    const int w = pm.angles.width();
+    const PolarLayout& l = pm.layout;
+    const bool f32 = l.bits == PolarBits::f32;
+    const int bits = f32 ? 1 : l.code_bits();
+    // decode_polar_angles' arithmetic, hoisted.
+    const double step = kPi / std::ldexp(1.0, bits), half = std::ldexp(1.0, bits - 1);
+    const bool full = l.b_range == BRange::full;
+    const ConstImageView v = pm.angles.view();
+    detail::parallel_rows_simd(v.height, w, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        for (int y = y0; y < y1; ++y) {
+            const float* __restrict codes = v.row(y);
+            const std::size_t o = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+            float* __restrict ar = a_out + o;
+            float* __restrict br = b_out + o;
+            Turn* __restrict tar = ta_out + o;
+            Turn* __restrict tbr = tb_out + o;
+            for (int x = 0; x < w; ++x) {
+                const double ca = codes[2 * x], cb = codes[2 * x + 1];
+                const double a = f32 ? ca : (ca - half) * step;
+                const double b = f32 ? cb : (full ? cb * 2.0 * step : (cb - half) * step);
+                ar[x] = static_cast<float>(a);
+                br[x] = static_cast<float>(b);
+                tar[x] = detail::turn_from_radians_inline(a);
+                tbr[x] = detail::turn_from_radians_inline(b);
+            }
+        }
+    });
+}
+
 Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions& o,
                    detail::MapData& m, PolarMap& decoded_polar) {
     const ConstImageView nview = in.normals ? in.normals->view() : ConstImageView{};
@@ -297,18 +373,7 @@ Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions
         m.nx.resize(n);
         m.ny.resize(n);
         m.nz.resize(n);
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                const float* px = src.row(y) + static_cast<std::ptrdiff_t>(x) * src.channels;
-                const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                                      static_cast<std::size_t>(x);
-                // Unit length once per texel (zero and non-finite texels: +Z), so
-                // the kernels do no per-pixel normalization of N'.
-                const Vec3 u = detail::normalized({px[0], px[1], px[2]}, {0, 0, 1});
-                m.nx[i] = static_cast<float>(u.x);
-                m.ny[i] = static_cast<float>(u.y);
-                m.nz[i] = static_cast<float>(u.z);
-            }
+        unit_normals(src, o.exec, m.nx.data(), m.ny.data(), m.nz.data());
     } else {
         const PolarMap* pm = in.polar;
         if (!pm) {
@@ -322,18 +387,7 @@ Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions
         m.b.resize(n);
         m.turn_a.resize(n);
         m.turn_b.resize(n);
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                                      static_cast<std::size_t>(x);
-                double a, b;
-                decode_polar_angles(pm->layout, pm->angles.at(x, y, 0), pm->angles.at(x, y, 1), a,
-                                    b);
-                m.a[i] = static_cast<float>(a);
-                m.b[i] = static_cast<float>(b);
-                m.turn_a[i] = turn_from_radians(a);  // exact for table codes
-                m.turn_b[i] = turn_from_radians(b);
-            }
+        polar_angles(*pm, o.exec, m.a.data(), m.b.data(), m.turn_a.data(), m.turn_b.data());
     }
     return {};
 }

@@ -1,6 +1,8 @@
 // Private: shared pieces of the shading family (plan, geometry, kernels).
 #pragma once
 
+#include "bumpkit/allocator.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -52,9 +54,10 @@ GeometryBuffer build_geometry(const ShadeSetup& s, int threads);
 /// Per-texel normal data in the form each method reads.
 struct MapData {
     int width = 0, height = 0;
-    std::vector<float> nx, ny, nz;                    ///< tbn: normals (as stored, not normalized)
-    std::vector<float> a, b;                          ///< polar: angles in radians
-    std::vector<Turn> turn_a, turn_b;                 ///< polar-lut: angles as Turns
+    // Default-initialized storage (first touched by the parallel preparation).
+    std::vector<float, ImageAllocator<float>> nx, ny, nz;  ///< tbn: unit normals
+    std::vector<float, ImageAllocator<float>> a, b;        ///< polar: angles in radians
+    std::vector<Turn, ImageAllocator<Turn>> turn_a, turn_b;  ///< polar-lut: angles as Turns
     std::vector<float> albedo_r, albedo_g, albedo_b;  ///< empty: albedo 1
     std::vector<float> gloss;                         ///< empty: gloss 1
 };

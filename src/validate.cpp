@@ -2,9 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <atomic>
+#include <cfloat>
+#include <limits>
 #include <vector>
 
+#include "bumpkit/allocator.hpp"
+
 #include "bumpkit/normal_codec.hpp"
+#include "select.hpp"
+#include "simd.hpp"
 
 namespace bumpkit {
 namespace {
@@ -20,106 +27,190 @@ double unit_tolerance_for(PixelType t) {
     }
 }
 
+// Lanes of a sum of squares over [0, n) of the finite values: four
+// running sums in a fixed pattern (so the loop pipelines), then combined in
+// a fixed order: the same for any thread count.
+BUMPKIT_INLINE void add_squares(const double* __restrict v, int n, double& sum, long& count) {
+    double s[4] = {0, 0, 0, 0};
+    long c = 0;
+    int x = 0;
+    for (; x + 4 <= n; x += 4)
+        for (int k = 0; k < 4; ++k) {
+            const double e = v[x + k];
+            const bool ok = e <= DBL_MAX && e >= -DBL_MAX;
+            s[k] += ok ? e * e : 0.0;
+            c += ok ? 1 : 0;
+        }
+    for (; x < n; ++x) {
+        const double e = v[x];
+        const bool ok = e <= DBL_MAX && e >= -DBL_MAX;
+        s[0] += ok ? e * e : 0.0;
+        c += ok ? 1 : 0;
+    }
+    sum += (s[0] + s[1]) + (s[2] + s[3]);
+    count += c;
+}
+
 // A grey image: the first three channels within 4/255 of each other on 95%
 // of the texels (height maps saved as RGB, possibly through JPEG).
-bool nearly_grey(ConstImageView v) {
-    long grey = 0;
-    for (int y = 0; y < v.height; ++y)
-        for (int x = 0; x < v.width; ++x) {
-            const float* p = v.row(y) + static_cast<std::ptrdiff_t>(x) * v.channels;
-            const float d = std::max(std::abs(p[0] - p[1]), std::abs(p[1] - p[2]));
-            if (d <= 4.0f / 255.0f) ++grey;
+bool nearly_grey(ConstImageView v, const Execution& exec) {
+    std::atomic<long> grey{0};
+    detail::parallel_rows_simd(v.height, v.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        long local = 0;
+        for (int y = y0; y < y1; ++y) {
+            const float* __restrict row = v.row(y);
+            for (int x = 0; x < v.width; ++x) {
+                const float* p = row + static_cast<std::ptrdiff_t>(x) * v.channels;
+                const float d = std::max(std::abs(p[0] - p[1]), std::abs(p[1] - p[2]));
+                local += d <= 4.0f / 255.0f ? 1 : 0;
+            }
         }
-    return static_cast<double>(grey) >= 0.95 * static_cast<double>(v.width) * v.height;
+        grey += local;
+    });
+    return static_cast<double>(grey.load()) >= 0.95 * static_cast<double>(v.width) * v.height;
+}
+
+// Slopes of row y: p = -nx/nz (into P) and q = -ny/nz in the Y-up frame
+// (into Q); NaN where nz <= 1e-3 or a component is not finite. The Y-down
+// frame's q is -q exactly.
+BUMPKIT_INLINE void slopes(const float* __restrict n, int w, double* __restrict P,
+                           double* __restrict Q) {
+    for (int x = 0; x < w; ++x) {
+        const double nx = n[3 * x], ny = n[3 * x + 1], nz = n[3 * x + 2];
+        const bool ok = nz > 1e-3 && nx <= DBL_MAX && nx >= -DBL_MAX && ny <= DBL_MAX &&
+                        ny >= -DBL_MAX;
+        P[x] = ok ? -nx / nz : std::numeric_limits<double>::quiet_NaN();
+        Q[x] = ok ? -ny / nz : std::numeric_limits<double>::quiet_NaN();
+    }
 }
 
 // RMS over interior texels of dp/dy - dq/dx, with slopes p = -nx/nz and
-// q = -ny/nz in a frame whose y axis points up the image (row - 1) when
-// `up`, down it otherwise; central differences.
-double curl_rms(ConstImageView n, bool up) {
-    auto slope = [&](int x, int y, int c) {
-        const float* p = n.row(y) + 3 * static_cast<std::ptrdiff_t>(x);
-        const double nz = p[2];
-        if (!(nz > 1e-3) || !std::isfinite(double{p[0]}) || !std::isfinite(double{p[1]}))
-            return std::nan("");
-        const double ny = up ? p[1] : -p[1];
-        return c == 0 ? -double{p[0]} / nz : -ny / nz;
+// q = -ny/nz in a frame whose y axis points up the image (row - 1) for
+// `up`, down it for `down`; central differences. Both conventions in one
+// pass: with q_down = -q_up, c_down = dp/dy + dq_up/dx exactly.
+void curl_rms(ConstImageView n, const Execution& exec, double& up, double& down) {
+    const int w = n.width, h = n.height;
+    up = down = 0;
+    if (w < 3 || h < 3) return;
+    struct Row {
+        double up = 0, down = 0;
+        long n_up = 0, n_down = 0;
     };
-    double sum = 0;
-    long count = 0;
-    for (int y = 1; y + 1 < n.height; ++y)
-        for (int x = 1; x + 1 < n.width; ++x) {
-            // y up the image is row - 1.
-            const double dp_dy = (slope(x, y - 1, 0) - slope(x, y + 1, 0)) * 0.5;
-            const double dq_dx = (slope(x + 1, y, 1) - slope(x - 1, y, 1)) * 0.5;
-            const double c = dp_dy - dq_dx;
-            if (!std::isfinite(c)) continue;
-            sum += c * c;
-            ++count;
+    std::vector<Row> rows(static_cast<std::size_t>(h));
+    detail::parallel_rows_simd(h - 2, w, exec, [&](int r0, int r1) BUMPKIT_LAMBDA_INLINE {
+        const auto W = static_cast<std::size_t>(w);
+        std::vector<double> scratch(6 * W);
+        double* Pa = scratch.data();  // row y - 1
+        double* Pb = Pa + W;          // row y + 1
+        double* P = Pb + W;           // row y (unused)
+        double* Q = P + W;            // row y
+        double* Cu = Q + W;
+        double* Cd = Cu + W;
+        double* dummy = Cd;  // Q of rows y +- 1 is not needed: written, then overwritten
+        for (int r = r0; r < r1; ++r) {
+            const int y = r + 1;
+            slopes(n.row(y - 1), w, Pa, dummy);
+            slopes(n.row(y + 1), w, Pb, dummy);
+            slopes(n.row(y), w, P, Q);
+            for (int x = 1; x + 1 < w; ++x) {
+                // y up the image is row - 1.
+                const double dp_dy = (Pa[x] - Pb[x]) * 0.5;
+                const double dq_dx = (Q[x + 1] - Q[x - 1]) * 0.5;
+                Cu[x] = dp_dy - dq_dx;
+                Cd[x] = dp_dy + dq_dx;
+            }
+            Row& out = rows[static_cast<std::size_t>(y)];
+            add_squares(Cu + 1, w - 2, out.up, out.n_up);
+            add_squares(Cd + 1, w - 2, out.down, out.n_down);
         }
-    return count ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
+    });
+    double su = 0, sd = 0;
+    long nu = 0, nd = 0;
+    for (const Row& r : rows) {  // in row order: the same for any thread count
+        su += r.up;
+        sd += r.down;
+        nu += r.n_up;
+        nd += r.n_down;
+    }
+    up = nu ? std::sqrt(su / static_cast<double>(nu)) : 0.0;
+    down = nd ? std::sqrt(sd / static_cast<double>(nd)) : 0.0;
 }
 
 }  // namespace
 
-Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType type) {
+Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType type,
+                                           const Execution& exec) {
     ValidateReport r;
     r.texels = static_cast<long>(samples.width) * samples.height;
     r.unit_tolerance = unit_tolerance_for(type);
     r.findings = Image(samples.width, samples.height, 1);
-    if (samples.channels == 1 || (samples.channels >= 3 && nearly_grey(samples))) {
+    if (samples.channels == 1 || (samples.channels >= 3 && nearly_grey(samples, exec))) {
         r.kind = MapKind::height_map;
         return r;
     }
     NormalDecodeOptions decode;
     decode.reconstruct_z = samples.channels == 2;
     Image n;
-    if (Status s = decode_normals(samples, type, decode, n); !s) return s;
+    if (Status s = decode_normals(samples, type, decode, n, exec); !s) return s;
     const ConstImageView v = n.view();
-    std::vector<float> lengths;
-    lengths.reserve(static_cast<std::size_t>(r.texels));
-    for (int y = 0; y < v.height; ++y) {
-        float* f = r.findings.view().row(y);
-        for (int x = 0; x < v.width; ++x) {
-            const float* p = v.row(y) + 3 * static_cast<std::ptrdiff_t>(x);
-            const double a = p[0], b = p[1], c = p[2];
-            int bits = 0;
-            if (!std::isfinite(a) || !std::isfinite(b) || !std::isfinite(c)) {
-                bits |= 2;
-                ++r.nonfinite;
-            } else {
+    const int w = v.width;
+    const auto W = static_cast<std::size_t>(w);
+    // Lengths of the finite texels (-1 elsewhere) for the median.
+    std::vector<float, ImageAllocator<float>> lengths(W * static_cast<std::size_t>(v.height));
+    struct Row {
+        long nonfinite = 0, zero = 0, negative_z = 0, non_unit = 0;
+    };
+    std::vector<Row> rows(static_cast<std::size_t>(v.height));
+    const bool check_unit = samples.channels != 2;
+    const double tol = r.unit_tolerance;
+    const ImageView findings = r.findings.view();
+    detail::parallel_rows_simd(v.height, w, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        for (int y = y0; y < y1; ++y) {
+            const float* __restrict p = v.row(y);
+            float* __restrict f = findings.row(y);
+            float* __restrict len_out = lengths.data() + static_cast<std::size_t>(y) * W;
+            for (int x = 0; x < w; ++x) {
+                const double a = p[3 * x], b = p[3 * x + 1], c = p[3 * x + 2];
                 const double len = std::sqrt(a * a + b * b + c * c);
-                lengths.push_back(static_cast<float>(len));
-                if (len < 1e-6) {
-                    bits |= 1;
-                    ++r.zero;
-                } else {
-                    if (c < 0) {
-                        bits |= 4;
-                        ++r.negative_z;
-                    }
-                    if (samples.channels != 2 && std::abs(len - 1.0) > r.unit_tolerance) {
-                        bits |= 8;
-                        ++r.non_unit;
-                    }
-                }
+                // Finite components give a finite length (squares of floats
+                // fit a double); NaN or Inf anywhere gives NaN or Inf.
+                const bool finite = len <= DBL_MAX;
+                const bool zero = finite && len < 1e-6;
+                const bool rest = finite && !zero;
+                const bool neg = rest && c < 0;
+                const bool non_unit = rest && check_unit && std::abs(len - 1.0) > tol;
+                const int bits = (finite ? 0 : 2) | (zero ? 1 : 0) | (neg ? 4 : 0) | (non_unit ? 8 : 0);
+                f[x] = static_cast<float>(bits);
+                len_out[x] = finite ? static_cast<float>(len) : -1.0f;
             }
-            f[x] = static_cast<float>(bits);
+            Row& out = rows[static_cast<std::size_t>(y)];
+            for (int x = 0; x < w; ++x) {
+                const int bits = static_cast<int>(f[x]);
+                out.zero += bits & 1;
+                out.nonfinite += (bits >> 1) & 1;
+                out.negative_z += (bits >> 2) & 1;
+                out.non_unit += (bits >> 3) & 1;
+            }
         }
+    });
+    for (const Row& row : rows) {
+        r.nonfinite += row.nonfinite;
+        r.zero += row.zero;
+        r.negative_z += row.negative_z;
+        r.non_unit += row.non_unit;
     }
-    if (!lengths.empty()) {
-        const auto mid = lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2);
-        std::nth_element(lengths.begin(), mid, lengths.end());
-        r.median_length = *mid;
-    }
+    const long finite = r.texels - r.nonfinite;
+    if (finite > 0)
+        r.median_length = detail::kth_nonnegative(lengths.data(), w, v.height,
+                                                  static_cast<std::uint64_t>(finite / 2),
+                                                  resolve_threads(exec.threads));
     if (samples.channels == 2)
         r.kind = MapKind::two_channel;
     else if (r.median_length < 0.9 || r.median_length > 1.1)
         r.kind = MapKind::unnormalized;
     else
         r.kind = MapKind::unit_normals;
-    r.curl_up = curl_rms(v, true);
-    r.curl_down = curl_rms(v, false);
+    curl_rms(v, exec, r.curl_up, r.curl_down);
     const double lo = std::min(r.curl_up, r.curl_down), hi = std::max(r.curl_up, r.curl_down);
     r.y_guess = r.curl_up <= r.curl_down ? YConvention::up : YConvention::down;
     r.y_confidence = hi > 0 ? 1.0 - lo / hi : 0.0;

@@ -23,6 +23,7 @@ add_executable(bumpkit_unit_tests
   unit/test_io_reliability.cpp
   unit/test_lut.cpp
   unit/test_mip.cpp
+  unit/test_pipeline_fast.cpp
   unit/test_polar.cpp
   unit/test_shade.cpp
   unit/test_synth.cpp
@@ -75,7 +76,7 @@ if(BUMPKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(bumpkit_bench bench/bench_from_height.cpp bench/bench_polar.cpp
     bench/bench_shade.cpp bench/bench_mip.cpp bench/bench_check.cpp bench/bench_convert_blend.cpp
-    bench/bench_to_height.cpp bench/main.cpp)
+    bench/bench_to_height.cpp bench/bench_pipeline.cpp bench/main.cpp)
   target_link_libraries(bumpkit_bench PRIVATE bumpkit::bumpkit benchmark::benchmark bumpkit_warnings)
 endif()
 

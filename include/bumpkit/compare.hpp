@@ -10,6 +10,7 @@
 
 #include "bumpkit/conventions.hpp"
 #include "bumpkit/enum_names.hpp"
+#include "bumpkit/execution.hpp"
 #include "bumpkit/image.hpp"
 #include "bumpkit/normal_codec.hpp"
 #include "bumpkit/status.hpp"
@@ -64,6 +65,8 @@ bool looks_like_normal_map(const CompareInput& in);
 
 /// Compares a with b. Sizes must match, and for CompareAs::image the
 /// channel counts too (input errors otherwise; the caller names the files).
-Result<CompareResult> compare_images(const CompareInput& a, const CompareInput& b, CompareAs as);
+/// Rows in parallel (`exec`); the result is the same for every setting.
+Result<CompareResult> compare_images(const CompareInput& a, const CompareInput& b, CompareAs as,
+                                     const Execution& exec = {});
 
 }  // namespace bumpkit

@@ -12,6 +12,7 @@
 
 #include "bumpkit/conventions.hpp"
 #include "bumpkit/enum_names.hpp"
+#include "bumpkit/execution.hpp"
 #include "bumpkit/image.hpp"
 #include "bumpkit/normal_codec.hpp"
 #include "bumpkit/status.hpp"
@@ -74,14 +75,17 @@ struct NormalLayout {
 /// Decodes stored samples (as read_image returns them: integer types as
 /// code / max) into signed normals, 3 channels, Y-up frame, not normalized
 /// (for rgb; rg and octahedral give unit vectors). Z rebuilt from two
-/// channels is clamped, never NaN. Too few channels is an input error.
-Status decode_layout(ConstImageView stored, PixelType type, const NormalLayout& layout, Image& out);
+/// channels is clamped, never NaN. Too few channels is an input error. Rows
+/// in parallel (`exec`), the same bits for every setting.
+Status decode_layout(ConstImageView stored, PixelType type, const NormalLayout& layout, Image& out,
+                     const Execution& exec = {});
 
 struct ConvertOptions {
     NormalLayout to;  ///< output encoding, Z range, Y convention, swizzle
     PixelType type = PixelType::u16;
     bool normalize = true;   ///< renormalize (rgb only may keep lengths; others always unit)
     bool keep_alpha = true;  ///< copy `alpha` to a fourth channel (rgb) or third (rg, octahedral)
+    Execution exec;          ///< threads: the same bytes and report for every setting
 };
 
 struct ConvertReport {
@@ -96,8 +100,8 @@ struct ConvertReport {
 /// Encodes signed normals (3 channels, Y-up frame, any length) in the
 /// layout `options.to`, with `alpha` (1 channel, same size, or empty) kept
 /// when asked. The report counts what was fixed and measures the storage
-/// error. Computed per texel in double precision: there is no separate fast
-/// path to hold to a reference.
+/// error. Computed per texel in double precision (rows in parallel); the
+/// storage error is angular_error's, held to its reference.
 Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha,
                                     const ConvertOptions& options, ConvertReport* report);
 

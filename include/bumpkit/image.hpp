@@ -12,6 +12,7 @@
 
 #include "bumpkit/allocator.hpp"
 #include "bumpkit/enum_names.hpp"
+#include "bumpkit/execution.hpp"
 
 namespace bumpkit {
 
@@ -137,7 +138,8 @@ private:
 
 /// Stores float samples as `type`: unorm codes round(clamp(v, 0, 1) * max)
 /// for u8 and u16 (data such as heights or alpha, not signed normals); a copy
-/// for f16/f32. Non-finite samples become 0.
-PixelBuffer quantize(ConstImageView image, PixelType type);
+/// for f16/f32. Non-finite samples become 0. Rows in parallel (`exec`), the
+/// same bytes for every setting.
+PixelBuffer quantize(ConstImageView image, PixelType type, const Execution& exec = {});
 
 }  // namespace bumpkit

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "bumpkit/conventions.hpp"
+#include "bumpkit/execution.hpp"
 #include "bumpkit/image.hpp"
 #include "bumpkit/status.hpp"
 
@@ -25,12 +26,19 @@ struct NormalDecodeOptions {
 /// (non-unit, zero and non-finite texels are kept as they are). Channels
 /// beyond the third (alpha) are ignored.
 Status decode_normals(ConstImageView stored, PixelType stored_type,
-                      const NormalDecodeOptions& options, Image& out);
+                      const NormalDecodeOptions& options, Image& out,
+                      const Execution& exec = {});
 
 /// Encodes signed normals (3 channels, Y-up frame) for storage in the
 /// convention `y`: unorm codes round((n * 0.5 + 0.5) * max) for u8/u16,
 /// signed floats for f16/f32. Non-finite components store as 0.
-PixelBuffer encode_normals(ConstImageView normals, PixelType type, YConvention y);
+/// Rows in parallel (`exec`); the same bytes for every setting and as
+/// encode_normals_reference.
+PixelBuffer encode_normals(ConstImageView normals, PixelType type, YConvention y,
+                           const Execution& exec = {});
+/// Serial float64 reference of encode_normals (encode_unorm_reference per
+/// sample), for tests.
+PixelBuffer encode_normals_reference(ConstImageView normals, PixelType type, YConvention y);
 
 /// Angle statistics between two normal images of the same size (3+
 /// channels, any length), over texels where both are finite and non-zero.
@@ -39,7 +47,11 @@ struct AngularError {
     long texels = 0;   ///< texels compared
     long skipped = 0;  ///< zero or non-finite in either image
 };
-AngularError angular_error(ConstImageView a, ConstImageView b);
+/// Rows in parallel (`exec`), the same result for every setting; held to
+/// angular_error_reference (serial, libm atan2, one double sum) within
+/// 1e-9 degrees and 1e-12 relative (tests/unit/test_pipeline_fast.cpp).
+AngularError angular_error(ConstImageView a, ConstImageView b, const Execution& exec = {});
+AngularError angular_error_reference(ConstImageView a, ConstImageView b);
 
 /// Octahedral encoding of a unit vector into (u, v) in [-1, 1]^2 and back
 /// (Cigolle et al. 2014, "A Survey of Efficient Representations for

@@ -8,6 +8,7 @@
 
 #include "bumpkit/conventions.hpp"
 #include "bumpkit/enum_names.hpp"
+#include "bumpkit/execution.hpp"
 #include "bumpkit/image.hpp"
 #include "bumpkit/status.hpp"
 
@@ -58,6 +59,8 @@ struct ValidateReport {
 
 /// Validates the samples of a map as read_image returns them (integer types
 /// as code / max) with their stored type.
-Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType type);
+/// Rows in parallel (`exec`); the report is the same for every setting.
+Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType type,
+                                           const Execution& exec = {});
 
 }  // namespace bumpkit
