@@ -113,7 +113,7 @@ public:
         NormalLayout back = o.to;
         back.swizzle = {};
         Image normals;
-        if (o.to.swizzle.identity()) {
+        if (o.to.swizzle.identity() && downstream) {  // only a later stage reads them
             if (Status s = decode_layout(stored_samples(stored).view(), type, back, normals, common.exec);
                 !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());

@@ -3,6 +3,7 @@
 #include "bumpkit/convert.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <vector>
 
@@ -162,7 +163,10 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
 
     Image encoded = Image::uninitialized(normals.width, normals.height, available);
     Image reference = Image::uninitialized(normals.width, normals.height, 3);
-    Image shuffled = Image::uninitialized(normals.width, normals.height, out_channels);
+    // Only a swizzle needs a second buffer (the identity stores `encoded`).
+    const bool shuffle = !sw.identity();
+    Image shuffled = shuffle ? Image::uninitialized(normals.width, normals.height, out_channels)
+                             : Image();
     // Rows in parallel, per-row counts summed after (integers: the same for
     // any thread count); every texel in double precision as before.
     std::vector<ConvertReport> rows(static_cast<std::size_t>(normals.height));
@@ -172,7 +176,7 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
         const float* src = normals.row(y);
         float* e = ev.row(y);
         float* ref = refv.row(y);
-        float* out = sv.row(y);
+        float* out = shuffle ? sv.row(y) : nullptr;
         ConvertReport& r = rows[static_cast<std::size_t>(y)];
         for (int x = 0; x < normals.width; ++x, ++r.texels) {
             const float* in = src + static_cast<std::ptrdiff_t>(x) * normals.channels;
@@ -226,8 +230,9 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
             }
             }
             if (with_alpha) px[enc] = alpha.row(y)[x];
-            for (int k = 0; k < out_channels; ++k)
-                out[static_cast<std::ptrdiff_t>(x) * out_channels + k] = fetch(px, sw, k);
+            if (shuffle)
+                for (int k = 0; k < out_channels; ++k)
+                    out[static_cast<std::ptrdiff_t>(x) * out_channels + k] = fetch(px, sw, k);
         }
     }
     });
@@ -244,8 +249,36 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
     Image decoded;
     NormalLayout back = o.to;
     back.swizzle = {};
-    if (Status s = decode_layout(stored_samples(stored).view(), o.type, back, decoded, o.exec); !s)
-        return s;
+    if (is_float(o.type)) {
+        if (Status s = decode_layout(stored_samples(stored).view(), o.type, back, decoded, o.exec);
+            !s)
+            return s;
+    } else {
+        // Row by row from the codes (code / max, as stored_samples gives
+        // them), without a whole float copy of the stored image.
+        decoded = Image::uninitialized(normals.width, normals.height, 3);
+        const ImageView dv = decoded.view();
+        const int n = normals.width * available;
+        const float max = static_cast<float>(unorm_max(o.type));
+        std::atomic<bool> failed{false};
+        detail::parallel_rows(
+            normals.height, normals.width, resolve_threads(o.exec.threads), [&](int y0, int y1) {
+                Image samples = Image::uninitialized(normals.width, 1, available), row;
+                for (int y = y0; y < y1; ++y) {
+                    float* dst = samples.view().row(0);
+                    for (int i = 0; i < n; ++i)
+                        dst[i] = o.type == PixelType::u8 ? stored.row<std::uint8_t>(y)[i] / max
+                                                         : stored.row<std::uint16_t>(y)[i] / max;
+                    if (!decode_layout(samples.view(), o.type, back, row, Execution{1})) {
+                        failed = true;
+                        return;
+                    }
+                    std::copy_n(row.view().row(0), 3 * normals.width, dv.row(y));
+                }
+            });
+        if (failed)
+            return Status::error(ErrorCode::internal, "convert", "", "decoding the stored codes");
+    }
     r.error = angular_error(reference.view(), decoded.view(), o.exec);
     if (report) *report = r;
     if (sw.identity()) return stored;
