@@ -12,13 +12,6 @@
 namespace bumpkit {
 namespace {
 
-// Signed components as decode_normals gives them (3 channels, Y-up).
-Result<Image> decoded(const CompareInput& in, const Execution& exec) {
-    Image out;
-    if (Status s = decode_normals(in.samples, in.type, in.decode, out, exec); !s) return s;
-    return out;
-}
-
 double length_of(const float* p) {
     const double x = p[0], y = p[1], z = p[2];
     return std::sqrt(x * x + y * y + z * z);
@@ -29,15 +22,29 @@ double length_of(const float* p) {
 // count).
 Result<CompareResult> compare_normals(const CompareInput& a, const CompareInput& b,
                                       const Execution& exec) {
-    auto na = decoded(a, exec);
-    if (!na) return na.status();
-    auto nb = decoded(b, exec);
-    if (!nb) return nb.status();
-    const ConstImageView va = na.value().view(), vb = nb.value().view();
+    // Rows decoded as they are compared: no decoded copy of either map.
+    const ConstImageView sa = a.samples;
+    for (const CompareInput* in : {&a, &b}) {
+        Image probe;  // the errors decode_normals gives depend on the channels only
+        const ConstImageView& v = in->samples;
+        if (Status s = decode_normals(ConstImageView(v.data, v.width, 1, v.channels, v.row_stride),
+                                      in->type, in->decode, probe, Execution{1});
+            !s)
+            return s;
+    }
+    auto decoder = [](const CompareInput& in) {
+        return [&in](int y, Image& scratch) {
+            const ConstImageView& v = in.samples;
+            (void)decode_normals(ConstImageView(v.row(y), v.width, 1, v.channels, v.row_stride),
+                                 in.type, in.decode, scratch, Execution{1});  // checked above
+            return static_cast<const float*>(scratch.data());
+        };
+    };
     CompareResult r;
     r.as = CompareAs::normals;
-    r.heatmap = Image::uninitialized(va.width, va.height, 1);
-    r.angular = detail::angle_stats(va, vb, r.heatmap.data(), exec);
+    r.heatmap = Image::uninitialized(sa.width, sa.height, 1);
+    r.angular = detail::angle_stats(sa.width, sa.height, 3, 3, decoder(a), decoder(b),
+                                    r.heatmap.data(), exec);
     return r;
 }
 

@@ -88,8 +88,9 @@ BUMPKIT_INLINE void slopes(const float* __restrict n, int w, double* __restrict 
 // q = -ny/nz in a frame whose y axis points up the image (row - 1) for
 // `up`, down it for `down`; central differences. Both conventions in one
 // pass: with q_down = -q_up, c_down = dp/dy + dq_up/dx exactly.
-void curl_rms(ConstImageView n, const Execution& exec, double& up, double& down) {
-    const int w = n.width, h = n.height;
+template <class DecodeRow>
+void curl_rms(int w, int h, const DecodeRow& decode_row, const Execution& exec, double& up,
+              double& down) {
     up = down = 0;
     if (w < 3 || h < 3) return;
     struct Row {
@@ -107,11 +108,15 @@ void curl_rms(ConstImageView n, const Execution& exec, double& up, double& down)
         double* Cu = Q + W;
         double* Cd = Cu + W;
         double* dummy = Cd;  // Q of rows y +- 1 is not needed: written, then overwritten
+        Image row;
         for (int r = r0; r < r1; ++r) {
             const int y = r + 1;
-            slopes(n.row(y - 1), w, Pa, dummy);
-            slopes(n.row(y + 1), w, Pb, dummy);
-            slopes(n.row(y), w, P, Q);
+            decode_row(y - 1, row);
+            slopes(row.data(), w, Pa, dummy);
+            decode_row(y + 1, row);
+            slopes(row.data(), w, Pb, dummy);
+            decode_row(y, row);
+            slopes(row.data(), w, P, Q);
             for (int x = 1; x + 1 < w; ++x) {
                 // y up the image is row - 1.
                 const double dp_dy = (Pa[x] - Pb[x]) * 0.5;
@@ -143,17 +148,29 @@ Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType typ
     ValidateReport r;
     r.texels = static_cast<long>(samples.width) * samples.height;
     r.unit_tolerance = unit_tolerance_for(type);
-    r.findings = Image(samples.width, samples.height, 1);
     if (samples.channels == 1 || (samples.channels >= 3 && nearly_grey(samples, exec))) {
+        r.findings = Image(samples.width, samples.height, 1);
         r.kind = MapKind::height_map;
         return r;
     }
+    r.findings = Image::uninitialized(samples.width, samples.height, 1);  // every texel written
     NormalDecodeOptions decode;
     decode.reconstruct_z = samples.channels == 2;
-    Image n;
-    if (Status s = decode_normals(samples, type, decode, n, exec); !s) return s;
-    const ConstImageView v = n.view();
-    const int w = v.width;
+    // Rows decoded as they are read (decode_normals of one row): no decoded
+    // copy of the whole map.
+    Image probe;  // the errors decode_normals gives depend on the channels only
+    if (Status s = decode_normals(ConstImageView(samples.data, samples.width, 1, samples.channels,
+                                                 samples.row_stride),
+                                  type, decode, probe, Execution{1});
+        !s)
+        return s;
+    auto decode_row = [&](int y, Image& out) {
+        const ConstImageView one(samples.row(y), samples.width, 1, samples.channels,
+                                 samples.row_stride);
+        (void)decode_normals(one, type, decode, out, Execution{1});  // checked above
+    };
+    const int w = samples.width;
+    const ConstImageView v = samples;
     const auto W = static_cast<std::size_t>(w);
     // Lengths of the finite texels (-1 elsewhere) for the median.
     std::vector<float, ImageAllocator<float>> lengths(W * static_cast<std::size_t>(v.height));
@@ -165,8 +182,10 @@ Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType typ
     const double tol = r.unit_tolerance;
     const ImageView findings = r.findings.view();
     detail::parallel_rows_simd(v.height, w, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        Image decoded;
         for (int y = y0; y < y1; ++y) {
-            const float* __restrict p = v.row(y);
+            decode_row(y, decoded);
+            const float* __restrict p = decoded.data();
             float* __restrict f = findings.row(y);
             float* __restrict len_out = lengths.data() + static_cast<std::size_t>(y) * W;
             for (int x = 0; x < w; ++x) {
@@ -210,7 +229,7 @@ Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType typ
         r.kind = MapKind::unnormalized;
     else
         r.kind = MapKind::unit_normals;
-    curl_rms(v, exec, r.curl_up, r.curl_down);
+    curl_rms(w, v.height, decode_row, exec, r.curl_up, r.curl_down);
     const double lo = std::min(r.curl_up, r.curl_down), hi = std::max(r.curl_up, r.curl_down);
     r.y_guess = r.curl_up <= r.curl_down ? YConvention::up : YConvention::down;
     r.y_confidence = hi > 0 ? 1.0 - lo / hi : 0.0;
