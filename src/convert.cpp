@@ -3,11 +3,12 @@
 #include "bumpkit/convert.hpp"
 
 #include <algorithm>
-#include <atomic>
+#include <cstring>
 #include <cmath>
 #include <vector>
 
 #include "bumpkit/io.hpp"
+#include "angle_stats.hpp"
 #include "parallel.hpp"
 
 namespace bumpkit {
@@ -161,7 +162,9 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
     const double flip = o.to.y == YConvention::down ? -1.0 : 1.0;
     const auto unsgn = [unorm](double v) { return unorm ? v * 0.5 + 0.5 : v; };
 
-    Image encoded = Image::uninitialized(normals.width, normals.height, available);
+    // The encoded samples are quantized row by row into `stored` (no float
+    // copy of the whole encoded image).
+    PixelBuffer stored(o.type, normals.width, normals.height, available);
     Image reference = Image::uninitialized(normals.width, normals.height, 3);
     // Only a swizzle needs a second buffer (the identity stores `encoded`).
     const bool shuffle = !sw.identity();
@@ -170,11 +173,12 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
     // Rows in parallel, per-row counts summed after (integers: the same for
     // any thread count); every texel in double precision as before.
     std::vector<ConvertReport> rows(static_cast<std::size_t>(normals.height));
-    const ImageView ev = encoded.view(), refv = reference.view(), sv = shuffled.view();
+    const ImageView refv = reference.view(), sv = shuffled.view();
     detail::parallel_rows(normals.height, normals.width, resolve_threads(o.exec.threads), [&](int y0, int y1) {
+    Image encoded_row = Image::uninitialized(normals.width, 1, available);
     for (int y = y0; y < y1; ++y) {
         const float* src = normals.row(y);
-        float* e = ev.row(y);
+        float* e = encoded_row.data();
         float* ref = refv.row(y);
         float* out = shuffle ? sv.row(y) : nullptr;
         ConvertReport& r = rows[static_cast<std::size_t>(y)];
@@ -234,6 +238,8 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
                 for (int k = 0; k < out_channels; ++k)
                     out[static_cast<std::ptrdiff_t>(x) * out_channels + k] = fetch(px, sw, k);
         }
+        const PixelBuffer q = quantize(encoded_row.view(), o.type, Execution{1});
+        std::memcpy(stored.row<std::uint8_t>(y), q.row<std::uint8_t>(0), q.row_bytes());
     }
     });
     ConvertReport r;
@@ -245,41 +251,37 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
         r.below_horizon += row.below_horizon;
     }
     // The storage error: what a reader of the stored codes gets back.
-    PixelBuffer stored = quantize(encoded.view(), o.type, o.exec);
-    Image decoded;
     NormalLayout back = o.to;
     back.swizzle = {};
     if (is_float(o.type)) {
+        Image decoded;
         if (Status s = decode_layout(stored_samples(stored).view(), o.type, back, decoded, o.exec);
             !s)
             return s;
+        r.error = angular_error(reference.view(), decoded.view(), o.exec);
     } else {
         // Row by row from the codes (code / max, as stored_samples gives
-        // them), without a whole float copy of the stored image.
-        decoded = Image::uninitialized(normals.width, normals.height, 3);
-        const ImageView dv = decoded.view();
+        // them): no float copy of the stored image, no decoded image.
+        const Image probe_in(1, 1, available);  // decode_layout's errors depend on the channels only
+        Image probe;
+        if (Status s = decode_layout(probe_in.view(), o.type, back, probe, Execution{1}); !s)
+            return s;
         const int n = normals.width * available;
         const float max = static_cast<float>(unorm_max(o.type));
-        std::atomic<bool> failed{false};
-        detail::parallel_rows(
-            normals.height, normals.width, resolve_threads(o.exec.threads), [&](int y0, int y1) {
-                Image samples = Image::uninitialized(normals.width, 1, available), row;
-                for (int y = y0; y < y1; ++y) {
-                    float* dst = samples.view().row(0);
-                    for (int i = 0; i < n; ++i)
-                        dst[i] = o.type == PixelType::u8 ? stored.row<std::uint8_t>(y)[i] / max
-                                                         : stored.row<std::uint16_t>(y)[i] / max;
-                    if (!decode_layout(samples.view(), o.type, back, row, Execution{1})) {
-                        failed = true;
-                        return;
-                    }
-                    std::copy_n(row.view().row(0), 3 * normals.width, dv.row(y));
-                }
-            });
-        if (failed)
-            return Status::error(ErrorCode::internal, "convert", "", "decoding the stored codes");
+        const ConstImageView rv = reference.view();
+        auto row_ref = [&](int y, Image&) { return rv.row(y); };
+        auto row_stored = [&](int y, Image& scratch) {
+            Image samples = Image::uninitialized(normals.width, 1, available);
+            float* dst = samples.data();
+            for (int i = 0; i < n; ++i)
+                dst[i] = o.type == PixelType::u8 ? stored.row<std::uint8_t>(y)[i] / max
+                                                 : stored.row<std::uint16_t>(y)[i] / max;
+            (void)decode_layout(samples.view(), o.type, back, scratch, Execution{1});  // checked
+            return static_cast<const float*>(scratch.data());
+        };
+        r.error = detail::angle_stats(normals.width, normals.height, 3, 3, row_ref, row_stored,
+                                      nullptr, o.exec);
     }
-    r.error = angular_error(reference.view(), decoded.view(), o.exec);
     if (report) *report = r;
     if (sw.identity()) return stored;
     return quantize(shuffled.view(), o.type, o.exec);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "bumpkit/bumpkit.hpp"
+#include "bumpkit/io.hpp"
 #include "select.hpp"
 
 namespace bumpkit {
@@ -363,6 +364,26 @@ TEST(PipelineFast, ConvertIsTheSameForEverySetting) {
                 first = r;
                 first_px = px.value();
                 EXPECT_GT(r.zero + r.nonfinite, 0);
+                // The storage error is the reference's: the unit input (+Z for
+                // zero and non-finite texels) against the stored codes decoded.
+                Image unit(71, 53, 3), decoded;
+                for (int y = 0; y < 53; ++y)
+                    for (int x = 0; x < 71; ++x) {
+                        const float* p = n.view().row(y) + 3 * x;
+                        const double a = p[0], b = p[1], c = p[2];
+                        const double len = std::sqrt(a * a + b * b + c * c);
+                        const bool ok = std::isfinite(len) && len >= 1e-12;
+                        float* u = unit.view().row(y) + 3 * x;
+                        u[0] = ok ? static_cast<float>(a / len) : 0.0f;
+                        u[1] = ok ? static_cast<float>(b / len) : 0.0f;
+                        u[2] = ok ? static_cast<float>(c / len) : 1.0f;
+                    }
+                ASSERT_TRUE(decode_layout(stored_samples(px.value()).view(), o.type, o.to, decoded));
+                const AngularError want = angular_error_reference(unit.view(), decoded.view());
+                EXPECT_EQ(r.error.texels, want.texels);
+                EXPECT_NEAR(r.error.mean_deg, want.mean_deg, 1e-12 * want.mean_deg);
+                EXPECT_NEAR(r.error.max_deg, want.max_deg, 1e-12 * want.max_deg);
+                EXPECT_EQ(r.error.p99_deg, want.p99_deg);
                 continue;
             }
             EXPECT_TRUE(same_bytes(px.value(), first_px)) << to_string(enc);
