@@ -59,8 +59,8 @@ Status to_normals(StageData& d, const NormalDecodeOptions& decode, const Executi
         d.payload = Normals{std::move(normals), y};
     } else if (d.is<Samples>()) {
         Image normals;
-        if (Status s = decode_normals(d.get<Samples>().image.view(), d.info.type, decode, normals,
-                                      exec);
+        if (Status s =
+                decode_normals(d.get<Samples>().image.view(), d.info.type, decode, normals, exec);
             !s)
             return Status::error(s.code(), stage, d.origin, s.cause());
         d.payload = Normals{std::move(normals), decode.y};

@@ -62,7 +62,7 @@ public:
         if (d.is<Samples>() && d.info.attribute("bumpkit:polar:version").empty()) {
             Image normals;
             if (Status s = decode_layout(d.get<Samples>().image.view(), d.info.type, from, normals,
-                                          common.exec);
+                                         common.exec);
                 !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
             if (from.swizzle.identity()) alpha = alpha_of(d);
@@ -114,7 +114,8 @@ public:
         back.swizzle = {};
         Image normals;
         if (o.to.swizzle.identity() && downstream) {  // only a later stage reads them
-            if (Status s = decode_layout(stored_samples(stored).view(), type, back, normals, common.exec);
+            if (Status s =
+                    decode_layout(stored_samples(stored).view(), type, back, normals, common.exec);
                 !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
             n.image = std::move(normals);

@@ -159,16 +159,16 @@ public:
             std::vector<PixelBuffer> levels;
             for (const MipLevel& level : chain.levels) {
                 if (!normals) {
-                    levels.push_back(
-                        quantize(toksvig_map(level.length.view(), shininess).view(), type.value(),
-                                 common.exec));
+                    levels.push_back(quantize(toksvig_map(level.length.view(), shininess).view(),
+                                              type.value(), common.exec));
                     continue;
                 }
-                PixelBuffer rgb =
-                    encode_normals(level.normals.view(), type.value(), d.get<Normals>().y, common.exec);
-                levels.push_back(length_in_alpha
-                                     ? with_alpha(rgb, quantize(level.length.view(), type.value(), common.exec))
-                                     : std::move(rgb));
+                PixelBuffer rgb = encode_normals(level.normals.view(), type.value(),
+                                                 d.get<Normals>().y, common.exec);
+                levels.push_back(
+                    length_in_alpha
+                        ? with_alpha(rgb, quantize(level.length.view(), type.value(), common.exec))
+                        : std::move(rgb));
             }
             if (subimages(path)) {
                 out.push_back({path, std::move(levels), w});

@@ -151,9 +151,8 @@ public:
         if (Status s = write_image(output, encoded, w); !s) return s;
         // What the output encoding adds on top of the polar map's own error.
         Image stored;
-        if (Status s =
-                decode_normals(stored_samples(encoded).view(), type.value(), {y, false}, stored,
-                               common.exec);
+        if (Status s = decode_normals(stored_samples(encoded).view(), type.value(), {y, false},
+                                      stored, common.exec);
             !s)
             return s;
         const AngularError e = angular_error(n.image.view(), stored.view(), common.exec);

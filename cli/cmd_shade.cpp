@@ -70,9 +70,8 @@ public:
         if (Status s = to_polar(d, name()); !s) return s;
         if (d.is<Samples>()) {
             Image normals;
-            if (Status s =
-                    decode_normals(d.get<Samples>().image.view(), d.info.type, decode, normals,
-                                   common.exec);
+            if (Status s = decode_normals(d.get<Samples>().image.view(), d.info.type, decode,
+                                          normals, common.exec);
                 !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
             d.payload = Normals{std::move(normals), decode.y};

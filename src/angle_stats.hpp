@@ -59,9 +59,9 @@ AngularError angle_stats(int w, int h, int ca, int cb, const RowA& row_a, const 
                 const double la = ax * ax + ay * ay + az * az, lb = bx * bx + by * by + bz * bz;
                 const bool ok_a = la > 0.0 && la <= DBL_MAX, ok_b = lb > 0.0 && lb <= DBL_MAX;
                 const double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
-                const double angle =
-                    atan2_nonneg(std::sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz) *
-                    kRadToDeg;
+                const double angle = atan2_nonneg(std::sqrt(cx * cx + cy * cy + cz * cz),
+                                                  ax * bx + ay * by + az * bz) *
+                                     kRadToDeg;
                 const bool ok = ok_a && ok_b;
                 dr[x] = ok ? angle : -1.0;
                 hr[x] = ok ? static_cast<float>(angle) : (ok_a == ok_b ? -1.0f : -2.0f);

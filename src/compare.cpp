@@ -1,8 +1,8 @@
 #include "bumpkit/compare.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cfloat>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -63,32 +63,33 @@ Result<CompareResult> compare_samples(const CompareInput& a, const CompareInput&
     // Per row and channel: max, sum, sum of squares; rows combined in order.
     std::vector<double> rows(static_cast<std::size_t>(va.height) * cs * 3);
     const ImageView heatmap = r.heatmap.view();
-    detail::parallel_rows_simd(va.height, va.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
-        std::vector<double> d(static_cast<std::size_t>(va.width) * cs);
-        for (int y = y0; y < y1; ++y) {
-            const float* __restrict ra = va.row(y);
-            const float* __restrict rb = vb.row(y);
-            double* __restrict dr = d.data();
-            for (int i = 0; i < va.width * c; ++i) {
-                const double e = std::abs(double{ra[i]} - double{rb[i]}) * 255.0;
-                dr[i] = e <= DBL_MAX ? e : (ra[i] == rb[i] ? 0.0 : 1e30);  // inf vs inf
-            }
-            float* heat = heatmap.row(y);
-            double* acc = rows.data() + static_cast<std::size_t>(y) * cs * 3;
-            for (int x = 0; x < va.width; ++x) {
-                double worst = 0;
-                for (int k = 0; k < c; ++k) {
-                    const double e = dr[static_cast<std::ptrdiff_t>(x) * c + k];
-                    double* ak = acc + 3 * static_cast<std::size_t>(k);
-                    ak[0] = std::max(ak[0], e);
-                    ak[1] += e;
-                    ak[2] += e * e;
-                    worst = std::max(worst, e);
+    detail::parallel_rows_simd(
+        va.height, va.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+            std::vector<double> d(static_cast<std::size_t>(va.width) * cs);
+            for (int y = y0; y < y1; ++y) {
+                const float* __restrict ra = va.row(y);
+                const float* __restrict rb = vb.row(y);
+                double* __restrict dr = d.data();
+                for (int i = 0; i < va.width * c; ++i) {
+                    const double e = std::abs(double{ra[i]} - double{rb[i]}) * 255.0;
+                    dr[i] = e <= DBL_MAX ? e : (ra[i] == rb[i] ? 0.0 : 1e30);  // inf vs inf
                 }
-                heat[x] = static_cast<float>(std::min(worst, 1e30));
+                float* heat = heatmap.row(y);
+                double* acc = rows.data() + static_cast<std::size_t>(y) * cs * 3;
+                for (int x = 0; x < va.width; ++x) {
+                    double worst = 0;
+                    for (int k = 0; k < c; ++k) {
+                        const double e = dr[static_cast<std::ptrdiff_t>(x) * c + k];
+                        double* ak = acc + 3 * static_cast<std::size_t>(k);
+                        ak[0] = std::max(ak[0], e);
+                        ak[1] += e;
+                        ak[2] += e * e;
+                        worst = std::max(worst, e);
+                    }
+                    heat[x] = static_cast<float>(std::min(worst, 1e30));
+                }
             }
-        }
-    });
+        });
     std::vector<double> sum(cs), sum2(cs);
     r.channels.assign(cs, {});
     for (int y = 0; y < va.height; ++y)  // in row order: the same for any thread count
@@ -121,8 +122,8 @@ bool looks_like_normal_map(const CompareInput& in) {
     const long count = (total + step - 1) / step;
     Image picked = Image::uninitialized(static_cast<int>(count), 1, c);
     for (long i = 0, j = 0; i < total; i += step, ++j) {
-        const float* src = v.row(static_cast<int>(i / v.width)) +
-                           static_cast<std::ptrdiff_t>(i % v.width) * c;
+        const float* src =
+            v.row(static_cast<int>(i / v.width)) + static_cast<std::ptrdiff_t>(i % v.width) * c;
         std::copy(src, src + c, picked.view().row(0) + static_cast<std::ptrdiff_t>(j) * c);
     }
     Image n;

@@ -3,12 +3,12 @@
 #include "bumpkit/convert.hpp"
 
 #include <algorithm>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
-#include "bumpkit/io.hpp"
 #include "angle_stats.hpp"
+#include "bumpkit/io.hpp"
 #include "parallel.hpp"
 
 namespace bumpkit {
@@ -75,8 +75,8 @@ std::string to_string(const Swizzle& s) {
     return out;
 }
 
-Status decode_layout(ConstImageView stored, PixelType type, const NormalLayout& layout,
-                     Image& out, const Execution& exec) {
+Status decode_layout(ConstImageView stored, PixelType type, const NormalLayout& layout, Image& out,
+                     const Execution& exec) {
     const Swizzle& sw = layout.swizzle;
     for (int k = 0; k < sw.channels; ++k)
         if (sw.source[static_cast<std::size_t>(k)] >= stored.channels)
@@ -99,38 +99,40 @@ Status decode_layout(ConstImageView stored, PixelType type, const NormalLayout& 
     const double flip = layout.y == YConvention::down ? -1.0 : 1.0;
     out = Image::uninitialized(stored.width, stored.height, 3);
     const ImageView ov = out.view();
-    detail::parallel_rows(stored.height, stored.width, resolve_threads(exec.threads), [&](int y0, int y1) {
-    for (int y = y0; y < y1; ++y) {
-        const float* src = stored.row(y);
-        float* dst = ov.row(y);
-        for (int x = 0; x < stored.width; ++x) {
-            const float* px = src + static_cast<std::ptrdiff_t>(x) * stored.channels;
-            double n[3] = {0.0, 0.0, 1.0};
-            const double a = sgn(fetch_d(px, sw, 0)), b = sgn(fetch_d(px, sw, 1));
-            switch (layout.encoding) {
-            case NormalEncoding::rgb: {
-                const double c = fetch_d(px, sw, 2);
-                n[0] = a;
-                n[1] = b;
-                n[2] = unorm && layout.z_range == ZRange::positive ? c : sgn(c);
-                break;
+    detail::parallel_rows(
+        stored.height, stored.width, resolve_threads(exec.threads), [&](int y0, int y1) {
+            for (int y = y0; y < y1; ++y) {
+                const float* src = stored.row(y);
+                float* dst = ov.row(y);
+                for (int x = 0; x < stored.width; ++x) {
+                    const float* px = src + static_cast<std::ptrdiff_t>(x) * stored.channels;
+                    double n[3] = {0.0, 0.0, 1.0};
+                    const double a = sgn(fetch_d(px, sw, 0)), b = sgn(fetch_d(px, sw, 1));
+                    switch (layout.encoding) {
+                    case NormalEncoding::rgb: {
+                        const double c = fetch_d(px, sw, 2);
+                        n[0] = a;
+                        n[1] = b;
+                        n[2] = unorm && layout.z_range == ZRange::positive ? c : sgn(c);
+                        break;
+                    }
+                    case NormalEncoding::rg:
+                        n[0] = a;
+                        n[1] = b;
+                        n[2] = std::sqrt(std::max(0.0, 1.0 - a * a - b * b));  // max(0, NaN) is 0
+                        break;
+                    case NormalEncoding::octahedral:
+                        octahedral_decode(std::clamp(a, -1.0, 1.0), std::clamp(b, -1.0, 1.0), n);
+                        if (!std::isfinite(a) || !std::isfinite(b))
+                            n[0] = n[1] = n[2] = std::nan("");
+                        break;
+                    }
+                    dst[3 * x + 0] = static_cast<float>(n[0]);
+                    dst[3 * x + 1] = static_cast<float>(n[1] * flip);
+                    dst[3 * x + 2] = static_cast<float>(n[2]);
+                }
             }
-            case NormalEncoding::rg:
-                n[0] = a;
-                n[1] = b;
-                n[2] = std::sqrt(std::max(0.0, 1.0 - a * a - b * b));  // max(0, NaN) is 0
-                break;
-            case NormalEncoding::octahedral:
-                octahedral_decode(std::clamp(a, -1.0, 1.0), std::clamp(b, -1.0, 1.0), n);
-                if (!std::isfinite(a) || !std::isfinite(b)) n[0] = n[1] = n[2] = std::nan("");
-                break;
-            }
-            dst[3 * x + 0] = static_cast<float>(n[0]);
-            dst[3 * x + 1] = static_cast<float>(n[1] * flip);
-            dst[3 * x + 2] = static_cast<float>(n[2]);
-        }
-    }
-    });
+        });
     return {};
 }
 
@@ -168,80 +170,83 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
     Image reference = Image::uninitialized(normals.width, normals.height, 3);
     // Only a swizzle needs a second buffer (the identity stores `encoded`).
     const bool shuffle = !sw.identity();
-    Image shuffled = shuffle ? Image::uninitialized(normals.width, normals.height, out_channels)
-                             : Image();
+    Image shuffled =
+        shuffle ? Image::uninitialized(normals.width, normals.height, out_channels) : Image();
     // Rows in parallel, per-row counts summed after (integers: the same for
     // any thread count); every texel in double precision as before.
     std::vector<ConvertReport> rows(static_cast<std::size_t>(normals.height));
     const ImageView refv = reference.view(), sv = shuffled.view();
-    detail::parallel_rows(normals.height, normals.width, resolve_threads(o.exec.threads), [&](int y0, int y1) {
-    Image encoded_row = Image::uninitialized(normals.width, 1, available);
-    for (int y = y0; y < y1; ++y) {
-        const float* src = normals.row(y);
-        float* e = encoded_row.data();
-        float* ref = refv.row(y);
-        float* out = shuffle ? sv.row(y) : nullptr;
-        ConvertReport& r = rows[static_cast<std::size_t>(y)];
-        for (int x = 0; x < normals.width; ++x, ++r.texels) {
-            const float* in = src + static_cast<std::ptrdiff_t>(x) * normals.channels;
-            double n[3] = {static_cast<double>(in[0]), static_cast<double>(in[1]),
-                           static_cast<double>(in[2])};
-            const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-            if (!std::isfinite(len)) {
-                ++r.nonfinite;
-                n[0] = n[1] = 0.0, n[2] = 1.0;
-            } else if (len < 1e-12) {
-                ++r.zero;
-                n[0] = n[1] = 0.0, n[2] = 1.0;
-            } else {
-                if (std::abs(len - 1.0) > 1e-3) ++r.renormalized;
-                if (unit)
-                    for (double& c : n)
-                        c /= len;
-            }
-            for (int c = 0; c < 3; ++c)
-                ref[3 * x + c] = static_cast<float>(n[c]);
-            if (hemisphere && n[2] < 0.0) {  // the nearest representable vector: the horizon
-                ++r.below_horizon;
-                const double xy = std::hypot(n[0], n[1]);
-                if (xy > 0.0) {
-                    n[0] /= xy;
-                    n[1] /= xy;
-                    n[2] = 0.0;
-                } else {
-                    n[2] = -n[2];
+    detail::parallel_rows(
+        normals.height, normals.width, resolve_threads(o.exec.threads), [&](int y0, int y1) {
+            Image encoded_row = Image::uninitialized(normals.width, 1, available);
+            for (int y = y0; y < y1; ++y) {
+                const float* src = normals.row(y);
+                float* e = encoded_row.data();
+                float* ref = refv.row(y);
+                float* out = shuffle ? sv.row(y) : nullptr;
+                ConvertReport& r = rows[static_cast<std::size_t>(y)];
+                for (int x = 0; x < normals.width; ++x, ++r.texels) {
+                    const float* in = src + static_cast<std::ptrdiff_t>(x) * normals.channels;
+                    double n[3] = {static_cast<double>(in[0]), static_cast<double>(in[1]),
+                                   static_cast<double>(in[2])};
+                    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+                    if (!std::isfinite(len)) {
+                        ++r.nonfinite;
+                        n[0] = n[1] = 0.0, n[2] = 1.0;
+                    } else if (len < 1e-12) {
+                        ++r.zero;
+                        n[0] = n[1] = 0.0, n[2] = 1.0;
+                    } else {
+                        if (std::abs(len - 1.0) > 1e-3) ++r.renormalized;
+                        if (unit)
+                            for (double& c : n)
+                                c /= len;
+                    }
+                    for (int c = 0; c < 3; ++c)
+                        ref[3 * x + c] = static_cast<float>(n[c]);
+                    if (hemisphere &&
+                        n[2] < 0.0) {  // the nearest representable vector: the horizon
+                        ++r.below_horizon;
+                        const double xy = std::hypot(n[0], n[1]);
+                        if (xy > 0.0) {
+                            n[0] /= xy;
+                            n[1] /= xy;
+                            n[2] = 0.0;
+                        } else {
+                            n[2] = -n[2];
+                        }
+                    }
+                    n[1] *= flip;
+                    float* px = e + static_cast<std::ptrdiff_t>(x) * available;
+                    switch (o.to.encoding) {
+                    case NormalEncoding::rgb:
+                        px[0] = static_cast<float>(unsgn(n[0]));
+                        px[1] = static_cast<float>(unsgn(n[1]));
+                        px[2] = static_cast<float>(
+                            unorm && o.to.z_range == ZRange::positive ? n[2] : unsgn(n[2]));
+                        break;
+                    case NormalEncoding::rg:
+                        px[0] = static_cast<float>(unsgn(n[0]));
+                        px[1] = static_cast<float>(unsgn(n[1]));
+                        break;
+                    case NormalEncoding::octahedral: {
+                        double u = 0, v = 0;
+                        octahedral_encode(n, u, v);
+                        px[0] = static_cast<float>(unsgn(u));
+                        px[1] = static_cast<float>(unsgn(v));
+                        break;
+                    }
+                    }
+                    if (with_alpha) px[enc] = alpha.row(y)[x];
+                    if (shuffle)
+                        for (int k = 0; k < out_channels; ++k)
+                            out[static_cast<std::ptrdiff_t>(x) * out_channels + k] =
+                                fetch(px, sw, k);
                 }
+                const PixelBuffer q = quantize(encoded_row.view(), o.type, Execution{1});
+                std::memcpy(stored.row<std::uint8_t>(y), q.row<std::uint8_t>(0), q.row_bytes());
             }
-            n[1] *= flip;
-            float* px = e + static_cast<std::ptrdiff_t>(x) * available;
-            switch (o.to.encoding) {
-            case NormalEncoding::rgb:
-                px[0] = static_cast<float>(unsgn(n[0]));
-                px[1] = static_cast<float>(unsgn(n[1]));
-                px[2] = static_cast<float>(unorm && o.to.z_range == ZRange::positive ? n[2]
-                                                                                     : unsgn(n[2]));
-                break;
-            case NormalEncoding::rg:
-                px[0] = static_cast<float>(unsgn(n[0]));
-                px[1] = static_cast<float>(unsgn(n[1]));
-                break;
-            case NormalEncoding::octahedral: {
-                double u = 0, v = 0;
-                octahedral_encode(n, u, v);
-                px[0] = static_cast<float>(unsgn(u));
-                px[1] = static_cast<float>(unsgn(v));
-                break;
-            }
-            }
-            if (with_alpha) px[enc] = alpha.row(y)[x];
-            if (shuffle)
-                for (int k = 0; k < out_channels; ++k)
-                    out[static_cast<std::ptrdiff_t>(x) * out_channels + k] = fetch(px, sw, k);
-        }
-        const PixelBuffer q = quantize(encoded_row.view(), o.type, Execution{1});
-        std::memcpy(stored.row<std::uint8_t>(y), q.row<std::uint8_t>(0), q.row_bytes());
-    }
-    });
+        });
     ConvertReport r;
     for (const ConvertReport& row : rows) {
         r.texels += row.texels;
@@ -262,7 +267,8 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
     } else {
         // Row by row from the codes (code / max, as stored_samples gives
         // them): no float copy of the stored image, no decoded image.
-        const Image probe_in(1, 1, available);  // decode_layout's errors depend on the channels only
+        const Image probe_in(1, 1,
+                             available);  // decode_layout's errors depend on the channels only
         Image probe;
         if (Status s = decode_layout(probe_in.view(), o.type, back, probe, Execution{1}); !s)
             return s;

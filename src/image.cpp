@@ -107,20 +107,23 @@ BUMPKIT_INLINE void quantize_row(const float* __restrict src, T* __restrict dst,
 PixelBuffer quantize(ConstImageView in, PixelType type, const Execution& exec) {
     PixelBuffer out(type, in.width, in.height, in.channels);
     const int n = in.width * in.channels;
-    detail::parallel_rows_simd(in.height, in.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
-        for (int y = y0; y < y1; ++y) {
-            const float* src = in.row(y);
-            switch (type) {
-            case PixelType::u8: quantize_row(src, out.row<std::uint8_t>(y), n, 255.0f); break;
-            case PixelType::u16: quantize_row(src, out.row<std::uint16_t>(y), n, 65535.0f); break;
-            default: {
-                float* __restrict dst = out.row<float>(y);
-                for (int i = 0; i < n; ++i)
-                    dst[i] = std::isfinite(src[i]) ? src[i] : 0.0f;
+    detail::parallel_rows_simd(
+        in.height, in.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+            for (int y = y0; y < y1; ++y) {
+                const float* src = in.row(y);
+                switch (type) {
+                case PixelType::u8: quantize_row(src, out.row<std::uint8_t>(y), n, 255.0f); break;
+                case PixelType::u16:
+                    quantize_row(src, out.row<std::uint16_t>(y), n, 65535.0f);
+                    break;
+                default: {
+                    float* __restrict dst = out.row<float>(y);
+                    for (int i = 0; i < n; ++i)
+                        dst[i] = std::isfinite(src[i]) ? src[i] : 0.0f;
+                }
+                }
             }
-            }
-        }
-    });
+        });
     return out;
 }
 

@@ -101,17 +101,18 @@ PixelBuffer encode_normals(ConstImageView in, PixelType type, YConvention y,
                            const Execution& exec) {
     PixelBuffer out(type, in.width, in.height, 3);
     const float sy = y == YConvention::down ? -1.0f : 1.0f;
-    detail::parallel_rows_simd(in.height, in.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
-        for (int r = y0; r < y1; ++r) {
-            const float* p = in.row(r);
-            if (type == PixelType::u8)
-                encode_row(p, in.channels, in.width, sy, out.row<std::uint8_t>(r));
-            else if (type == PixelType::u16)
-                encode_row(p, in.channels, in.width, sy, out.row<std::uint16_t>(r));
-            else
-                encode_row(p, in.channels, in.width, sy, out.row<float>(r));
-        }
-    });
+    detail::parallel_rows_simd(
+        in.height, in.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+            for (int r = y0; r < y1; ++r) {
+                const float* p = in.row(r);
+                if (type == PixelType::u8)
+                    encode_row(p, in.channels, in.width, sy, out.row<std::uint8_t>(r));
+                else if (type == PixelType::u16)
+                    encode_row(p, in.channels, in.width, sy, out.row<std::uint16_t>(r));
+                else
+                    encode_row(p, in.channels, in.width, sy, out.row<float>(r));
+            }
+        });
     return out;
 }
 

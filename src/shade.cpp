@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "parallel.hpp"
+#include "shade_internal.hpp"
 #include "simd.hpp"
 #include "turn.hpp"
-#include "shade_internal.hpp"
 
 namespace bumpkit {
 namespace {

@@ -55,11 +55,11 @@ GeometryBuffer build_geometry(const ShadeSetup& s, int threads);
 struct MapData {
     int width = 0, height = 0;
     // Default-initialized storage (first touched by the parallel preparation).
-    std::vector<float, ImageAllocator<float>> nx, ny, nz;  ///< tbn: unit normals
-    std::vector<float, ImageAllocator<float>> a, b;        ///< polar: angles in radians
+    std::vector<float, ImageAllocator<float>> nx, ny, nz;    ///< tbn: unit normals
+    std::vector<float, ImageAllocator<float>> a, b;          ///< polar: angles in radians
     std::vector<Turn, ImageAllocator<Turn>> turn_a, turn_b;  ///< polar-lut: angles as Turns
-    std::vector<float> albedo_r, albedo_g, albedo_b;  ///< empty: albedo 1
-    std::vector<float> gloss;                         ///< empty: gloss 1
+    std::vector<float> albedo_r, albedo_g, albedo_b;         ///< empty: albedo 1
+    std::vector<float> gloss;                                ///< empty: gloss 1
 };
 
 /// Runs the fast method the plan names into `out` (linear RGB[A]).

@@ -15,11 +15,11 @@ namespace bumpkit::detail {
 BUMPKIT_INLINE Turn turn_from_radians_inline(double radians) noexcept {
     constexpr double kTwoPi = 6.283185307179586476925286766559;
     double t = radians / kTwoPi;
-    t -= std::floor(t);                                  // [0, 1)
+    t -= std::floor(t);                                      // [0, 1)
     const double scaled = std::nearbyint(t * 4294967296.0);  // [0, 2^32]
     const double m = scaled >= 4294967296.0 ? 0.0 : scaled;
-    return static_cast<Turn>(static_cast<std::uint32_t>(static_cast<std::int32_t>(m - 2147483648.0)) ^
-                             0x80000000u);
+    return static_cast<Turn>(
+        static_cast<std::uint32_t>(static_cast<std::int32_t>(m - 2147483648.0)) ^ 0x80000000u);
 }
 
 }  // namespace bumpkit::detail

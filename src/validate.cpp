@@ -1,9 +1,9 @@
 #include "bumpkit/validate.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <atomic>
 #include <cfloat>
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -77,8 +77,8 @@ BUMPKIT_INLINE void slopes(const float* __restrict n, int w, double* __restrict 
                            double* __restrict Q) {
     for (int x = 0; x < w; ++x) {
         const double nx = n[3 * x], ny = n[3 * x + 1], nz = n[3 * x + 2];
-        const bool ok = nz > 1e-3 && nx <= DBL_MAX && nx >= -DBL_MAX && ny <= DBL_MAX &&
-                        ny >= -DBL_MAX;
+        const bool ok =
+            nz > 1e-3 && nx <= DBL_MAX && nx >= -DBL_MAX && ny <= DBL_MAX && ny >= -DBL_MAX;
         P[x] = ok ? -nx / nz : std::numeric_limits<double>::quiet_NaN();
         Q[x] = ok ? -ny / nz : std::numeric_limits<double>::quiet_NaN();
     }
@@ -159,9 +159,9 @@ Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType typ
     // Rows decoded as they are read (decode_normals of one row): no decoded
     // copy of the whole map.
     Image probe;  // the errors decode_normals gives depend on the channels only
-    if (Status s = decode_normals(ConstImageView(samples.data, samples.width, 1, samples.channels,
-                                                 samples.row_stride),
-                                  type, decode, probe, Execution{1});
+    if (Status s = decode_normals(
+            ConstImageView(samples.data, samples.width, 1, samples.channels, samples.row_stride),
+            type, decode, probe, Execution{1});
         !s)
         return s;
     auto decode_row = [&](int y, Image& out) {
@@ -198,7 +198,8 @@ Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType typ
                 const bool rest = finite && !zero;
                 const bool neg = rest && c < 0;
                 const bool non_unit = rest && check_unit && std::abs(len - 1.0) > tol;
-                const int bits = (finite ? 0 : 2) | (zero ? 1 : 0) | (neg ? 4 : 0) | (non_unit ? 8 : 0);
+                const int bits =
+                    (finite ? 0 : 2) | (zero ? 1 : 0) | (neg ? 4 : 0) | (non_unit ? 8 : 0);
                 f[x] = static_cast<float>(bits);
                 len_out[x] = finite ? static_cast<float>(len) : -1.0f;
             }

@@ -26,8 +26,7 @@ struct NormalDecodeOptions {
 /// (non-unit, zero and non-finite texels are kept as they are). Channels
 /// beyond the third (alpha) are ignored.
 Status decode_normals(ConstImageView stored, PixelType stored_type,
-                      const NormalDecodeOptions& options, Image& out,
-                      const Execution& exec = {});
+                      const NormalDecodeOptions& options, Image& out, const Execution& exec = {});
 
 /// Encodes signed normals (3 channels, Y-up frame) for storage in the
 /// convention `y`: unorm codes round((n * 0.5 + 0.5) * max) for u8/u16,

@@ -35,9 +35,8 @@ const Image& stored(double strength) {
     static std::vector<std::pair<double, Image>> cache;
     for (auto& [k, img] : cache)
         if (k == strength) return img;
-    cache.emplace_back(strength,
-                       stored_samples(encode_normals(float_normals(strength).view(),
-                                                     PixelType::u16, YConvention::up)));
+    cache.emplace_back(strength, stored_samples(encode_normals(float_normals(strength).view(),
+                                                               PixelType::u16, YConvention::up)));
     return cache.back().second;
 }
 
@@ -50,6 +49,14 @@ Execution exec_of(const benchmark::State& state) {
 void rate(benchmark::State& state) {
     state.counters["Mpix/s"] = benchmark::Counter(static_cast<double>(kSize) * kSize * 1e-6,
                                                   benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// Times step() (false = failed) per iteration and sets the rate.
+template <class Step>
+void loop(benchmark::State& state, const Step& step) {
+    for (auto _ : state)
+        if (!step()) state.SkipWithError("failed");
+    rate(state);
 }
 
 // Every normal-map subcommand's first step: stored samples to signed normals.
@@ -161,60 +168,40 @@ void BM_PipeBlend(benchmark::State& state) {
     BlendOptions o;
     o.exec = exec_of(state);
     Image out;
-    for (auto _ : state) {
-        if (!blend_normals(float_normals(1.0 / 32).view(), float_normals(1.0 / 8).view(), o, out))
-            state.SkipWithError("failed");
-        benchmark::DoNotOptimize(out.data());
-    }
-    rate(state);
+    loop(state, [&] {
+        return bool(
+            blend_normals(float_normals(1.0 / 32).view(), float_normals(1.0 / 8).view(), o, out));
+    });
 }
 
 void BM_PipeMip(benchmark::State& state) {
     MipOptions o;
     o.exec = exec_of(state);
     MipChain chain;
-    for (auto _ : state) {
-        if (!mip_chain(float_normals(1.0 / 32).view(), o, chain)) state.SkipWithError("failed");
-        benchmark::DoNotOptimize(&chain);
-    }
-    rate(state);
+    loop(state, [&] { return bool(mip_chain(float_normals(1.0 / 32).view(), o, chain)); });
 }
 
 void BM_PipePolar(benchmark::State& state) {
     PolarOptions o;
     o.exec = exec_of(state);
     PolarMap pm;
-    for (auto _ : state) {
-        if (!normals_to_polar(float_normals(1.0 / 32).view(), o, pm, nullptr))
-            state.SkipWithError("failed");
-        benchmark::DoNotOptimize(&pm);
-    }
-    rate(state);
+    loop(state,
+         [&] { return bool(normals_to_polar(float_normals(1.0 / 32).view(), o, pm, nullptr)); });
 }
 
 void BM_PipePolarInverse(benchmark::State& state) {
-    PolarOptions o;
     PolarMap pm;
-    if (!normals_to_polar(float_normals(1.0 / 32).view(), o, pm, nullptr)) {
+    if (!normals_to_polar(float_normals(1.0 / 32).view(), {}, pm, nullptr)) {
         state.SkipWithError("failed");
         return;
     }
     Image out;
-    for (auto _ : state) {
-        if (!polar_to_normals(pm, exec_of(state), out)) state.SkipWithError("failed");
-        benchmark::DoNotOptimize(out.data());
-    }
-    rate(state);
+    loop(state, [&] { return bool(polar_to_normals(pm, exec_of(state), out)); });
 }
 
 void BM_PipeToHeight(benchmark::State& state) {
     Image out;
-    for (auto _ : state) {
-        if (!normals_to_height(float_normals(1.0 / 32).view(), {}, out))
-            state.SkipWithError("failed");
-        benchmark::DoNotOptimize(out.data());
-    }
-    rate(state);
+    loop(state, [&] { return bool(normals_to_height(float_normals(1.0 / 32).view(), {}, out)); });
 }
 
 constexpr int kTbn = static_cast<int>(ShadeMethod::tbn);

@@ -23,7 +23,9 @@ constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 std::vector<Execution> settings() {
-    return {{1, SimdMode::automatic}, {2, SimdMode::automatic}, {3, SimdMode::automatic},
+    return {{1, SimdMode::automatic},
+            {2, SimdMode::automatic},
+            {3, SimdMode::automatic},
             {3, SimdMode::off}};
 }
 
@@ -107,8 +109,8 @@ TEST(PipelineFast, QuantizeKeepsItsRuleForEverySetting) {
                     // The documented rule: non-finite 0, else round(clamp(v, 0, 1) * max).
                     const float c = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
                     const auto want = static_cast<unsigned>(c * max + 0.5f);
-                    const unsigned got = t == PixelType::u8 ? q.row<std::uint8_t>(y)[i]
-                                                            : q.row<std::uint16_t>(y)[i];
+                    const unsigned got =
+                        t == PixelType::u8 ? q.row<std::uint8_t>(y)[i] : q.row<std::uint16_t>(y)[i];
                     ASSERT_EQ(got, want) << "sample " << v << " threads " << e.threads;
                 }
         }
@@ -292,7 +294,8 @@ PlainReport plain_validate(const Image& n, double tol) {
             if (p[2] < 0) ++r.negative_z;
             if (std::abs(len - 1.0) > tol) ++r.non_unit;
         }
-    std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2),
+    std::nth_element(lengths.begin(),
+                     lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2),
                      lengths.end());
     r.median = lengths[lengths.size() / 2];
     for (bool up : {true, false}) {
@@ -349,7 +352,8 @@ TEST(PipelineFast, ValidateIsThePlainFloat64ReportForEverySetting) {
 
 TEST(PipelineFast, ConvertIsTheSameForEverySetting) {
     const Image n = noisy_normals(71, 53, 3, 11);
-    for (NormalEncoding enc : {NormalEncoding::rgb, NormalEncoding::rg, NormalEncoding::octahedral}) {
+    for (NormalEncoding enc :
+         {NormalEncoding::rgb, NormalEncoding::rg, NormalEncoding::octahedral}) {
         ConvertOptions o;
         o.to.encoding = enc;
         o.type = PixelType::u16;
@@ -378,7 +382,8 @@ TEST(PipelineFast, ConvertIsTheSameForEverySetting) {
                         u[1] = ok ? static_cast<float>(b / len) : 0.0f;
                         u[2] = ok ? static_cast<float>(c / len) : 1.0f;
                     }
-                ASSERT_TRUE(decode_layout(stored_samples(px.value()).view(), o.type, o.to, decoded));
+                ASSERT_TRUE(
+                    decode_layout(stored_samples(px.value()).view(), o.type, o.to, decoded));
                 const AngularError want = angular_error_reference(unit.view(), decoded.view());
                 EXPECT_EQ(r.error.texels, want.texels);
                 EXPECT_NEAR(r.error.mean_deg, want.mean_deg, 1e-12 * want.mean_deg);
