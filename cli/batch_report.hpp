@@ -51,10 +51,13 @@ struct NinjaEdge {
 };
 
 /// A Ninja file with one edge per output: the files each edge reads are its
-/// inputs, `binary` an implicit input of every edge, and `restat = 1`, so an
+/// inputs, `binary` and `module` (the OpenImageIO module file, when not
+/// empty: a rebuilt module can change the outputs) implicit inputs of every
+/// edge, and `restat = 1`, so an
 /// edge whose command finds its output up to date (--if-changed) leaves it
 /// untouched and nothing downstream runs. Paths Ninja cannot express (a
 /// newline, a carriage return or '|') are a usage error naming the path.
-Result<std::string> ninja_file(const std::vector<NinjaEdge>& edges, const std::string& binary);
+Result<std::string> ninja_file(const std::vector<NinjaEdge>& edges, const std::string& binary,
+                               const std::string& module = {});
 
 }  // namespace bumpkit::cli

@@ -134,7 +134,7 @@ Status write_ninja(const BatchArgs& a, const std::vector<Entry>& entries,
         }
         edges.push_back(std::move(edge));
     }
-    auto text = ninja_file(edges, exe);
+    auto text = ninja_file(edges, exe, codec_module_file());
     if (!text) return text.status();
     return write_file(a.ninja, text.value());
 }

@@ -28,8 +28,9 @@ std::string own_folder() {
     if (::dladdr(reinterpret_cast<void*>(&own_folder), &info) == 0 || info.dli_fname == nullptr)
         return {};
     std::string file = info.dli_fname;
-    // The main program's name may come back bare: ask the kernel.
-    if (file.find('/') == std::string::npos) {
+    // The main program's name comes back as it was started (bare, or
+    // relative): ask the kernel for its absolute path.
+    if (file.empty() || file.front() != '/') {
         char buf[4096];
         const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
         if (n <= 0) return {};

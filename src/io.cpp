@@ -611,6 +611,10 @@ std::string codec_module_identity() {
     return detail::oiio_module_identity();
 }
 
+std::string codec_module_file() {
+    return detail::oiio_module_path();
+}
+
 bool same_file(const std::string& a, const std::string& b) {
     std::error_code ec;
     if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);

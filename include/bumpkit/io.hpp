@@ -182,6 +182,10 @@ std::size_t remove_stale_temp_files(const std::string& folder,
 /// module is found.
 std::string codec_module_identity();
 
+/// The OpenImageIO module file a read or write would load (absolute when
+/// found beside the library or installed), "" when none is found.
+std::string codec_module_file();
+
 /// True when both paths name the same existing file, or the same path.
 bool same_file(const std::string& a, const std::string& b);
 

@@ -210,6 +210,13 @@ TEST(BatchNinja, EdgesListEveryInputAndTheBinaryAndRefuseInexpressiblePaths) {
         text.value().find("build o/a$ b.png | o/a$ b.json: bumpkit in/a.png alb$$.png | /bin/bk"),
         std::string::npos)
         << text.value();
+    // The OpenImageIO module is an implicit input too (a rebuilt one can
+    // change the outputs).
+    auto with_module = ninja_file({{"o.png", {"in.png"}, "x", {}}}, "/bin/bk", "/lib/bk_oiio.so");
+    ASSERT_TRUE(with_module.ok());
+    EXPECT_NE(with_module.value().find("build o.png: bumpkit in.png | /bin/bk /lib/bk_oiio.so\n"),
+              std::string::npos)
+        << with_module.value();
     for (const char* bad : {"o/a\nb.png", "o/a|b.png", "o/a\rb.png"}) {
         auto r = ninja_file({{bad, {"in.png"}, "x", {}}}, "/bin/bk");
         EXPECT_FALSE(r.ok()) << bad;
