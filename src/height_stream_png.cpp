@@ -114,7 +114,11 @@ public:
     int height() const override { return header().height; }
     int channels() const override { return header().channels; }
     Status read_rows(int count, float* dst) override {
-        return tag(decoder_->read_rows(count, dst));
+        Status s = decoder_->read_rows(count, dst);
+        // Worded as a whole-image read words it (io.cpp's read_current).
+        if (!s && s.code() == ErrorCode::input && s.cause().rfind("out of memory", 0) != 0)
+            s = Status::error(ErrorCode::input, "", "", "corrupt or truncated image: " + s.cause());
+        return tag(std::move(s));
     }
     Status restart() override { return open(); }  // a second pass over the same bytes
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <ctime>
+#include <new>
 
 namespace bumpkit::detail {
 namespace {
@@ -30,6 +31,8 @@ public:
         }
         read_ = true;
         if (Status s = decoder_->read_all(data, Execution{}); !s) {
+            // The reader's caller words out of memory as such (io.cpp).
+            if (s.cause().rfind("out of memory", 0) == 0) throw std::bad_alloc();
             error = s.cause();
             return false;
         }

@@ -276,12 +276,15 @@ TEST(CliHostile, DecompressionBombIsRefusedFromTheHeader) {
         const bool limit = !under_address_sanitizer();
         ScopedLimit as(RLIMIT_AS, limit ? kAddressSpaceLimit : RLIM_INFINITY);
         r = run_all({
-            {"from-height", bomb, "-o", dir + "/a.png", "--max-memory", "512"},
+            {"from-height", bomb, "-o", dir + "/a.png", "--max-memory", "512", "--stream", "off"},
             {"from-height", bomb, "-o", dir + "/b.png", "--max-memory", "100000"},
             {"from-height", real, "-o", dir + "/c.png", "--max-memory", "1"},
             {"from-height", real, "-o", dir + "/d.png", "--max-pixels", "1000"},
             {"batch", real, "--out", dir + "/{stem}_e.png", "--max-memory", "1", "--",
              "from-height"},
+            // Streamed, from-height needs only a few rows of it: the run goes
+            // ahead within 512 MiB and finds the data missing.
+            {"from-height", bomb, "-o", dir + "/f.png", "--max-memory", "512"},
         });
     }
     // 32768 x 32767 x 40 B = 40 GiB, over a 512 MiB limit (the default, half
@@ -294,6 +297,7 @@ TEST(CliHostile, DecompressionBombIsRefusedFromTheHeader) {
     EXPECT_EQ(contract_problems(r[3], {{3}, {real, "--max-pixels 1000"}, {}}), "");
     EXPECT_EQ(r[4].exit_code, 3) << r[4].err;
     EXPECT_TRUE(contains(r[4].err, "--max-memory")) << r[4].err;
+    EXPECT_EQ(contract_problems(r[5], {{3}, {bomb}, {"corrupt or truncated"}}), "");
     EXPECT_TRUE(fs::is_empty(dir)) << "a refused run wrote something";
 }
 
@@ -340,8 +344,12 @@ TEST(CliHostile, KilledWhileWritingLeavesThePreviousOutputIntact) {
     int status = 0;
     while (std::chrono::steady_clock::now() < deadline) {
         if (!temp_files(dir).empty()) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(20));  // mid-write
-            caught = ::waitpid(pid, &status, WNOHANG) == 0;
+            // Stopped at once (the write of 192 MiB takes a while, but the
+            // rename must not slip in before the kill), then killed mid-write
+            // if the temporary file is still there.
+            ::kill(pid, SIGSTOP);
+            caught = ::waitpid(pid, &status, WUNTRACED) == pid && WIFSTOPPED(status) &&
+                     !temp_files(dir).empty();
             ::kill(pid, SIGKILL);
             break;
         }

@@ -259,7 +259,9 @@ TEST(CliProcess, OutOfMemoryIsOneLineNamingTheFile) {
     for (const Args& a : runs)
         started.push_back(std::async(std::launch::async, [a] {
             RunIo io;
-            io.address_space = 700ull << 20;
+            // Start-up takes under 40 MB of address space (OpenImageIO is
+            // not loaded for PNG); these images need far more than 300 MB.
+            io.address_space = 300ull << 20;
             return run_bumpkit_io(a, io);
         }));
     std::vector<RunResult> r;
@@ -280,16 +282,18 @@ TEST(CliProcess, OutOfMemoryIsOneLineNamingTheFile) {
 }
 
 // Item 10: a tight address-space limit. The libraries' own start-up (before
-// main) needs about 440 MB here and a 64x64 run about 520 MB; in between, a
-// run ends with the out-of-memory line (exit 3), never a signal. Before:
-// at 440 MB the stderr filter's thread (8 MiB stack) could not start and
-// std::system_error ended the run in SIGABRT with no message at all.
+// main) needs about 23 MB here (it was 440 MB while OpenImageIO was linked)
+// and a 64x64 run hardly more; around there, a run ends with the
+// out-of-memory line (exit 3), never a signal. Before: at 440 MB the stderr
+// filter's thread (8 MiB stack) could not start and std::system_error ended
+// the run in SIGABRT with no message at all.
 TEST(CliProcess, TightAddressSpaceLimitNeverAborts) {
     if (under_address_sanitizer()) GTEST_SKIP() << "address-space limits mean nothing under ASan";
     const std::string dir = temp_dir("process_tight");
     const std::string h = dir + "/h.png";
     ASSERT_EQ(run_bumpkit({"synth", "--size", "64", "-o", h, "-q"}).exit_code, 0);
-    for (const rlim_t mb : {rlim_t{440}, rlim_t{460}, rlim_t{480}, rlim_t{500}, rlim_t{1024}}) {
+    for (const rlim_t mb :
+         {rlim_t{16}, rlim_t{20}, rlim_t{24}, rlim_t{28}, rlim_t{32}, rlim_t{40}, rlim_t{1024}}) {
         RunIo io;
         io.address_space = mb << 20;
         const RunResult r =
@@ -297,7 +301,7 @@ TEST(CliProcess, TightAddressSpaceLimitNeverAborts) {
         // A failure of the dynamic loader or of a library's static
         // initializers happens before bumpkit runs: not bumpkit's to report.
         if (r.exit_code == 127 || contains(r.err, "terminate called")) {
-            EXPECT_LT(mb, 480u) << "start-up alone failed at " << mb << " MB:\n" << r.err;
+            EXPECT_LT(mb, 32u) << "start-up alone failed at " << mb << " MB:\n" << r.err;
             continue;
         }
         if (mb == 1024) {

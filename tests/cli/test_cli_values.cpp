@@ -252,7 +252,10 @@ TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
     auto command = [&](const std::string& sub, const std::string& s) -> Args {
         const std::string h = dir + "/h" + s + ".png", n = dir + "/n" + s + ".png";
         const std::string o = dir + "/o_" + sub + s;
-        if (sub == "from-height") return {"from-height", h, "-o", o + ".png", "-q"};
+        // (Whole image: under a limit only its stream fits, from-height
+        // streams instead; CliFromHeight.Stream* hold that path.)
+        if (sub == "from-height")
+            return {"from-height", h, "--stream", "off", "-o", o + ".png", "-q"};
         if (sub == "polar") return {"polar", n, "-o", o + ".png", "-q"};
         if (sub == "shade") return {"shade", n, "-o", o + ".png", "-q"};
         if (sub == "convert") return {"convert", n, "-o", o + ".png", "-q"};
