@@ -854,7 +854,21 @@ struct Band {
     std::size_t filtered_size = 0;
 };
 
-Status compress_band(Band& band, std::size_t row_bytes, int bpp, int level) {
+// 16-bit samples arrive in host order; PNG stores them big-endian. Swapped
+// here, on the band's own thread (the prior row is the band's own copy).
+void to_big_endian_16(std::vector<unsigned char>& raw) noexcept {
+    unsigned char* p = raw.data();
+    const std::size_t n = raw.size() / 2;
+    for (std::size_t k = 0; k < n; ++k) {
+        std::uint16_t v;
+        std::memcpy(&v, p + 2 * k, 2);
+        v = static_cast<std::uint16_t>((v >> 8) | (v << 8));
+        std::memcpy(p + 2 * k, &v, 2);
+    }
+}
+
+Status compress_band(Band& band, std::size_t row_bytes, int bpp, int level, bool swap16) {
+    if (swap16) to_big_endian_16(band.raw);
     const std::size_t stride = row_bytes + 1;
     const std::size_t n = stride * static_cast<std::size_t>(band.rows);
     const auto filtered_buf = std::make_unique_for_overwrite<unsigned char[]>(n);
@@ -1003,16 +1017,17 @@ struct PngEncoder::State {
         // The next band's prior row is this band's last row.
         last_row.assign(band->raw.end() - static_cast<std::ptrdiff_t>(rb), band->raw.end());
         if (threads <= 1) {
-            if (Status st = compress_band(*band, rb, bpp, level); !st) return st;
+            if (Status st = compress_band(*band, rb, bpp, level, depth == 16); !st) return st;
             return emit(*band);
         }
         Band* b = band.get();
         const int bp = bpp, lv = level;
+        const bool swap16 = depth == 16;
         std::future<Status> f;
         try {
-            f = std::async(std::launch::async, [b, rb, bp, lv] {
+            f = std::async(std::launch::async, [b, rb, bp, lv, swap16] {
                 try {
-                    return compress_band(*b, rb, bp, lv);
+                    return compress_band(*b, rb, bp, lv, swap16);
                 } catch (const std::bad_alloc&) {
                     return input_error("out of memory encoding the PNG");
                 }
@@ -1020,7 +1035,7 @@ struct PngEncoder::State {
         } catch (const std::system_error&) {
             // No thread: do it here.
             if (Status st = drain(0); !st) return st;
-            if (Status st = compress_band(*band, rb, bpp, level); !st) return st;
+            if (Status st = compress_band(*band, rb, bpp, level, depth == 16); !st) return st;
             return emit(*band);
         }
         in_flight.push_back(std::move(f));
@@ -1126,7 +1141,6 @@ Status PngEncoder::write_rows(int count, const void* rows) {
     if (count < 0 || count > s.height - s.rows_in) return internal_error("too many PNG rows");
     try {
         const auto* src = static_cast<const unsigned char*>(rows);
-        const std::size_t samples = s.row_bytes / static_cast<std::size_t>(s.depth / 8);
         for (int i = 0; i < count; ++i) {
             if (s.current.rows == 0) {
                 const std::size_t rows_here =
@@ -1137,17 +1151,7 @@ Status PngEncoder::write_rows(int count, const void* rows) {
             const std::size_t at = s.current.raw.size();
             s.current.raw.resize(at + s.row_bytes);
             unsigned char* d = s.current.raw.data() + at;
-            if (s.depth == 8) {
-                std::memcpy(d, src, s.row_bytes);
-            } else {
-                const auto* p = reinterpret_cast<const unsigned char*>(src);
-                for (std::size_t k = 0; k < samples; ++k) {
-                    std::uint16_t v;
-                    std::memcpy(&v, p + 2 * k, 2);
-                    d[2 * k] = static_cast<unsigned char>(v >> 8);
-                    d[2 * k + 1] = static_cast<unsigned char>(v);
-                }
-            }
+            std::memcpy(d, src, s.row_bytes);  // host order: the band's thread swaps
             src += s.row_bytes;
             ++s.current.rows;
             ++s.rows_in;
