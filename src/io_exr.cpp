@@ -30,16 +30,40 @@ namespace {
 using codec::Header;
 using codec::Sample;
 
-// OpenEXR's worker threads, started on the first image big enough to gain
-// from them (a small file decodes faster than threads start).
-void use_threads_for(std::uint64_t pixels) {
-    static std::once_flag once;
-    if (pixels < (std::uint64_t{1} << 16)) return;
-    std::call_once(once, [] {
-        const unsigned n = std::thread::hardware_concurrency();
-        Imf::setGlobalThreadCount(static_cast<int>(std::max(1u, n)));
-    });
-}
+// OpenEXR's worker threads, for an image big enough to gain from them (a
+// small file decodes faster than threads start), held for the duration of
+// one read or write: the last user stops them again, so no worker outlives
+// the I/O that needed it (threads left running at exit are what
+// LeakSanitizer's exit-time scan trips over, and a library should not leave
+// them behind). Counted, since batch jobs read and write at the same time.
+class ExrThreads {
+public:
+    explicit ExrThreads(std::uint64_t pixels) : used_(pixels >= (std::uint64_t{1} << 16)) {
+        if (!used_) return;
+        const std::lock_guard lock(mutex());
+        if (users()++ == 0)
+            Imf::setGlobalThreadCount(
+                static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    }
+    ~ExrThreads() {
+        if (!used_) return;
+        const std::lock_guard lock(mutex());
+        if (--users() == 0) Imf::setGlobalThreadCount(0);
+    }
+    ExrThreads(const ExrThreads&) = delete;
+    ExrThreads& operator=(const ExrThreads&) = delete;
+
+private:
+    static std::mutex& mutex() {
+        static std::mutex m;
+        return m;
+    }
+    static int& users() {
+        static int n = 0;
+        return n;
+    }
+    bool used_;
+};
 
 // The input bytes, for OpenEXR's reader.
 class MemoryIStream final : public Imf::IStream {
@@ -263,7 +287,7 @@ public:
                               ys = xs * static_cast<std::size_t>(header_.width);
             const auto pixels =
                 static_cast<std::size_t>(header_.width) * static_cast<std::size_t>(header_.height);
-            use_threads_for(pixels);
+            const ExrThreads threads(pixels);
             Imf::FrameBuffer fb;
             // Unsigned channels are read as they are and scaled to 0..1 below
             // (as OIIO converts them); the others straight into the floats.
@@ -393,7 +417,7 @@ bool encode_exr(const codec::EncodeRequest& r, std::vector<unsigned char>& out,
             headers.push_back(std::move(h));
             buffers.push_back(std::move(fb));
         }
-        use_threads_for(pixels);
+        const ExrThreads threads(pixels);
         MemoryOStream stream(r.name, out);
         if (headers.size() == 1) {
             Imf::OutputFile file(stream, headers[0]);

@@ -271,6 +271,11 @@ public:
 extern "C" __attribute__((visibility("default"))) bumpkit::codec::CodecModule* bumpkit_oiio_module(
     int interface_version) {
     if (interface_version != bumpkit::codec::kInterfaceVersion) return nullptr;
+    // No pool of OIIO worker threads: bumpkit runs its own threads around
+    // each decode, and a pool would outlive every call (to the exit, where
+    // LeakSanitizer's scan trips over it).
+    static const bool single = OIIO::attribute("threads", 1);
+    (void)single;
     static bumpkit::codec::OiioModule module;
     return &module;
 }

@@ -445,7 +445,7 @@ TEST(CliValues, MistakesNameTheWordAndTheNearestFix) {
         {{"from-height", h, "then", "polr", "-o", dir + "/a.png"}, {"did you mean 'polar'"}},
     };
     for (const Case& c : cases) {
-        SCOPED_TRACE(c.args[0] + " " + c.args[2]);
+        SCOPED_TRACE(c.args[0] + " " + c.args[1]);
         const RunResult r = run_bumpkit(c.args);
         EXPECT_EQ(r.exit_code, 2) << r.err;
         for (const std::string& s : c.says)
