@@ -135,11 +135,14 @@ TEST(PipelineFast, DecodeNormalsIsThePerTexelFormula) {
                             const float nx = p[0] * 2.0f - 1.0f, ny = p[1] * 2.0f - 1.0f;
                             const float sy = y == YConvention::down ? -1.0f : 1.0f;
                             EXPECT_EQ(std::memcmp(&d[0], &nx, 4), 0);
-                            // Equal as numbers: the sign of a zero green is
-                            // the compiler's (sy * 0 against -0; GCC and clang
-                            // differ), and both are the same normal.
+                            // Equal as numbers, NaN as NaN: the sign of a zero
+                            // or NaN green is the compiler's (sy * v or -v;
+                            // GCC and clang differ), and it is no normal.
                             const float want_y = sy * ny;
-                            EXPECT_EQ(d[1], want_y);
+                            if (std::isnan(want_y))
+                                EXPECT_TRUE(std::isnan(d[1]));
+                            else
+                                EXPECT_EQ(d[1], want_y);
                             if (channels >= 3) {
                                 const float nz = p[2] * 2.0f - 1.0f;
                                 EXPECT_EQ(std::memcmp(&d[2], &nz, 4), 0);
