@@ -37,7 +37,12 @@ CXX=clang++-14 cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithD
   -DBUMPKIT_SANITIZE=ON -DBUMPKIT_FUZZ=ON -DBUMPKIT_BUILD_BENCH=OFF \
   -DBUMPKIT_FUZZ_SECONDS="${BUMPKIT_FUZZ_SECONDS:-10}"
 cmake --build build-sanitize
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1"
+# intercept_tls_get_addr=0: clang 14's runtime records the dynamic TLS of
+# dlopen'd libraries wrongly under glibc 2.36, and LeakSanitizer's exit scan
+# then crashes on a garbage range ("Tracer caught signal 11", "DTLS 13 at
+# 0x4aa2-0x800005ba4") in any run that loaded the OpenImageIO module (a PNG
+# with a colour profile, a TGA). Leaks in TLS are all it stops checking.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:intercept_tls_get_addr=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
 # Every test but these, which stage 1 ran and which add no sanitizer coverage
