@@ -53,7 +53,7 @@ log "inputs..."
 "$B" synth --pattern bumps --size 4096 --depth 16 -o h4k.png -q
 "$B" synth --pattern bumps --size 16 --depth 16 -o h16.png -q
 "$B" from-height h4k.png -o n4k.png -q
-"$B" from-height h4k.png --depth 16 -o n4k.exr -q
+"$B" from-height h4k.png --depth half -o n4k.exr -q
 "$B" synth --pattern noise --size 4096 --depth 16 --seed 7 -o d4k.png -q
 "$B" from-height d4k.png -o detail4k.png -q
 "$B" synth --pattern bumps --size 2048 --depth 16 -o h2k.png -q
