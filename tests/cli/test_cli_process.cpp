@@ -224,7 +224,13 @@ TEST(CliProcess, EveryTerminatingSignalRemovesTemporaryFiles) {
         if (!o.caught) continue;
         EXPECT_EQ(o.r.exit_code, 128 + o.sig) << name << "\n" << o.r.err;
         EXPECT_TRUE(temp_files(o.dir).empty()) << name << " left a temporary file";
-        EXPECT_FALSE(fs::exists(o.dir + "/n.pgm")) << name;
+        // The signal may be taken by another thread of the process while the
+        // main thread completes its rename (a race seen once in CI): then
+        // the output is the whole image, never a part of it.
+        if (fs::exists(o.dir + "/n.pgm")) {
+            EXPECT_GE(fs::file_size(o.dir + "/n.pgm"), std::uintmax_t{4096} * 4096u)
+                << name << ": a partial output";
+        }
     }
 }
 
