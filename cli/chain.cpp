@@ -100,11 +100,16 @@ WriteOptions stage_write_options(const Stage& stage, const StageData& d, PixelTy
     return w;
 }
 
-void add_stage_io(CLI::App* sub, Stage& stage, const std::string& output_help) {
-    sub->add_option("-o,--output", stage.output, output_help + " ('-' for standard output)");
-    sub->add_option("--format", stage.common.format,
-                    "Format of '-' output: png, exr, tif (default png)")
-        ->check(CLI::IsMember({"png", "exr", "tif"}));
+void add_stage_io(CLI::App* sub, Stage& stage, const std::string& output_help,
+                  StdoutOutput to_stdout) {
+    if (to_stdout == StdoutOutput::refused) {
+        sub->add_option("-o,--output", stage.output, output_help);
+    } else {
+        sub->add_option("-o,--output", stage.output, output_help + " ('-' for standard output)");
+        sub->add_option("--format", stage.common.format,
+                        "Format of '-' output: png, exr, tif (default png)")
+            ->check(CLI::IsMember({"png", "exr", "tif"}));
+    }
     sub->add_flag("--if-changed", stage.if_changed,
                   "Skip the run when every output already holds the key of these inputs, "
                   "options and build (content hashes; what batch and --emit-ninja edges use)");
@@ -127,10 +132,11 @@ Status check_chain(const std::vector<std::unique_ptr<Stage>>& stages) {
     std::vector<std::string> outputs;
     for (const auto& s : stages) {
         if (s->output.empty()) continue;
-        for (const std::string& in : inputs)
-            if (s->output != "-" && in != "-" && !in.empty() && same_file(in, s->output))
-                return Status::error(ErrorCode::output, s->name(), s->output,
-                                     "refusing to overwrite an input file");
+        for (const std::string& written : s->claimed_outputs())
+            for (const std::string& in : inputs)
+                if (written != "-" && in != "-" && !in.empty() && same_file(in, written))
+                    return Status::error(ErrorCode::output, s->name(), written,
+                                         "refusing to overwrite an input file");
         for (const std::string& o : outputs)
             if (o == s->output && o != "-")
                 return Status::error(ErrorCode::usage, s->name(), o,

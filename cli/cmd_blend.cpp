@@ -1,6 +1,9 @@
 // bumpkit blend BASE DETAIL -o OUT: a detail normal map blended onto a base
 // (reoriented normal mapping by default; formulas in bumpkit/blend.hpp). A
 // chainable stage: in a chain the previous stage's normals are the base.
+#include <tuple>
+
+#include "bumpkit/parse.hpp"
 #include "stage.hpp"
 
 namespace bumpkit::cli {
@@ -18,6 +21,7 @@ public:
     Image alpha;  // the base's, kept
     PixelBuffer stored;
     ConvertReport report_;
+    std::string detail_tile;  ///< "U,V" or empty (automatic)
     PixelType type = PixelType::u16;
 
     const char* name() const override { return "blend"; }
@@ -28,6 +32,7 @@ public:
     std::string settings() const override {
         return "mode=" + std::string(to_string(options.mode)) +
                " detail-strength=" + number(options.detail_strength) +
+               " detail-tile=" + (detail_tile.empty() ? "auto" : detail_tile) +
                " y=" + std::string(to_string(y)) +
                " detail-y=" + std::string(to_string(detail_y.value_or(y))) +
                " output-y=" + (out_y ? std::string(to_string(*out_y)) : "same") +
@@ -42,6 +47,8 @@ public:
         if (!det) return det.status();
         BlendOptions o = options;
         o.exec = common.exec;
+        if (!detail_tile.empty())
+            std::tie(o.detail_tile_u, o.detail_tile_v) = *parse_pair(detail_tile);
         Image blended;
         const Normals& base = d.get<Normals>();
         if (Status s = blend_normals(base.image.view(), det.value().view(), o, blended); !s)
@@ -83,7 +90,9 @@ void add_blend(Registry& r) {
     CLI::App* sub = r.app.add_subcommand(
         "blend", "Blend a detail normal map onto a base (reoriented normal mapping by default)");
     sub->add_option("base", stage->input, "Base normal map (or polar map; '-' for stdin)");
-    sub->add_option("detail", stage->detail, "Detail normal map, the same size")->required();
+    sub->add_option("detail", stage->detail,
+                    "Detail normal map, tiled over the base (see --detail-tile)")
+        ->required();
     add_stage_io(sub, *stage, "Blended normal map to write");
     add_enum(sub, "--mode", stage->options.mode,
              "rnm = reoriented normal mapping, udn, whiteout, linear (Barre-Brisebois & Hill "
@@ -91,6 +100,16 @@ void add_blend(Registry& r) {
     sub->add_option("--detail-strength", stage->options.detail_strength,
                     "Scale of the detail's slopes: 0 = base only, 1 = as it is (default 1)")
         ->check(Range(0.0, kMaxDetailStrength));
+    sub->add_option("--detail-tile", stage->detail_tile,
+                    "Repeat the detail U,V times across the base (nearest texel; default: 1,1 "
+                    "for equal sizes, base/detail when the sizes divide)")
+        ->check(parsed_as(
+            [](const std::string& s) {
+                const auto p = parse_pair(s);
+                return p && p->first > 0 && p->second > 0 && p->first <= kMaxDetailTile &&
+                       p->second <= kMaxDetailTile;
+            },
+            "U,V (each in (0, 65536])"));
     add_enum(sub, "--y", stage->y, "Green convention of the maps");
     add_optional_enum(sub, "--detail-y", stage->detail_y,
                       "Green convention of the detail when it differs from the base's");

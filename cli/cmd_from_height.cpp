@@ -59,6 +59,20 @@ public:
 
     std::string settings() const override { return describe(resolved()); }
 
+    // What the kernel runs with: --keep-alpha keeps the alpha when the input
+    // has one (an RGB input gets an RGB output, and the summary says so).
+    HeightToNormalOptions kernel_options(const ImageInfo& info) const {
+        HeightToNormalOptions o = resolved();
+        o.keep_alpha = o.keep_alpha && info.alpha_channel >= 0;
+        return o;
+    }
+    std::string alpha_note(const ImageInfo& info) const {
+        return options.keep_alpha && info.alpha_channel < 0
+                   ? "\nbumpkit: from-height: " + input +
+                         " has no alpha channel: --keep-alpha kept none"
+                   : std::string();
+    }
+
     Status load(StageData& d) override {
         if (Status s = open_stream(d); !s || streamed_) return s;
         return Stage::load(d);
@@ -122,7 +136,7 @@ public:
 
     Result<std::string> write_streamed(const StageData& d, PixelType type, const WriteOptions& w) {
         detail::StreamedInput& in = *streamed_;
-        const HeightToNormalOptions o = resolved();
+        const HeightToNormalOptions o = kernel_options(in.info);
         if (Status s = detail::write_png_streamed(*in.rows, o, type, output, w); !s) {
             // The kernel's errors name the input; the source's and the
             // writer's name their files already.
@@ -130,7 +144,8 @@ public:
                 return Status::error(s.code(), name(), d.origin, s.cause());
             return s;
         }
-        return summary(in.info.width, in.info.height, o.keep_alpha ? 4 : 3, type);
+        return summary(in.info.width, in.info.height, o.keep_alpha ? 4 : 3, type) +
+               alpha_note(in.info);
     }
 
     Status run(StageData& d) override {
@@ -152,7 +167,7 @@ public:
         // whose fused kernel makes the same checks).
         Image normals;
         if (downstream) {
-            HeightToNormalOptions up = resolved();
+            HeightToNormalOptions up = kernel_options(d.info);
             up.y = YConvention::up;
             if (Status s = height_to_normal(heights_.view(), up, normals); !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
@@ -170,11 +185,13 @@ public:
         w.format = common.format.empty() ? "png" : common.format;
         if (streamed_) return write_streamed(d, type.value(), w);
         PixelBuffer normals;
-        if (Status s = height_to_normal_encoded(heights_.view(), resolved(), type.value(), normals);
+        if (Status s = height_to_normal_encoded(heights_.view(), kernel_options(d.info),
+                                                type.value(), normals);
             !s)
             return Status::error(s.code(), name(), d.origin, s.cause());
         if (Status s = write_image(output, normals, w); !s) return s;
-        return summary(normals.width(), normals.height(), normals.channels(), w.type);
+        return summary(normals.width(), normals.height(), normals.channels(), w.type) +
+               alpha_note(d.info);
     }
 };
 
@@ -195,14 +212,16 @@ void add_from_height(Registry& r) {
                                          std::to_string(kDefaultStrength) + ")")
                          ->check(Range(0.0, kMaxStrength));
     sub->add_option("--texel-strength", stage->texel_strength,
-                    "Gain per texel, as other tools define strength (overrides --strength)")
+                    "Gain per texel, as other tools define strength (instead of --strength)")
         ->check(Range(0.0, kMaxStrength))
         ->excludes(strength);
     add_enum(sub, "--edge", o.edge, "Samples outside the image");
     add_enum(sub, "--y", o.y, "Green channel: up = OpenGL, down = DirectX");
     add_enum(sub, "--channel", o.channel, "Channel that holds the height");
     sub->add_flag("--invert", o.invert, "Treat values as depths (1 - h)");
-    sub->add_flag("--keep-alpha", o.keep_alpha, "Copy the input alpha to the output alpha");
+    sub->add_flag("--keep-alpha", o.keep_alpha,
+                  "Copy the input's alpha to the output's (an input without alpha: RGB out, "
+                  "and the summary says so)");
     add_optional_enum(sub, "--depth", stage->depth,
                       "Output samples; default: the input's depth where the format stores it");
     sub->add_option("--nan-as", stage->nan_as,

@@ -95,6 +95,21 @@ public:
         }
         return files;
     }
+    // The one file, or every level file a chain of up to 32 levels (65536^2:
+    // 17) may write, for the normal chain and the gloss chain.
+    std::vector<std::string> claimed_outputs() const override {
+        std::vector<std::string> names;
+        for (const std::string& path : {output, gloss}) {
+            if (path.empty()) continue;
+            if (subimages(path) || path == "-") {
+                names.push_back(path);
+                continue;
+            }
+            for (int k = 0; k < 32; ++k)
+                names.push_back(level_path(path, k));
+        }
+        return names;
+    }
     double shininess = kDefaultShininess;
     bool length_in_alpha = false;
     MipChain chain;
@@ -203,6 +218,20 @@ public:
         return s + "]}\n";
     }
 
+    // Where the normal chain went: the one file, or the per-level files by
+    // name (the gloss chain is reported on its own line).
+    std::string written_names(const std::vector<ImageFile>& all) const {
+        if (subimages(output) || chain.levels.size() < 2) return all.front().path;
+        const std::size_t last = chain.levels.size() - 1;
+        if (last < 4) {
+            std::string s;
+            for (std::size_t k = 0; k <= last; ++k)
+                s += (k ? ", " : "") + all[k].path;
+            return s;
+        }
+        return all.front().path + " .. " + all[last].path;
+    }
+
     Result<std::string> write(const StageData& d) override {
         if (Status s = check_paths(d); !s) return s;
         auto all = files(d);
@@ -218,7 +247,7 @@ public:
         const ConstImageView top = chain.levels.front().normals.view();
         std::string line = "bumpkit: mip: wrote " + std::to_string(chain.levels.size()) +
                            " levels of " + std::to_string(top.width) + "x" +
-                           std::to_string(top.height) + " to " + output +
+                           std::to_string(top.height) + " to " + written_names(all.value()) +
                            (subimages(output) ? " (subimages, " : " (files, ") +
                            depth_label(all.value().front().options.type) + ", " + settings() + ")";
         if (!gloss.empty()) line += "\ngloss (Toksvig, s = " + number(shininess) + "): " + gloss;
@@ -243,7 +272,8 @@ void add_mip(Registry& r) {
     sub->add_option("input", stage->input, "Normal map ('-' for stdin)");
     add_stage_io(sub, *stage,
                  "MIP chain: .exr/.tif (one file, a subimage per level) or {stem}_mip{N}.ext "
-                 "files");
+                 "files",
+                 StdoutOutput::refused);
     add_enum(sub, "--filter", stage->options.filter, "Downsampling filter");
     add_enum(sub, "--edge", stage->options.edge, "Samples outside the image (Kaiser, odd sizes)");
     add_enum(sub, "--layout", stage->layout, "One multi-subimage file or one file per level");

@@ -82,6 +82,11 @@ public:
     virtual std::vector<std::string> written_images() const {
         return output.empty() ? std::vector<std::string>{} : std::vector<std::string>{output};
     }
+    /// Every name the stage may write its images to, for the check that no
+    /// output names an input (before anything is read; default: -o).
+    virtual std::vector<std::string> claimed_outputs() const {
+        return output.empty() ? std::vector<std::string>{} : std::vector<std::string>{output};
+    }
     /// Report files this stage writes (--json): each must exist.
     virtual std::vector<std::string> written_reports() const { return {}; }
     /// False for checks (compare, validate): they end a chain without -o,
@@ -152,6 +157,9 @@ WriteOptions stage_write_options(const Stage& stage, const StageData& d, PixelTy
 
 /// Registers the options every chainable stage shares: -o, --format,
 /// --if-changed, --threads, --simd, --max-pixels, --max-memory, --quiet.
-void add_stage_io(CLI::App* sub, Stage& stage, const std::string& output_help);
+/// Whether -o can be '-' (then --format names the stream's format).
+enum class StdoutOutput { allowed, refused };
+void add_stage_io(CLI::App* sub, Stage& stage, const std::string& output_help,
+                  StdoutOutput to_stdout = StdoutOutput::allowed);
 
 }  // namespace bumpkit::cli

@@ -47,12 +47,13 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
 # Every test but these, which stage 1 ran and which add no sanitizer coverage
 # for their cost (CI must stay under 30 minutes on 2 cores): clang_format;
+# the README examples (commands the CLI tests cover, at larger sizes);
 # the determinism matrices that rerun the same code per thread count, SIMD
 # setting and depth; the bench sweeps (timing loops); the decoders' format
 # tour (OIIO is not instrumented); the SIGKILL test; the corpus runs of
 # bench and forward polar (the other five subcommands read the same corpus);
 # and the install tests (label install: CMake packaging, no sanitizer code).
-skip='^clang_format$|ByteIdenticalForEveryThreadCount|DepthFollowsTheInputUnlessAsked'
+skip='^clang_format$|^readme_examples$|ByteIdenticalForEveryThreadCount|DepthFollowsTheInputUnlessAsked'
 skip+='|ReadsTgaTiffJpegExrAndDds|^CliBench\.|KilledWhileWriting|CliHostileCorpus\.EveryFile/(bench|polar)( |$)'
 # The build-step matrices rerun the same chain code per option and per
 # neutral option; their batch, Ninja and shard cases still run here.

@@ -74,6 +74,15 @@ target_link_libraries(bumpkit_cli_unit_tests PRIVATE bumpkit_cli_objects bumpkit
                       GTest::gtest_main)
 gtest_discover_tests(bumpkit_cli_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
+# Every `bumpkit ...` command in README.md's code blocks, run in order in a
+# scratch folder (scripts/readme-examples.sh): no example can break unseen.
+if(BUMPKIT_BUILD_CLI)
+  add_test(NAME readme_examples
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/readme-examples.sh $<TARGET_FILE:bumpkit_cli>
+                   ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/testdata)
+  set_tests_properties(readme_examples PROPERTIES LABELS cli TIMEOUT 600)
+endif()
+
 # Repository checks: formatting of every C++ file.
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
 if(CLANG_FORMAT)

@@ -41,13 +41,20 @@ struct EnumNames<BlendMode> {
 struct BlendOptions {
     BlendMode mode = BlendMode::rnm;
     double detail_strength = 1.0;  ///< 0 .. 16
+    /// How many times the detail repeats across the base, in x and y (nearest
+    /// texel: base texel x reads detail texel floor((x + 0.5) * U * dw / bw)
+    /// mod dw). 0: automatic, 1 for equal sizes, base / detail when each base
+    /// side is a whole multiple of the detail's; other sizes need a count.
+    double detail_tile_u = 0, detail_tile_v = 0;
     Execution exec;
 };
+inline constexpr double kMaxDetailTile = 65536.0;
 
 inline constexpr double kMaxDetailStrength = 16.0;
 
 /// Blends `detail` onto `base` (both 3+ channels, signed normals in the Y-up
-/// frame, same size; any length: both are normalized first, and zero or
+/// frame; the detail tiled over the base per detail_tile_u/v; any length:
+/// both are normalized first, and zero or
 /// non-finite texels count as +Z). `out` gets 3 channels of unit normals.
 /// float32, rows in parallel; the output does not depend on the thread count.
 Status blend_normals(ConstImageView base, ConstImageView detail, const BlendOptions& options,

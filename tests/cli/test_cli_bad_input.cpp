@@ -459,7 +459,7 @@ TEST(CliBadInput, ExistingOutputSurvivesFailedRuns) {
     const std::vector<Case> cases = {
         {"truncated", {}, bad("truncated.tga"), 3},
         {"nan", {}, nan_exr, 3},
-        {"keep_alpha", {"--keep-alpha"}, rgb_height_map(), 2},
+        {"channel_a", {"--channel", "a"}, rgb_height_map(), 2},
     };
     std::vector<OutputDir> dirs;
     std::vector<Args> runs;
@@ -557,15 +557,29 @@ TEST(CliBadInput, UnsupportedOutputExtensionIsUsageError) {
     d.expect_unchanged();
 }
 
-TEST(CliBadInput, AlphaOptionsOnImageWithoutAlphaAreUsageErrors) {
+// --channel a needs an alpha channel; --keep-alpha keeps one when present
+// (an RGB input gets an RGB output and a line that says so, whole-image and
+// streamed alike: issue 17, item 8).
+TEST(CliBadInput, AlphaChannelOnImageWithoutAlphaIsAUsageError) {
     OutputDir d("bad_no_alpha");
     d.take_snapshot();
     const std::string in = rgb_height_map();
-    const auto r = run_all({{"from-height", in, "-o", d.out, "--channel", "a"},
-                            {"from-height", in, "-o", d.out, "--keep-alpha"}});
-    expect_clean_failure(r[0], {{2}, {in, "--channel a", "alpha"}, {}});
-    expect_clean_failure(r[1], {{2}, {in, "--keep-alpha", "alpha"}, {}});
+    const auto r = run_bumpkit({"from-height", in, "-o", d.out, "--channel", "a"});
+    expect_clean_failure(r, {{2}, {in, "--channel a", "alpha"}, {}});
     d.expect_unchanged();
+    const std::string gray = d.dir + "/gray.png";  // a PNG the row decoder streams
+    ASSERT_EQ(run_bumpkit({"synth", "--size", "64", "-o", gray, "-q"}).exit_code, 0);
+    for (const std::string stream : {"off", "on"}) {
+        const std::string out = d.dir + "/kept_" + stream + ".png";
+        const auto k =
+            run_bumpkit({"from-height", gray, "-o", out, "--keep-alpha", "--stream", stream});
+        ASSERT_EQ(k.exit_code, 0) << k.err;
+        EXPECT_NE(k.out.find("has no alpha channel: --keep-alpha kept none"), std::string::npos)
+            << k.out;
+        auto info = bumpkit::read_image_info(out);
+        ASSERT_TRUE(info) << info.status().message();
+        EXPECT_EQ(info.value().channels, 3);
+    }
 }
 
 // Denormal heights (and normals) are finite data: converted, never NaN,

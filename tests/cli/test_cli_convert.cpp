@@ -2,6 +2,7 @@
 // every encoding, depth kept, chains equal to separate runs, and bad inputs
 // (held to tests/support/contract.hpp, output folder untouched).
 #include <gtest/gtest.h>
+#include <algorithm>
 
 #include <filesystem>
 
@@ -213,6 +214,43 @@ TEST(CliBlend, ModesStrengthAndChain) {
     EXPECT_EQ(header(m.dir + "/b_rnm.png").type, bumpkit::PixelType::u16);
 }
 
+// A detail smaller than the base is tiled (issue 17, item 9): 128^2 over
+// 256^2 repeats 2 x 2 by itself; 100^2 needs --detail-tile.
+TEST(CliBlend, TilesASmallerDetail) {
+    const std::string dir = temp_dir("blend_tile");
+    const auto made = run_all({
+        {"synth", "--size", "256", "then", "from-height", "-o", dir + "/base.png", "-q"},
+        {"synth", "--size", "128", "--pattern", "noise", "then", "from-height", "-o",
+         dir + "/d128.png", "-q"},
+        {"synth", "--size", "100", "--pattern", "noise", "then", "from-height", "-o",
+         dir + "/d100.png", "-q"},
+    });
+    for (const auto& r : made)
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto r = run_all({
+        {"blend", dir + "/base.png", dir + "/d128.png", "-o", dir + "/auto.png"},
+        {"blend", dir + "/base.png", dir + "/d128.png", "-o", dir + "/given.png", "--detail-tile",
+         "2,2"},
+        {"blend", dir + "/base.png", dir + "/d100.png", "-o", dir + "/no.png"},
+        {"blend", dir + "/base.png", dir + "/d100.png", "-o", dir + "/odd.png", "--detail-tile",
+         "2.56,2.56"},
+        {"blend", dir + "/base.png", dir + "/d100.png", "-o", dir + "/neg.png", "--detail-tile",
+         "-1,2"},
+    });
+    ASSERT_EQ(r[0].exit_code, 0) << r[0].err;
+    ASSERT_EQ(r[1].exit_code, 0) << r[1].err;
+    EXPECT_EQ(header(dir + "/auto.png").width, 256);
+    auto a = bumpkit::read_image(dir + "/auto.png"), g = bumpkit::read_image(dir + "/given.png");
+    ASSERT_TRUE(a && g);
+    const bumpkit::Image &ai = a.value().pixels, &gi = g.value().pixels;
+    ASSERT_EQ(ai.sample_count(), gi.sample_count());
+    EXPECT_TRUE(std::equal(ai.data(), ai.data() + ai.sample_count(), gi.data()))
+        << "automatic 2x2 tiling and --detail-tile 2,2 differ";
+    expect_clean_failure(r[2], {{3}, {"d100.png"}, {"--detail-tile"}});
+    ASSERT_EQ(r[3].exit_code, 0) << r[3].err;
+    expect_clean_failure(r[4], {{2}, {"--detail-tile"}, {}});
+}
+
 TEST(CliBlend, BadInputsAreRefused) {
     const Maps& m = maps();
     const std::string dir = temp_dir("blend_bad");
@@ -236,6 +274,6 @@ TEST(CliBlend, BadInputsAreRefused) {
     expect_clean_failure(r[4], {{2}, {"--detail-strength"}, {}});
     expect_clean_failure(r[5], {{2}, {"detail"}, {"required"}});
     expect_clean_failure(r[6], {{4}, {"detail.png"}, {"input"}});
-    expect_clean_failure(r[7], {{3}, {"detail.png"}, {"sizes must match"}});
+    expect_clean_failure(r[7], {{3}, {"detail.png"}, {"--detail-tile"}});
     EXPECT_EQ(changes(before, snapshot(dir)), "");
 }

@@ -137,7 +137,7 @@ TEST(CliMip, BadInputsFailCleanly) {
         {"mip", in.normals16, "-o", out, "--levels", "9"},
         {"mip", in.normals16, "-o", dir + "/o.png", "--layout", "subimages"},
         {"mip", in.normals16, "-o", dir + "/nofolder/o.exr"},
-        {"mip", in.normals16, "-o", "-", "--format", "exr"},
+        {"mip", in.normals16, "-o", "-"},
         {"mip", in.normals16, "-o", dir + "/f.png", "--gloss", dir + "/nofolder/g.png"},
     });
     expect_clean_failure(r[0], {{3}, {"missing.png"}, {"not found", "no such", "does not exist"}});

@@ -123,6 +123,47 @@ TEST(Blend, BadTexelsGiveFiniteUnitNormals) {
     }
 }
 
+// A smaller detail repeats over the base (issue 17, item 9): automatic when
+// the sizes divide, by count otherwise; the same texels as blending with the
+// detail tiled by hand, on the fast path and the reference alike.
+TEST(Blend, TilesASmallerDetailOverTheBase) {
+    const Image base = random_normals(96, 64, 80, 3), detail = random_normals(32, 16, 80, 4);
+    auto tiled_by_hand = [&](double u, double v) {
+        Image t(96, 64, 3);
+        for (int y = 0; y < 64; ++y)
+            for (int x = 0; x < 96; ++x) {
+                const int dx = static_cast<int>(std::floor((x + 0.5) * u * 32 / 96)) % 32;
+                const int dy = static_cast<int>(std::floor((y + 0.5) * v * 16 / 64)) % 16;
+                for (int c = 0; c < 3; ++c)
+                    t.at(x, y, c) = detail.at(dx, dy, c);
+            }
+        return t;
+    };
+    for (const auto& [u, v] : {std::pair{0.0, 0.0}, std::pair{2.5, 1.0}, std::pair{7.0, 3.0}}) {
+        SCOPED_TRACE(std::to_string(u) + "," + std::to_string(v));
+        const Image expected_detail = tiled_by_hand(u == 0 ? 3 : u, v == 0 ? 4 : v);
+        BlendOptions o;
+        o.detail_tile_u = u, o.detail_tile_v = v;
+        Image fast, ref, want, want_ref;
+        ASSERT_TRUE(blend_normals(base.view(), detail.view(), o, fast).ok());
+        ASSERT_TRUE(blend_normals_reference(base.view(), detail.view(), o, ref).ok());
+        ASSERT_TRUE(blend_normals(base.view(), expected_detail.view(), {}, want).ok());
+        ASSERT_TRUE(
+            blend_normals_reference(base.view(), expected_detail.view(), {}, want_ref).ok());
+        const std::size_t bytes = fast.sample_count() * sizeof(float);
+        EXPECT_EQ(std::memcmp(fast.data(), want.data(), bytes), 0);
+        EXPECT_EQ(std::memcmp(ref.data(), want_ref.data(), bytes), 0);
+    }
+    // 96x64 over 40x16: 96 is no multiple of 40, so the count must be given.
+    Image out;
+    const Status st = blend_normals(base.view(), random_normals(40, 16, 80, 5).view(), {}, out);
+    EXPECT_EQ(st.code(), ErrorCode::input);
+    EXPECT_NE(st.cause().find("--detail-tile"), std::string::npos) << st.cause();
+    BlendOptions bad;
+    bad.detail_tile_u = -1, bad.detail_tile_v = 1;
+    EXPECT_EQ(blend_normals(base.view(), detail.view(), bad, out).code(), ErrorCode::usage);
+}
+
 TEST(Blend, RefusesMismatchedInputs) {
     Image out;
     const Status sizes = blend_normals(flat(4, 4).view(), flat(4, 5).view(), {}, out);
