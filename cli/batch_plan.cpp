@@ -8,6 +8,8 @@
 #include <set>
 
 #include "bumpkit/content_hash.hpp"
+#include "bumpkit/io.hpp"
+#include "bumpkit/validate.hpp"
 
 namespace bumpkit::cli {
 namespace {
@@ -178,6 +180,9 @@ Status make_plan(const PlanOptions& o, const std::vector<std::string>& stage_nam
     for (const Found& f : found)
         outputs.insert(canonical(f.entry.output));
     std::size_t own = 0;
+    std::set<std::string> walked;  // inputs a folder walk found
+    for (const Found& f : found)
+        if (f.walked) walked.insert(f.entry.input);
     std::vector<ManifestEntry> entries;
     for (Found& f : found) {
         if (f.walked && outputs.count(canonical(f.entry.input))) {
@@ -188,6 +193,22 @@ Status make_plan(const PlanOptions& o, const std::vector<std::string>& stage_nam
     }
     if (own)
         plan.skipped.push_back(plural(own, "file", "files") + " skipped: outputs of this batch");
+    if (o.skip_normal_maps) {
+        // Only what a folder walk found: a file named on the command line
+        // or in a manifest was asked for. Unreadable files stay (their job
+        // reports why).
+        std::size_t normal_maps = 0;
+        std::erase_if(entries, [&](const ManifestEntry& e) {
+            if (!walked.count(e.input)) return false;
+            auto img = read_image(e.input);
+            const bool skip = img && looks_like_normal_map(img.value().pixels.view());
+            normal_maps += skip ? 1 : 0;
+            return skip;
+        });
+        if (normal_maps)
+            plan.skipped.push_back(plural(normal_maps, "file", "files") +
+                                   " skipped: tangent-space normal maps (--skip-normal-maps)");
+    }
     if (entries.empty()) {
         std::string why = "no inputs (give files, folders or --manifest)";
         if (!plan.skipped.empty()) why = "no inputs: " + plan.skipped.front();

@@ -21,6 +21,9 @@ struct PlanOptions {
     std::string out_template;
     std::string manifest;
     std::vector<std::string> extensions = kDefaultExtensions;
+    /// Folder walks leave out files that look like tangent-space normal maps
+    /// (looks_like_normal_map: each is read once more, at planning).
+    bool skip_normal_maps = false;
     int shard_index = 1;  ///< --shard K/N: 1 <= K <= N
     int shard_count = 1;
 };

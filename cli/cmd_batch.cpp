@@ -335,6 +335,9 @@ int run_batch(const std::vector<std::string>& args) {
     app.add_option("--extensions", a->plan.extensions,
                    "File endings taken from folders (default " + joined(kDefaultExtensions) + ")")
         ->delimiter(',');
+    app.add_flag("--skip-normal-maps", a->plan.skip_normal_maps,
+                 "Leave out files of a folder that look like tangent-space normal maps (for "
+                 "from-height over a mixed folder; each file is read once more to tell)");
     app.add_option("--jobs", a->jobs, "Files processed at once (0 = cores)")->check(Range(0, 1024));
     app.add_option("--max-memory", a->max_memory_mb,
                    "Memory budget in MiB for files in flight (0 = no limit, else at least 1)")

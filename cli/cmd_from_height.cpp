@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <optional>
 
+#include <iostream>
+
 #include "height_stream.hpp"
 #include "height_stream_png.hpp"
 #include "stage.hpp"
@@ -160,6 +162,10 @@ public:
             d.payload = Normals{Image{}, options.y};
             return {};
         }
+        if (looks_like_normal_map(d.get<Samples>().image.view()))
+            std::cerr << "bumpkit: from-height: warning: " << d.origin
+                      << " looks like a tangent-space normal map (RGB around 0.5, 0.5, 1 of "
+                         "unit length), not a height map: its normals will not mean anything\n";
         heights_ = std::move(d.get<Samples>().image);
         // Downstream stages get float normals in the Y-up frame; this stage's
         // own output is encoded from the heights with its --y (fused kernel).

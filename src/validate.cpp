@@ -143,6 +143,26 @@ void curl_rms(int w, int h, const DecodeRow& decode_row, const Execution& exec, 
 
 }  // namespace
 
+bool looks_like_normal_map(ConstImageView v) noexcept {
+    if (v.channels < 3 || v.width <= 0 || v.height <= 0) return false;
+    const long n = static_cast<long>(v.width) * v.height;
+    const long samples = std::min<long>(n, 4096);
+    long unit = 0;
+    for (long k = 0; k < samples; ++k) {
+        const long i = k * n / samples;  // evenly spread over the texels
+        const float* p = v.row(static_cast<int>(i / v.width)) +
+                         static_cast<std::ptrdiff_t>(i % v.width) * v.channels;
+        const double x = 2.0 * double{p[0]} - 1, y = 2.0 * double{p[1]} - 1,
+                     z = 2.0 * double{p[2]} - 1;
+        const double len = std::sqrt(x * x + y * y + z * z);
+        // Grey texels are height samples whatever their value.
+        if (std::abs(len - 1) <= 0.1 && z > 0.3 &&
+            !(std::abs(p[0] - p[1]) < 1e-3f && std::abs(p[1] - p[2]) < 1e-3f))
+            ++unit;
+    }
+    return unit * 10 >= samples * 9;
+}
+
 Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType type,
                                            const Execution& exec) {
     ValidateReport r;

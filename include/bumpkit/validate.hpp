@@ -57,6 +57,13 @@ struct ValidateReport {
     long problems() const noexcept { return zero + nonfinite + negative_z + non_unit; }
 };
 
+/// Whether the samples (as read_image returns them, code / max) look like a
+/// tangent-space normal map rather than a height map: 3+ channels, and on
+/// at least 90% of up to 4096 evenly spread texels, 2v - 1 is a vector of
+/// length 1 +- 0.1 with Z above 0.3, and the texel is not grey (R = G = B).
+/// What from-height warns about.
+bool looks_like_normal_map(ConstImageView samples) noexcept;
+
 /// Validates the samples of a map as read_image returns them (integer types
 /// as code / max) with their stored type.
 /// Rows in parallel (`exec`); the report is the same for every setting.

@@ -516,3 +516,33 @@ TEST(CliValues, BatchDashOAndCompareBY) {
     EXPECT_EQ(run_bumpkit({"compare", up, down, "--tolerance", "1"}).exit_code, 1);
     EXPECT_NE(run_bumpkit({"compare", "--help"}).out.find("--b-y"), std::string::npos);
 }
+
+// Item 5. from-height on a normal map warns; batch --skip-normal-maps leaves
+// the normal maps of a folder out (and says how many), files named on the
+// command line stay.
+TEST(CliValues, FromHeightOnANormalMapWarnsAndBatchCanSkipIt) {
+    const std::string dir = temp_dir("values_nm_warn");
+    const std::string nm = testdata("wooden_planks_nm.png"), hm = testdata("wooden_planks_hm.png");
+    const RunResult warned = run_bumpkit({"from-height", nm, "-o", dir + "/x.png"});
+    EXPECT_EQ(warned.exit_code, 0) << warned.err;
+    EXPECT_NE(warned.err.find("wooden_planks_nm.png looks like a tangent-space normal map"),
+              std::string::npos)
+        << warned.err;
+    const RunResult quiet = run_bumpkit({"from-height", hm, "-o", dir + "/y.png"});
+    EXPECT_EQ(quiet.err.find("normal map"), std::string::npos) << quiet.err;
+    fs::create_directories(dir + "/mixed");
+    fs::copy_file(nm, dir + "/mixed/nm.png");
+    fs::copy_file(hm, dir + "/mixed/hm.png");
+    const RunResult batch = run_bumpkit({"batch", dir + "/mixed", "-o", dir + "/out/{stem}_n.png",
+                                         "--skip-normal-maps", "--", "from-height"});
+    EXPECT_EQ(batch.exit_code, 0) << batch.err;
+    EXPECT_NE(batch.err.find("1 file skipped: tangent-space normal maps"), std::string::npos)
+        << batch.err;
+    EXPECT_TRUE(fs::exists(dir + "/out/hm_n.png"));
+    EXPECT_FALSE(fs::exists(dir + "/out/nm_n.png"));
+    const RunResult named =
+        run_bumpkit({"batch", dir + "/mixed/nm.png", "-o", dir + "/named/{stem}_n.png",
+                     "--skip-normal-maps", "-q", "--", "from-height"});
+    EXPECT_EQ(named.exit_code, 0) << named.err;
+    EXPECT_TRUE(fs::exists(dir + "/named/nm_n.png")) << "a file named on the command line is built";
+}

@@ -104,3 +104,31 @@ TEST(Validate, UnitToleranceFollowsTheStorage) {
     EXPECT_GT(validate_normal_map(n.view(), PixelType::u8).value().unit_tolerance,
               validate_normal_map(n.view(), PixelType::u16).value().unit_tolerance);
 }
+
+// from-height's warning (issue 17, item 5): encoded normals look like a
+// normal map; grey heights, colour and stored-signed normals do not.
+TEST(Validate, TellsANormalMapFromAHeightMap) {
+    Image encoded = analytic_normals(64, 48, YConvention::up);
+    for (int i = 0; i < 64 * 48 * 3; ++i)
+        encoded.data()[i] = encoded.data()[i] * 0.5f + 0.5f;  // as read from an 8-bit PNG
+    EXPECT_TRUE(looks_like_normal_map(encoded.view()));
+    EXPECT_FALSE(looks_like_normal_map(analytic_normals(64, 48, YConvention::up).view()))
+        << "signed values are no encoded map";
+    Image grey(64, 48, 3), colour(64, 48, 3), one(64, 48, 1);
+    for (int i = 0; i < 64 * 48; ++i) {
+        const float h = 0.5f + 0.3f * std::sin(0.1f * static_cast<float>(i));
+        for (int c = 0; c < 3; ++c)
+            grey.data()[3 * i + c] = h;
+        colour.data()[3 * i] = 0.8f, colour.data()[3 * i + 1] = 0.5f,
+                          colour.data()[3 * i + 2] = 0.2f;
+        one.data()[i] = h;
+    }
+    EXPECT_FALSE(looks_like_normal_map(grey.view()));
+    EXPECT_FALSE(looks_like_normal_map(colour.view()));
+    EXPECT_FALSE(looks_like_normal_map(one.view()));
+    // 20% flat grey texels (0.5, 0.5, 0.5: length 0) leave fewer than 90% unit.
+    for (int i = 0; i < 64 * 48; i += 5)
+        for (int c = 0; c < 3; ++c)
+            encoded.data()[3 * i + c] = 0.5f;
+    EXPECT_FALSE(looks_like_normal_map(encoded.view()));
+}
