@@ -1,6 +1,10 @@
 // bumpkit validate IN: what kind of map it is, which texels are bad, which Y
 // convention it was made in; --strict makes any finding exit 1 (for CI). A
 // check stage: it can end a chain (`from-height h.png then validate --strict`).
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "stage.hpp"
 
 namespace bumpkit::cli {
@@ -21,7 +25,11 @@ std::string y_name(YConvention y) {
     return y == YConvention::up ? "up (OpenGL)" : "down (DirectX)";
 }
 
-std::string report_json(const ValidateArgs& a, const ValidateReport& r, bool pass) {
+std::string report_json(const ValidateArgs& a, const ValidateReport& r,
+                        const std::vector<std::string>& failed) {
+    std::string reasons;
+    for (const std::string& f : failed)
+        reasons += (reasons.empty() ? "" : ", ") + json_string(f);
     return "{\"input\": " + json_string(a.input) +
            ", \"kind\": " + json_string(std::string(to_string(r.kind))) +
            ", \"texels\": " + std::to_string(r.texels) + ", \"zero\": " + std::to_string(r.zero) +
@@ -29,11 +37,12 @@ std::string report_json(const ValidateArgs& a, const ValidateReport& r, bool pas
            ", \"negative_z\": " + std::to_string(r.negative_z) +
            ", \"non_unit\": " + std::to_string(r.non_unit) +
            ", \"unit_tolerance\": " + number(r.unit_tolerance) +
+           ", \"data_bits\": " + std::to_string(r.data_bits) +
            ", \"median_length\": " + number(r.median_length) +
            ", \"y_guess\": " + json_string(std::string(to_string(r.y_guess))) +
            ", \"y_confidence\": " + number(r.y_confidence) + ", \"curl_up\": " + number(r.curl_up) +
            ", \"curl_down\": " + number(r.curl_down) + std::string(", \"pass\": ") +
-           (pass ? "true" : "false") + "}\n";
+           (failed.empty() ? "true" : "false") + ", \"failed\": [" + reasons + "]}\n";
 }
 
 // Bad texels in colour: red zero, magenta non-finite, blue Z < 0, yellow
@@ -69,12 +78,33 @@ Result<int> check(const ValidateArgs& a, ConstImageView samples, PixelType type)
     if (!v) return Status::error(v.status().code(), "validate", a.input, v.status().cause());
     const ValidateReport& r = v.value();
     const bool confident = r.y_confidence >= kConfident;
-    bool pass = r.problems() == 0 && r.kind == MapKind::unit_normals;
-    if (a.expect_y && (!confident || r.y_guess != *a.expect_y)) pass = false;
+    // What fails --strict, one phrase each (the line that says why).
+    std::vector<std::string> failed;
+    if (r.kind != MapKind::unit_normals)
+        failed.push_back("kind " + std::string(to_string(r.kind)) + ", not unit-normals");
+    const std::pair<long, const char*> counts[] = {{r.zero, "zero"},
+                                                   {r.nonfinite, "NaN/Inf"},
+                                                   {r.negative_z, "Z<0"},
+                                                   {r.non_unit, "non-unit"}};
+    if (r.kind != MapKind::height_map)
+        for (const auto& [n, what] : counts)
+            if (n > 0) failed.push_back(std::to_string(n) + " " + what + " texels");
+    std::string y_expectation;
+    if (a.expect_y) {
+        const bool met = confident && r.y_guess == *a.expect_y;
+        y_expectation =
+            "expected Y " + std::string(to_string(*a.expect_y)) +
+            (met         ? ": met"
+             : confident ? ": NOT met (found " + std::string(to_string(r.y_guess)) + ")"
+                         : ": NOT met (cannot tell: confidence " + number(r.y_confidence) +
+                               " below " + number(kConfident) + ")");
+        if (!met) failed.push_back(y_expectation.substr(0, y_expectation.find(':')) + " not found");
+    }
+    const bool pass = failed.empty();
     if (!a.heatmap.empty())
         if (Status s = write_heatmap(a, r); !s) return s;
     if (!a.json.empty())
-        if (Status s = write_report(a.json, report_json(a, r, pass), a.heatmap, a.protect); !s)
+        if (Status s = write_report(a.json, report_json(a, r, failed), a.heatmap, a.protect); !s)
             return s;
     std::string text = "bumpkit: validate: " + a.input + ": " + std::string(to_string(r.kind));
     if (r.kind == MapKind::height_map) {
@@ -90,6 +120,21 @@ Result<int> check(const ValidateArgs& a, ConstImageView samples, PixelType type)
                 : "Y convention: cannot tell, leans " + y_name(r.y_guess) + " (confidence " +
                       number(r.y_confidence) + "; below " + number(kConfident) +
                       ": the map is flat, noisy or not made from a height field)";
+        if (r.data_bits == 8 && type == PixelType::u16)
+            text +=
+                "\n8-bit data in a 16-bit file (every code a multiple of 257 or 256): "
+                "lengths judged at 8-bit precision";
+    }
+    if (!y_expectation.empty())
+        text += "\n" + y_expectation +
+                (a.strict || y_expectation.ends_with(": met")
+                     ? ""
+                     : " (without --strict this does not fail the run)");
+    if (a.strict && !pass) {
+        std::string why;
+        for (const std::string& f : failed)
+            why += (why.empty() ? "" : "; ") + f;
+        text += "\nbumpkit: validate: " + a.input + ": FAILED --strict: " + why;
     }
     inform(a.common.quiet && (pass || !a.strict), text);
     return a.strict && !pass ? kCheckFailed : 0;

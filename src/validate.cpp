@@ -163,11 +163,36 @@ bool looks_like_normal_map(ConstImageView v) noexcept {
     return unit * 10 >= samples * 9;
 }
 
+// Whether every 16-bit code of the first three channels is a multiple of
+// `step` (257: 8-bit data scaled up exactly; 256: shifted up).
+bool codes_multiple_of(ConstImageView v, int step, const Execution& exec) {
+    std::atomic<bool> all{true};
+    const int ch = std::min(v.channels, 3);
+    detail::parallel_rows(v.height, v.width, resolve_threads(exec.threads), [&](int y0, int y1) {
+        for (int y = y0; y < y1 && all.load(std::memory_order_relaxed); ++y) {
+            const float* p = v.row(y);
+            for (int x = 0; x < v.width; ++x)
+                for (int c = 0; c < ch; ++c) {
+                    const long code = std::lround(double{p[x * v.channels + c]} * 65535.0);
+                    if (code % step != 0) {
+                        all = false;
+                        return;
+                    }
+                }
+        }
+    });
+    return all.load();
+}
+
 Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType type,
                                            const Execution& exec) {
     ValidateReport r;
     r.texels = static_cast<long>(samples.width) * samples.height;
-    r.unit_tolerance = unit_tolerance_for(type);
+    r.data_bits = type == PixelType::u8 ? 8 : type == PixelType::u16 ? 16 : 0;
+    if (type == PixelType::u16 &&
+        (codes_multiple_of(samples, 257, exec) || codes_multiple_of(samples, 256, exec)))
+        r.data_bits = 8;
+    r.unit_tolerance = unit_tolerance_for(r.data_bits == 8 ? PixelType::u8 : type);
     if (samples.channels == 1 || (samples.channels >= 3 && nearly_grey(samples, exec))) {
         r.findings = Image(samples.width, samples.height, 1);
         r.kind = MapKind::height_map;
@@ -246,7 +271,7 @@ Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType typ
                                                   resolve_threads(exec.threads));
     if (samples.channels == 2)
         r.kind = MapKind::two_channel;
-    else if (r.median_length < 0.9 || r.median_length > 1.1)
+    else if (r.median_length < 0.9 || r.median_length > 1.1 || r.non_unit * 100 > r.texels)
         r.kind = MapKind::unnormalized;
     else
         r.kind = MapKind::unit_normals;

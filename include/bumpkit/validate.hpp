@@ -17,7 +17,8 @@ namespace bumpkit {
 /// What a file holds, as far as its samples tell.
 enum class MapKind {
     unit_normals,  ///< 3+ channels, vectors of unit length (within the storage's precision)
-    unnormalized,  ///< 3+ channels, vectors of other lengths (a median outside 0.9 .. 1.1)
+    unnormalized,  ///< 3+ channels, vectors of other lengths (a median outside 0.9 .. 1.1,
+                   ///< or more than 1% of the texels non-unit)
     two_channel,   ///< X and Y only: Z must be reconstructed
     height_map,  ///< one channel, or grey (3+ channels within 4/255 on 95% of texels): a height map
                  ///< given by mistake
@@ -40,7 +41,11 @@ struct ValidateReport {
     long nonfinite = 0;         ///< NaN or Inf in a component
     long negative_z = 0;        ///< Z < 0 (pointing into the surface)
     long non_unit = 0;          ///< | length - 1 | above unit_tolerance
-    double unit_tolerance = 0;  ///< from the storage: 8-bit codes are 1/127.5 apart
+    double unit_tolerance = 0;  ///< from the data's precision: 8-bit codes are 1/127.5 apart
+    /// Bits of precision the samples really hold: 8 for a 16-bit file whose
+    /// codes are all multiples of 257 (8-bit data scaled up) or of 256
+    /// (shifted up); else the storage's (8, 16; 0 for float).
+    int data_bits = 0;
     double median_length = 0;
     /// The Y convention whose slope field is closer to curl-free: a map made
     /// from a height field is curl-free only under its own convention.

@@ -94,3 +94,45 @@ TEST(CliValidate, EndsAChainAsACheck) {
     expect_clean_failure(r[2], {{2}, {"nothing can follow"}, {}});
     EXPECT_FALSE(std::filesystem::exists(dir + "/p.png"));
 }
+
+// Issue 17, item 3: --strict says which finding failed; --expect-y without
+// --strict is reported, not ignored; a map with many non-unit texels is not
+// called unit-normals; 8-bit data in a 16-bit file is judged at 8 bits.
+TEST(CliValidate, SaysWhatFailedAndJudgesTheDataItsRealPrecision) {
+    const std::string dir = temp_dir("validate_why");
+    const std::string nm = testdata("wooden_planks_nm.png"), h = testdata("wooden_planks_hm.png");
+    ASSERT_EQ(run_bumpkit({"from-height", h, "-o", dir + "/up.png", "-q"}).exit_code, 0);
+    const auto r = run_all({{"validate", nm, "--strict"},
+                            {"validate", dir + "/up.png", "--expect-y", "down"},
+                            {"validate", dir + "/up.png", "--strict", "--expect-y", "down",
+                             "--json", dir + "/f.json"}});
+    EXPECT_EQ(r[0].exit_code, 1);
+    // 34% of the game map's texels are off unit length by more than 3/255.
+    EXPECT_NE(r[0].out.find(": unnormalized,"), std::string::npos) << r[0].out;
+    EXPECT_NE(r[0].out.find("FAILED --strict: kind unnormalized, not unit-normals; "),
+              std::string::npos)
+        << r[0].out;
+    EXPECT_NE(r[0].out.find(" non-unit texels"), std::string::npos) << r[0].out;
+    EXPECT_EQ(r[1].exit_code, 0);
+    EXPECT_NE(r[1].out.find("expected Y down: NOT met (found up) (without --strict"),
+              std::string::npos)
+        << r[1].out;
+    EXPECT_EQ(r[2].exit_code, 1);
+    EXPECT_NE(r[2].out.find("FAILED --strict: expected Y down not found"), std::string::npos)
+        << r[2].out;
+    EXPECT_NE(read_bytes(dir + "/f.json").find("\"failed\": [\"expected Y down not found\"]"),
+              std::string::npos);
+    // The same 8-bit codes stored as 16-bit (code * 257): not 94% non-unit.
+    auto up = bumpkit::read_image(dir + "/up.png");
+    ASSERT_TRUE(up.ok());
+    bumpkit::WriteOptions w;
+    w.type = bumpkit::PixelType::u16;
+    const bumpkit::PixelBuffer codes =
+        bumpkit::quantize(up.value().pixels.view(), bumpkit::PixelType::u16);
+    ASSERT_TRUE(bumpkit::write_image(dir + "/up16.png", codes, w).ok());
+    const auto s =
+        run_bumpkit({"validate", dir + "/up16.png", "--strict", "--json", dir + "/s.json"});
+    EXPECT_EQ(s.exit_code, 0) << s.out;
+    EXPECT_NE(s.out.find("8-bit data in a 16-bit file"), std::string::npos) << s.out;
+    EXPECT_NE(read_bytes(dir + "/s.json").find("\"data_bits\": 8"), std::string::npos);
+}
