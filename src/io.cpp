@@ -70,7 +70,9 @@ struct InputBytes {
 std::string sniff_format(const std::string& path, const std::vector<unsigned char>& bytes);
 
 Status unknown_stdin_format() {
-    return input_error("-", "cannot tell the format of standard input (PNG, EXR, TIFF or JPEG)");
+    return input_error("-",
+                       "cannot tell the format of standard input (PNG, EXR, TIFF, JPEG, WebP, "
+                       "JPEG 2000 or TGA)");
 }
 
 // Reads all of `fd` (at most `limit` bytes; more is an error), in blocks,
@@ -92,7 +94,7 @@ Status read_all(int fd, const std::string& path, std::uint64_t limit, std::size_
         if (k == 0) return {};
         // Standard input of no format bumpkit reads is refused from its first
         // bytes, not read to the end (cat /dev/zero | bumpkit from-height -).
-        if (path == "-" && out.size() < 16 && out.size() + static_cast<std::size_t>(k) >= 16) {
+        if (path == "-" && out.size() < 18 && out.size() + static_cast<std::size_t>(k) >= 18) {
             std::vector<unsigned char> head(out);
             head.insert(head.end(), block.data(), block.data() + k);
             if (sniff_format("-", head).empty()) {
@@ -163,8 +165,24 @@ Status load_file(const std::string& path, const ReadOptions& o, InputBytes& in) 
     return status;
 }
 
+// A TGA header (18 bytes) as written for true-colour, grey or colour-mapped
+// images, raw or RLE: what standard input, which has no name, is taken as
+// TGA by. Zeros (cat /dev/zero) and text fail it.
+bool looks_like_tga_header(const unsigned char* b, std::size_t n) {
+    if (n < 18) return false;
+    const unsigned type = b[2], map = b[1], bpp = b[16], descriptor = b[17];
+    const bool known_type =
+        type == 1 || type == 2 || type == 3 || type == 9 || type == 10 || type == 11;
+    const bool mapped = type == 1 || type == 9;
+    const unsigned width = b[12] | (b[13] << 8), height = b[14] | (b[15] << 8);
+    return known_type && map == (mapped ? 1u : 0u) && width > 0 && height > 0 &&
+           (bpp == 8 || bpp == 15 || bpp == 16 || bpp == 24 || bpp == 32) &&
+           (descriptor & 0xc0) == 0;
+}
+
 // The format of an input, from its first bytes (TGA, which has no
-// signature, from its name); "" when it is none bumpkit reads.
+// signature, from its name, or on standard input from its header); "" when
+// it is none bumpkit reads.
 std::string sniff_format(const std::string& path, const std::vector<unsigned char>& bytes) {
     const unsigned char* b = bytes.data();
     const std::size_t n = bytes.size();
@@ -175,7 +193,11 @@ std::string sniff_format(const std::string& path, const std::vector<unsigned cha
     if (starts({0x76, 0x2f, 0x31, 0x01})) return "openexr";
     if (starts({'I', 'I', 42, 0}) || starts({'M', 'M', 0, 42})) return "tiff";
     if (starts({0xff, 0xd8, 0xff})) return "jpeg";
-    if (path == "-") return {};  // standard input: the four formats above
+    if (n >= 12 && starts({'R', 'I', 'F', 'F'}) && std::equal(b + 8, b + 12, "WEBP")) return "webp";
+    if (starts({0, 0, 0, 0x0c, 'j', 'P', ' ', ' ', 0x0d, 0x0a, 0x87, 0x0a}) ||
+        starts({0xff, 0x4f, 0xff, 0x51}))
+        return "jpeg2000";  // the JP2 box signature, or a raw J2K codestream
+    if (path == "-") return looks_like_tga_header(b, n) ? "targa" : "";  // no name to go by
     if (starts({'B', 'M'})) return "bmp";
     if (starts({'D', 'D', 'S', ' '})) return "dds";
     if (starts({'#', '?'})) return "hdr";
@@ -238,6 +260,8 @@ const Codec kCodecs[] = {
     {"pnm", {".ppm", ".pgm"}, nullptr, nullptr, false},
     {"dds", {}, nullptr, nullptr, false},
     {"hdr", {}, nullptr, nullptr, false},
+    {"webp", {}, nullptr, nullptr, false},
+    {"jpeg2000", {}, nullptr, nullptr, false},
 };
 
 const Codec* codec_for_format(const std::string& format) {
@@ -277,8 +301,8 @@ Status open_input(const std::string& path, const ReadOptions& o, OpenInput& oi) 
         if (path == "-") return unknown_stdin_format();
         return input_error(path,
                            "not a readable image: the content is not PNG, OpenEXR, "
-                           "TIFF, JPEG, BMP, DDS, HDR or PNM (and the name does not "
-                           "end in .tga)");
+                           "TIFF, JPEG, WebP, JPEG 2000, BMP, DDS, HDR or PNM (and the "
+                           "name does not end in .tga)");
     }
     if (Status s = check_layout(path, format, d.bytes); !s) return s;
     const std::string name = path == "-" ? "stdin" : path;

@@ -153,6 +153,35 @@ TEST(CliFromHeight, ReadsTgaTiffJpegExrAndDds) {
     EXPECT_EQ(load(dir + "/dds.png").info.width, 16);
 }
 
+// Issue 17, item 11: WebP and JPEG 2000 (OpenImageIO reads both) pass the
+// signature guard; TGA on standard input is known by its header. The lossy
+// WebP and the JPEG 2000 decode to within a few codes of the PNG they came
+// from, so their normals are compared loosely.
+TEST(CliFromHeight, ReadsWebPJpeg2000AndTgaOnStandardInput) {
+    const std::string dir = test::temp_dir("cli_formats_more");
+    ASSERT_EQ(run_bumpkit({"synth", "--pattern", "bumps", "--size", "64", "--depth", "8", "-o",
+                           dir + "/h.png", "-q"})
+                  .exit_code,
+              0);
+    ASSERT_EQ(run_bumpkit({"from-height", dir + "/h.png", "-o", dir + "/png.png", "-q"}).exit_code,
+              0);
+    for (const char* f : {"formats/bumps64.webp", "formats/bumps64.jp2"}) {
+        const std::string out = dir + "/" + std::filesystem::path(f).stem().string() +
+                                std::filesystem::path(f).extension().string().substr(1) + ".png";
+        const auto r = run_bumpkit({"from-height", test::testdata(f), "-o", out, "-q"});
+        ASSERT_EQ(r.exit_code, 0) << f << ": " << r.err;
+        const auto c = run_bumpkit({"compare", dir + "/png.png", out, "--tolerance", "20"});
+        EXPECT_EQ(c.exit_code, 0) << f << ": " << c.out << c.err;
+    }
+    ASSERT_EQ(run_bumpkit({"convert", dir + "/png.png", "-o", dir + "/n.tga", "-q"}).exit_code, 0);
+    const auto piped = run_bumpkit({"validate", "-"}, test::read_bytes(dir + "/n.tga"));
+    EXPECT_EQ(piped.exit_code, 0) << piped.err;
+    EXPECT_NE(piped.out.find("unit-normals"), std::string::npos) << piped.out;
+    const auto zeros = run_bumpkit({"validate", "-"}, std::string(4096, '\0'));
+    EXPECT_EQ(zeros.exit_code, 3);
+    EXPECT_NE(zeros.err.find("WebP, JPEG 2000 or TGA"), std::string::npos) << zeros.err;
+}
+
 TEST(CliFromHeight, OutputCarriesProvenance) {
     const std::string dir = test::temp_dir("cli_provenance");
     const auto r = run_bumpkit({"from-height", test::testdata("rock_formation_hm.png"), "-o",
