@@ -61,10 +61,12 @@ Status to_normals(StageData& d, const NormalDecodeOptions& decode, const Executi
         d.payload = Normals{std::move(normals), y};
     } else if (d.is<Samples>()) {
         Image normals;
-        if (Status s =
-                decode_normals(d.get<Samples>().image.view(), d.info.type, decode, normals, exec);
+        ChannelLayout layout = ChannelLayout::xyz;
+        if (Status s = decode_normals(d.get<Samples>().image.view(), d.info.type, decode, normals,
+                                      exec, &layout);
             !s)
             return Status::error(s.code(), stage, d.origin, s.cause());
+        note_layout(stage, d.origin, layout);
         d.payload = Normals{std::move(normals), decode.y};
     }
     if (!d.is<Normals>())
@@ -233,10 +235,13 @@ int run_chain_untimed(std::vector<std::unique_ptr<Stage>>& stages) {
         return 0;
     }
     std::vector<std::string> summaries;
+    take_notes();  // a run's own notes only
     // Every output carries its key, so a batch or a Ninja edge with
     // --if-changed later finds it up to date.
     const Status s = execute_chain(stages, key_text, summaries);
     for (const std::string& line : summaries)
+        inform(quiet, line);
+    for (const std::string& line : take_notes())
         inform(quiet, line);
     if (!s) return report(s);
     int verdict = 0;

@@ -84,6 +84,10 @@ Result<int> check(const CompareArgs& a, const CompareInput& ca) {
     if (!r)
         return Status::error(r.status().code(), "compare", a.a + " and " + a.b, r.status().cause());
     const CompareResult& res = r.value();
+    if (res.as == CompareAs::normals) {
+        note_layout("compare", a.a, detect_normal_layout(ca.samples, ca.type));
+        note_layout("compare", a.b, detect_normal_layout(cb.samples, cb.type));
+    }
     const double worst = res.as == CompareAs::normals ? res.angular.max_deg : res.max_levels;
     const bool pass = !a.tolerance || worst <= *a.tolerance;
     if (!a.heatmap.empty())

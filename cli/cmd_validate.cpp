@@ -107,6 +107,7 @@ Result<int> check(const ValidateArgs& a, ConstImageView samples, PixelType type)
         if (Status s = write_report(a.json, report_json(a, r, failed), a.heatmap, a.protect); !s)
             return s;
     std::string text = "bumpkit: validate: " + a.input + ": " + std::string(to_string(r.kind));
+    if (r.layout == ChannelLayout::dxt5nm) text += " (DXT5nm: X in alpha, Y in green; Z rebuilt)";
     if (r.kind == MapKind::height_map) {
         text += " (one channel, or grey: use bumpkit from-height)";
     } else {

@@ -1,5 +1,7 @@
 #include "common.hpp"
 
+#include <utility>
+
 #include "stage.hpp"
 
 #include <unistd.h>
@@ -31,6 +33,27 @@ void set_messages_to_stderr(bool on) {
 void inform(bool quiet, const std::string& line) {
     if (quiet) return;
     (g_messages_to_stderr ? std::cerr : std::cout) << line << '\n';
+}
+
+namespace {
+thread_local std::vector<std::string> t_notes;
+}
+
+void note(const std::string& line) {
+    t_notes.push_back(line);
+}
+
+std::vector<std::string> take_notes() {
+    return std::exchange(t_notes, {});
+}
+
+void note_layout(const char* stage, const std::string& file, ChannelLayout layout) {
+    if (layout == ChannelLayout::xy)
+        note("bumpkit: " + std::string(stage) + ": " + file +
+             ": read as X and Y (two channels, or --reconstruct-z): Z rebuilt");
+    else if (layout == ChannelLayout::dxt5nm)
+        note("bumpkit: " + std::string(stage) + ": " + file +
+             ": read as DXT5nm (X in alpha, Y in green; red and blue constant): Z rebuilt");
 }
 
 CLI::Validator finite_number() {
@@ -184,10 +207,12 @@ Result<Image> read_normals(const std::string& path, const ReadOptions& read,
     if (!loaded) return loaded.status();
     if (info) *info = loaded.value().info;
     Image normals;
-    if (Status s =
-            decode_normals(loaded.value().pixels.view(), loaded.value().info.type, decode, normals);
+    ChannelLayout layout = ChannelLayout::xyz;
+    if (Status s = decode_normals(loaded.value().pixels.view(), loaded.value().info.type, decode,
+                                  normals, {}, &layout);
         !s)
         return Status::error(s.code(), s.what(), path, s.cause());
+    note_layout("read", path, layout);
     return normals;
 }
 

@@ -55,6 +55,13 @@ int report(const Status& status);
 /// Prints a progress or result line unless --quiet: on stdout, or on
 /// stderr once set_messages_to_stderr(true) (image data goes to stdout).
 void inform(bool quiet, const std::string& line);
+
+/// A remark about how an input was read ("2 channels: Z rebuilt"), printed
+/// by the chain after its summaries (not with --quiet). Per thread.
+void note(const std::string& line);
+std::vector<std::string> take_notes();
+/// The note for a normal map read in `layout` (nothing for xyz).
+void note_layout(const char* stage, const std::string& file, ChannelLayout layout);
 void set_messages_to_stderr(bool on);
 
 /// An option taking one of EnumNames<E>'s spellings. The help text lists the

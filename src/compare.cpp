@@ -113,7 +113,7 @@ Result<CompareResult> compare_samples(const CompareInput& a, const CompareInput&
 
 bool looks_like_normal_map(const CompareInput& in) {
     const int c = in.samples.channels;
-    if (!(c == 3 || c == 4 || (c == 2 && in.decode.reconstruct_z))) return false;
+    if (c < 2) return false;
     const ConstImageView v = in.samples;
     if (v.empty()) return false;
     // A sample is enough: up to 65536 texels, decoded alone.
@@ -139,8 +139,17 @@ bool looks_like_normal_map(const CompareInput& in) {
     return *mid >= 0.75f && *mid <= 1.25f;
 }
 
-Result<CompareResult> compare_images(const CompareInput& a, const CompareInput& b, CompareAs as,
-                                     const Execution& exec) {
+Result<CompareResult> compare_images(const CompareInput& a_in, const CompareInput& b_in,
+                                     CompareAs as, const Execution& exec) {
+    // The layout (xyz, two-channel, DXT5nm) decided once per map: the
+    // normals are decoded row by row.
+    CompareInput a = a_in, b = b_in;
+    for (CompareInput* in : {&a, &b})
+        if (in->decode.layout == ChannelLayout::automatic) {
+            in->decode.layout = detect_normal_layout(in->samples, in->type);
+            if (in->decode.reconstruct_z && in->decode.layout == ChannelLayout::xyz)
+                in->decode.layout = ChannelLayout::xy;
+        }
     if (a.samples.width != b.samples.width || a.samples.height != b.samples.height)
         return Status::error(ErrorCode::input, "compare", "",
                              "sizes differ: " + std::to_string(a.samples.width) + "x" +

@@ -15,16 +15,49 @@
 
 namespace bumpkit {
 
+ChannelLayout detect_normal_layout(ConstImageView v, PixelType type) noexcept {
+    if (v.channels == 2) return ChannelLayout::xy;
+    if (v.channels != 4 || v.width <= 0 || v.height <= 0 || is_float(type))
+        return ChannelLayout::xyz;
+    const long n = static_cast<long>(v.width) * v.height;
+    const long samples = std::min<long>(n, 1024);
+    float lo[4] = {FLT_MAX, FLT_MAX, FLT_MAX, FLT_MAX},
+          hi[4] = {-FLT_MAX, -FLT_MAX, -FLT_MAX, -FLT_MAX};
+    long in_disc = 0, unit_xyz = 0;
+    for (long k = 0; k < samples; ++k) {
+        const long i = k * n / samples;  // evenly spread
+        const float* p =
+            v.row(static_cast<int>(i / v.width)) + static_cast<std::ptrdiff_t>(i % v.width) * 4;
+        for (int c = 0; c < 4; ++c)
+            lo[c] = std::min(lo[c], p[c]), hi[c] = std::max(hi[c], p[c]);
+        const double x = 2.0 * double{p[3]} - 1, y = 2.0 * double{p[1]} - 1;
+        in_disc += x * x + y * y <= 1.05 ? 1 : 0;
+        const double r = 2.0 * double{p[0]} - 1, b = 2.0 * double{p[2]} - 1;
+        unit_xyz += std::abs(std::sqrt(r * r + y * y + b * b) - 1) < 0.1 ? 1 : 0;
+    }
+    constexpr float kConstant = 2.0f / 255.0f;
+    const bool rb_constant = hi[0] - lo[0] <= kConstant && hi[2] - lo[2] <= kConstant;
+    const bool alpha_varies = hi[3] - lo[3] > 4.0f / 255.0f;
+    return rb_constant && alpha_varies && in_disc * 100 >= samples * 99 && unit_xyz * 2 < samples
+               ? ChannelLayout::dxt5nm
+               : ChannelLayout::xyz;
+}
+
 Status decode_normals(ConstImageView in, PixelType type, const NormalDecodeOptions& o, Image& out,
-                      const Execution& exec) {
+                      const Execution& exec, ChannelLayout* layout_out) {
     if (in.empty()) return Status::error(ErrorCode::input, "decode", "", "the normal map is empty");
-    const bool two = in.channels < 3;
-    if (two && !o.reconstruct_z)
-        return Status::error(
-            ErrorCode::usage, "decode", "",
-            std::to_string(in.channels) +
-                "-channel image: a normal map needs 3 channels (use --reconstruct-z "
-                "for X/Y maps)");
+    if (in.channels < 2)
+        return Status::error(ErrorCode::usage, "decode", "",
+                             "1-channel image: a normal map needs X and Y at least (a height map "
+                             "goes through from-height)");
+    ChannelLayout layout =
+        o.layout == ChannelLayout::automatic ? detect_normal_layout(in, type) : o.layout;
+    if (layout == ChannelLayout::dxt5nm && in.channels < 4) layout = ChannelLayout::xy;
+    if (layout == ChannelLayout::xyz && in.channels < 3) layout = ChannelLayout::xy;
+    if (o.reconstruct_z && layout == ChannelLayout::xyz) layout = ChannelLayout::xy;
+    if (layout_out) *layout_out = layout;
+    const bool two = layout != ChannelLayout::xyz;
+    const int xc = layout == ChannelLayout::dxt5nm ? 3 : 0;  // the channel holding X
     const bool unorm = !is_float(type);
     const float sy = o.y == YConvention::down ? -1.0f : 1.0f;
     out = Image::uninitialized(in.width, in.height, 3);
@@ -36,7 +69,7 @@ Status decode_normals(ConstImageView in, PixelType type, const NormalDecodeOptio
         for (int y = y0; y < y1; ++y) {
             const float* __restrict src = in.row(y);
             float* __restrict dst = ov.row(y);
-            if (ch == 3) {
+            if (ch == 3 && !two) {
                 if (unorm)
                     for (int i = 0; i < 3 * w; ++i)
                         dst[i] = src[i] * 2.0f - 1.0f;
@@ -51,8 +84,8 @@ Status decode_normals(ConstImageView in, PixelType type, const NormalDecodeOptio
             for (int x = 0; x < w; ++x) {
                 const float* p = src + static_cast<std::ptrdiff_t>(x) * ch;
                 auto decode = [&](float v) { return unorm ? v * 2.0f - 1.0f : v; };
-                const float nx = decode(p[0]);
-                const float ny = ch >= 2 ? decode(p[1]) : 0.0f;
+                const float nx = decode(p[xc]);
+                const float ny = decode(p[1]);
                 float nz;
                 if (two) {
                     const float r = 1.0f - nx * nx - ny * ny;

@@ -200,7 +200,8 @@ Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType typ
     }
     r.findings = Image::uninitialized(samples.width, samples.height, 1);  // every texel written
     NormalDecodeOptions decode;
-    decode.reconstruct_z = samples.channels == 2;
+    decode.layout = detect_normal_layout(samples, type);  // once: rows decode alone
+    r.layout = decode.layout;
     // Rows decoded as they are read (decode_normals of one row): no decoded
     // copy of the whole map.
     Image probe;  // the errors decode_normals gives depend on the channels only
@@ -223,7 +224,7 @@ Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType typ
         long nonfinite = 0, zero = 0, negative_z = 0, non_unit = 0;
     };
     std::vector<Row> rows(static_cast<std::size_t>(v.height));
-    const bool check_unit = samples.channels != 2;
+    const bool check_unit = decode.layout == ChannelLayout::xyz;
     const double tol = r.unit_tolerance;
     const ImageView findings = r.findings.view();
     detail::parallel_rows_simd(v.height, w, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
@@ -269,7 +270,7 @@ Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType typ
         r.median_length = detail::kth_nonnegative(lengths.data(), w, v.height,
                                                   static_cast<std::uint64_t>(finite / 2),
                                                   resolve_threads(exec.threads));
-    if (samples.channels == 2)
+    if (decode.layout != ChannelLayout::xyz)
         r.kind = MapKind::two_channel;
     else if (r.median_length < 0.9 || r.median_length > 1.1 || r.non_unit * 100 > r.texels)
         r.kind = MapKind::unnormalized;

@@ -2,31 +2,69 @@
 // octahedral encoding (for comparisons and conversions).
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <string_view>
+#include <utility>
 
 #include "bumpkit/conventions.hpp"
+#include "bumpkit/enum_names.hpp"
 #include "bumpkit/execution.hpp"
 #include "bumpkit/image.hpp"
 #include "bumpkit/status.hpp"
 
 namespace bumpkit {
 
+/// Where a stored normal map keeps its components.
+enum class ChannelLayout {
+    automatic,  ///< detect_normal_layout decides (decoding options only)
+    xyz,        ///< R, G, B = X, Y, Z (3+ channels)
+    xy,         ///< R, G = X, Y (2 channels, BC5): Z rebuilt
+    dxt5nm,     ///< G = Y, A = X (4 channels, BC3n / DXT5nm; R and B constant): Z rebuilt
+};
+
+template <>
+struct EnumNames<ChannelLayout> {
+    static constexpr std::array<std::pair<ChannelLayout, std::string_view>, 4> table{{
+        {ChannelLayout::automatic, "auto"},
+        {ChannelLayout::xyz, "xyz"},
+        {ChannelLayout::xy, "xy"},
+        {ChannelLayout::dxt5nm, "dxt5nm"},
+    }};
+};
+
 struct NormalDecodeOptions {
     /// Convention the map was made in; decoding returns the Y-up frame
     /// (YConvention::down negates the green component).
     YConvention y = YConvention::up;
-    /// For maps with 1 or 2 channels (X, Y only): z = sqrt(max(0, 1 - x^2 - y^2)),
-    /// clamped, never NaN. Without it such maps are a usage error.
+    /// Rebuild Z from X and Y (R, G) even when the map has a third channel
+    /// (a BC5 map decoded to RGB with a blue of 0). Two-channel maps and
+    /// DXT5nm maps (detect_normal_layout) always rebuild it:
+    /// z = sqrt(max(0, 1 - x^2 - y^2)), never NaN.
     bool reconstruct_z = false;
+    /// automatic: detect_normal_layout on the samples decoded (callers that
+    /// decode a map row by row detect once on the whole map and set it).
+    ChannelLayout layout = ChannelLayout::automatic;
 };
+
+/// The layout of stored samples (code / max, as read_image returns them):
+/// 2 channels: xy; 4 channels whose R and B are constant (within 2 codes of
+/// 8 bits on 1024 sampled texels) while alpha varies, and whose (A, G) as
+/// (X, Y) lie within the unit disc (x^2 + y^2 <= 1.05 on 99%) while (R, G, B)
+/// are not unit vectors: dxt5nm; else xyz. 1 channel is xyz too (refused by
+/// decode_normals: a height map).
+ChannelLayout detect_normal_layout(ConstImageView stored, PixelType stored_type) noexcept;
 
 /// Signed components of a normal map read from a file: integer types decode
 /// as v * 2 - 1 (v = code / max, what read_image returns), float types are
 /// already signed. `out` gets 3 channels in the Y-up frame, not normalized
 /// (non-unit, zero and non-finite texels are kept as they are). Channels
 /// beyond the third (alpha) are ignored.
+/// `layout`, when given, gets the layout decoded (xy for reconstruct_z on
+/// an xyz map).
 Status decode_normals(ConstImageView stored, PixelType stored_type,
-                      const NormalDecodeOptions& options, Image& out, const Execution& exec = {});
+                      const NormalDecodeOptions& options, Image& out, const Execution& exec = {},
+                      ChannelLayout* layout = nullptr);
 
 /// Encodes signed normals (3 channels, Y-up frame) for storage in the
 /// convention `y`: unorm codes round((n * 0.5 + 0.5) * max) for u8/u16,

@@ -10,6 +10,7 @@
 #include "bumpkit/enum_names.hpp"
 #include "bumpkit/execution.hpp"
 #include "bumpkit/image.hpp"
+#include "bumpkit/normal_codec.hpp"
 #include "bumpkit/status.hpp"
 
 namespace bumpkit {
@@ -19,7 +20,7 @@ enum class MapKind {
     unit_normals,  ///< 3+ channels, vectors of unit length (within the storage's precision)
     unnormalized,  ///< 3+ channels, vectors of other lengths (a median outside 0.9 .. 1.1,
                    ///< or more than 1% of the texels non-unit)
-    two_channel,   ///< X and Y only: Z must be reconstructed
+    two_channel,   ///< X and Y only (2 channels, or DXT5nm: X in alpha): Z is rebuilt
     height_map,  ///< one channel, or grey (3+ channels within 4/255 on 95% of texels): a height map
                  ///< given by mistake
 };
@@ -46,6 +47,8 @@ struct ValidateReport {
     /// codes are all multiples of 257 (8-bit data scaled up) or of 256
     /// (shifted up); else the storage's (8, 16; 0 for float).
     int data_bits = 0;
+    /// Where the components are: xyz, xy (2 channels) or dxt5nm (X in alpha).
+    ChannelLayout layout = ChannelLayout::xyz;
     double median_length = 0;
     /// The Y convention whose slope field is closer to curl-free: a map made
     /// from a height field is curl-free only under its own convention.

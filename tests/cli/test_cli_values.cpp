@@ -546,3 +546,33 @@ TEST(CliValues, FromHeightOnANormalMapWarnsAndBatchCanSkipIt) {
     EXPECT_EQ(named.exit_code, 0) << named.err;
     EXPECT_TRUE(fs::exists(dir + "/named/nm_n.png")) << "a file named on the command line is built";
 }
+
+// Item 1. Two-channel (BC5-like) and DXT5nm maps are read by every
+// subcommand with Z rebuilt, and each says so on a line.
+TEST(CliValues, TwoChannelAndDxt5nmMapsAreReadEverywhere) {
+    const std::string dir = temp_dir("values_two_channel");
+    const std::string n = dir + "/n.png", rg = dir + "/rg.png", d5 = dir + "/d5.png";
+    ASSERT_EQ(
+        run_bumpkit({"synth", "--size", "64", "then", "from-height", "-o", n, "-q"}).exit_code, 0);
+    ASSERT_EQ(run_bumpkit({"convert", n, "-o", rg, "--to", "rg", "-q"}).exit_code, 0);
+    ASSERT_EQ(run_bumpkit({"convert", n, "-o", d5, "--swizzle", "1g0r", "-q"}).exit_code, 0);
+    for (const auto& [map, says] :
+         {std::pair{rg, "read as X and Y"}, std::pair{d5, "read as DXT5nm (X in alpha"}}) {
+        SCOPED_TRACE(map);
+        const auto r = run_all({
+            {"shade", map, "-o", dir + "/s.png"},
+            {"compare", n, map, "--tolerance", "0.5"},
+            {"blend", map, n, "-o", dir + "/b.png"},
+            {"mip", map, "-o", dir + "/m.exr"},
+            {"polar", map, "-o", dir + "/p.png"},
+        });
+        for (const RunResult& x : r) {
+            EXPECT_EQ(x.exit_code, 0) << x.out << x.err;
+            EXPECT_NE(x.out.find(says), std::string::npos) << x.out;
+        }
+        const auto v = run_bumpkit({"validate", map, "--strict"});
+        EXPECT_EQ(v.exit_code, 1) << "two-channel is a finding under --strict";
+        EXPECT_NE(v.out.find("two-channel"), std::string::npos) << v.out;
+        EXPECT_NE(v.out.find(" 0 Z<0"), std::string::npos) << v.out;
+    }
+}

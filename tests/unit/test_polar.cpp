@@ -312,10 +312,16 @@ TEST(Polar, DecodeNormalsReconstructsZ) {
     xy.at(1, 0, 0) = 1.0f;  // x = 1, y = 1: outside the disc -> z = 0, not NaN
     xy.at(1, 0, 1) = 1.0f;
     Image out;
-    EXPECT_EQ(decode_normals(xy.view(), PixelType::u8, {}, out).code(), ErrorCode::usage);
+    // Two channels rebuild Z with or without the option (issue 17, item 1);
+    // one channel is a height map, not a normal map.
+    EXPECT_EQ(decode_normals(Image(2, 1, 1).view(), PixelType::u8, {}, out).code(),
+              ErrorCode::usage);
+    Image plain;
+    ASSERT_TRUE(decode_normals(xy.view(), PixelType::u8, {}, plain).ok());
     NormalDecodeOptions o;
     o.reconstruct_z = true;
     ASSERT_TRUE(decode_normals(xy.view(), PixelType::u8, o, out).ok());
+    EXPECT_EQ(plain.at(1, 0, 2), out.at(1, 0, 2));
     EXPECT_FLOAT_EQ(out.at(0, 0, 2), 1.0f);
     EXPECT_EQ(out.at(1, 0, 2), 0.0f);
     o.y = YConvention::down;

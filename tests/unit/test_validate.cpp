@@ -132,3 +132,46 @@ TEST(Validate, TellsANormalMapFromAHeightMap) {
             encoded.data()[3 * i + c] = 0.5f;
     EXPECT_FALSE(looks_like_normal_map(encoded.view()));
 }
+
+// Issue 17, item 1: two-channel and DXT5nm maps decode to the same normals
+// as the RGB map they were made from (Z rebuilt), with no option.
+TEST(Validate, TwoChannelAndDxt5nmMapsDecodeWithoutOptions) {
+    const Image n = analytic_normals(64, 48, YConvention::up);
+    Image rgb(64, 48, 3), rg(64, 48, 2), d5(64, 48, 4);
+    for (int i = 0; i < 64 * 48; ++i) {
+        const float* p = n.data() + 3 * i;
+        for (int c = 0; c < 3; ++c)
+            rgb.data()[3 * i + c] = p[c] * 0.5f + 0.5f;
+        rg.data()[2 * i] = rgb.data()[3 * i], rg.data()[2 * i + 1] = rgb.data()[3 * i + 1];
+        d5.data()[4 * i] = 1.0f, d5.data()[4 * i + 1] = rgb.data()[3 * i + 1];
+        d5.data()[4 * i + 2] = 0.0f, d5.data()[4 * i + 3] = rgb.data()[3 * i];
+    }
+    EXPECT_EQ(detect_normal_layout(rgb.view(), PixelType::u8), ChannelLayout::xyz);
+    EXPECT_EQ(detect_normal_layout(rg.view(), PixelType::u8), ChannelLayout::xy);
+    EXPECT_EQ(detect_normal_layout(d5.view(), PixelType::u8), ChannelLayout::dxt5nm);
+    Image a, b, c;
+    ChannelLayout la{}, lb{}, lc{};
+    ASSERT_TRUE(decode_normals(rgb.view(), PixelType::u8, {}, a, {}, &la).ok());
+    ASSERT_TRUE(decode_normals(rg.view(), PixelType::u8, {}, b, {}, &lb).ok());
+    ASSERT_TRUE(decode_normals(d5.view(), PixelType::u8, {}, c, {}, &lc).ok());
+    EXPECT_EQ(la, ChannelLayout::xyz);
+    EXPECT_EQ(lb, ChannelLayout::xy);
+    EXPECT_EQ(lc, ChannelLayout::dxt5nm);
+    EXPECT_LT(angular_error(a.view(), b.view()).max_deg, 1e-3);
+    EXPECT_LT(angular_error(a.view(), c.view()).max_deg, 1e-3);
+    auto v = validate_normal_map(d5.view(), PixelType::u8);
+    ASSERT_TRUE(v.ok());
+    EXPECT_EQ(v.value().kind, MapKind::two_channel);
+    EXPECT_EQ(v.value().layout, ChannelLayout::dxt5nm);
+    EXPECT_EQ(v.value().negative_z, 0);
+    // An RGBA map with a varying alpha but real XYZ in RGB stays xyz.
+    Image rgba(64, 48, 4);
+    for (int i = 0; i < 64 * 48; ++i) {
+        for (int c2 = 0; c2 < 3; ++c2)
+            rgba.data()[4 * i + c2] = rgb.data()[3 * i + c2];
+        rgba.data()[4 * i + 3] = static_cast<float>(i % 256) / 255.0f;
+    }
+    EXPECT_EQ(detect_normal_layout(rgba.view(), PixelType::u8), ChannelLayout::xyz);
+    Image grey(64, 48, 1);
+    EXPECT_FALSE(decode_normals(grey.view(), PixelType::u8, {}, a).ok());
+}
