@@ -61,12 +61,12 @@ Status to_normals(StageData& d, const NormalDecodeOptions& decode, const Executi
         d.payload = Normals{std::move(normals), y};
     } else if (d.is<Samples>()) {
         Image normals;
-        ChannelLayout layout = ChannelLayout::xyz;
+        DecodedAs decoded;
         if (Status s = decode_normals(d.get<Samples>().image.view(), d.info.type, decode, normals,
-                                      exec, &layout);
+                                      exec, &decoded);
             !s)
             return Status::error(s.code(), stage, d.origin, s.cause());
-        note_layout(stage, d.origin, layout);
+        note_decoded(stage, d.origin, decoded, d.info.type);
         d.payload = Normals{std::move(normals), decode.y};
     }
     if (!d.is<Normals>())

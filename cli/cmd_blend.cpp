@@ -16,6 +16,7 @@ public:
     YConvention y = YConvention::up;
     std::optional<YConvention> detail_y, out_y;
     bool reconstruct_z = false;
+    SampleRange encoding = SampleRange::automatic;
     std::optional<PixelType> depth;
 
     Image alpha;  // the base's, kept
@@ -41,9 +42,14 @@ public:
 
     Status run(StageData& d) override {
         alpha = alpha_of(d);
-        if (Status s = to_normals(d, {y, reconstruct_z}, common.exec, name()); !s) return s;
+        if (Status s = to_normals(d, {y, reconstruct_z, ChannelLayout::automatic, encoding},
+                                  common.exec, name());
+            !s)
+            return s;
         ImageInfo info;
-        auto det = read_normals(detail, common.read, {detail_y.value_or(y), reconstruct_z}, &info);
+        auto det = read_normals(
+            detail, common.read,
+            {detail_y.value_or(y), reconstruct_z, ChannelLayout::automatic, encoding}, &info);
         if (!det) return det.status();
         BlendOptions o = options;
         o.exec = common.exec;
@@ -115,6 +121,8 @@ void add_blend(Registry& r) {
                       "Green convention of the detail when it differs from the base's");
     add_optional_enum(sub, "--output-y", stage->out_y,
                       "Green convention of the output (default: the base's)");
+    add_enum(sub, "--encoding", stage->encoding,
+             "Float inputs: components signed or stored 0..1 (auto: from the values)");
     sub->add_flag("--reconstruct-z", stage->reconstruct_z, "Both maps store X and Y only");
     add_optional_enum(sub, "--depth", stage->depth,
                       "Output samples; default: the base's depth where the format stores it");

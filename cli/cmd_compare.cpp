@@ -15,6 +15,7 @@ struct CompareArgs {
     YConvention y = YConvention::up;
     std::optional<YConvention> y_b;
     bool reconstruct_z = false;
+    SampleRange encoding = SampleRange::automatic;
     std::optional<double> tolerance;
     std::optional<double> heatmap_scale;
     CommonOptions common;
@@ -78,15 +79,23 @@ Status write_heatmap(const CompareArgs& a, const CompareResult& r) {
 Result<int> check(const CompareArgs& a, const CompareInput& ca) {
     auto ib = read_image(a.b, a.common.read);
     if (!ib) return ib.status();
-    CompareInput cb{
-        ib.value().pixels.view(), ib.value().info.type, {a.y_b.value_or(a.y), a.reconstruct_z}};
+    CompareInput cb{ib.value().pixels.view(),
+                    ib.value().info.type,
+                    {a.y_b.value_or(a.y), a.reconstruct_z, ChannelLayout::automatic, a.encoding}};
     auto r = compare_images(ca, cb, a.as, a.common.exec);
     if (!r)
         return Status::error(r.status().code(), "compare", a.a + " and " + a.b, r.status().cause());
     const CompareResult& res = r.value();
     if (res.as == CompareAs::normals) {
-        note_layout("compare", a.a, detect_normal_layout(ca.samples, ca.type));
-        note_layout("compare", a.b, detect_normal_layout(cb.samples, cb.type));
+        const CompareInput* cbp = &cb;
+        for (const auto& [file, in] : {std::pair{&a.a, &ca}, std::pair{&a.b, cbp}}) {
+            DecodedAs as{in->decode.layout, in->decode.encoding};
+            if (as.layout == ChannelLayout::automatic)
+                as.layout = detect_normal_layout(in->samples, in->type);
+            if (as.encoding == SampleRange::automatic)
+                as.encoding = detect_sample_range(in->samples, in->type);
+            note_decoded("compare", *file, as, in->type);
+        }
     }
     const double worst = res.as == CompareAs::normals ? res.angular.max_deg : res.max_levels;
     const bool pass = !a.tolerance || worst <= *a.tolerance;
@@ -134,7 +143,9 @@ public:
         Result<int> v = kCheckFailed;
         if (d.is<Samples>()) {
             a.a = d.origin;
-            v = check(a, {d.get<Samples>().image.view(), d.info.type, {a.y, a.reconstruct_z}});
+            v = check(a, {d.get<Samples>().image.view(),
+                          d.info.type,
+                          {a.y, a.reconstruct_z, ChannelLayout::automatic, a.encoding}});
         } else {
             if (d.is<Shaded>())
                 return Status::error(ErrorCode::usage, name(), "",
@@ -172,7 +183,10 @@ void add_compare(Registry& r) {
     // its first name, still works.
     add_optional_enum(sub, "--b-y,--y-b", args->y_b,
                       "Green convention of B when it differs from A's");
-    sub->add_flag("--reconstruct-z", args->reconstruct_z, "Rebuild Z of two-channel maps");
+    sub->add_flag("--reconstruct-z", args->reconstruct_z,
+                  "Rebuild Z from X and Y even for 3-channel maps");
+    add_enum(sub, "--encoding", args->encoding,
+             "Float inputs: components signed or stored 0..1 (auto: from the values)");
     sub->add_option_function<double>(
            "--tolerance", [args](double v) { args->tolerance = v; },
            "Largest error that passes: degrees (normals) or 8-bit levels (image)")

@@ -295,6 +295,8 @@ void add_mip(Registry& r) {
     sub->add_flag("--length-in-alpha", stage->length_in_alpha,
                   "Store |Na| (the lost length) in the alpha channel of each level");
     add_enum(sub, "--y", stage->decode.y, "Green convention of the input normal map");
+    add_enum(sub, "--encoding", stage->decode.encoding,
+             "Float input: components signed or stored 0..1 (auto: from the values)");
     sub->add_flag("--reconstruct-z", stage->decode.reconstruct_z,
                   "Input has X and Y only: z = sqrt(1 - x^2 - y^2)");
     add_optional_enum(sub, "--depth", stage->depth,

@@ -176,6 +176,8 @@ void add_polar(Registry& r) {
     add_enum(sub, "--b-range", stage->options.b_range,
              "Longitude range: 180 (Nz >= 0 only), 360, or auto");
     add_enum(sub, "--y", stage->decode.y, "Green convention of the input normal map");
+    add_enum(sub, "--encoding", stage->decode.encoding,
+             "Float input: components signed or stored 0..1 (auto: from the values)");
     sub->add_flag("--reconstruct-z", stage->decode.reconstruct_z,
                   "Input has X and Y only: z = sqrt(1 - x^2 - y^2)");
     sub->add_option("--json", stage->json, "Also write the storage-error report as JSON");

@@ -70,12 +70,12 @@ public:
         if (Status s = to_polar(d, name()); !s) return s;
         if (d.is<Samples>()) {
             Image normals;
-            ChannelLayout layout = ChannelLayout::xyz;
+            DecodedAs decoded;
             if (Status s = decode_normals(d.get<Samples>().image.view(), d.info.type, decode,
-                                          normals, common.exec, &layout);
+                                          normals, common.exec, &decoded);
                 !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
-            note_layout(name(), d.origin, layout);
+            note_decoded(name(), d.origin, decoded, d.info.type);
             d.payload = Normals{std::move(normals), decode.y};
         }
         if (d.is<Polar>())

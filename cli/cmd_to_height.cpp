@@ -112,6 +112,8 @@ void add_to_height(Registry& r) {
     sub->add_option("input", stage->input, "Normal map ('-' for stdin)");
     add_stage_io(sub, *stage, "Height map to write: .png/.tif (16-bit) or .exr (float)");
     add_enum(sub, "--y", stage->decode.y, "Green convention of the input normal map");
+    add_enum(sub, "--encoding", stage->decode.encoding,
+             "Float input: components signed or stored 0..1 (auto: from the values)");
     sub->add_flag("--reconstruct-z", stage->decode.reconstruct_z,
                   "Input has X and Y only: z = sqrt(1 - x^2 - y^2)");
     auto* strength =

@@ -47,13 +47,17 @@ std::vector<std::string> take_notes() {
     return std::exchange(t_notes, {});
 }
 
-void note_layout(const char* stage, const std::string& file, ChannelLayout layout) {
-    if (layout == ChannelLayout::xy)
-        note("bumpkit: " + std::string(stage) + ": " + file +
-             ": read as X and Y (two channels, or --reconstruct-z): Z rebuilt");
-    else if (layout == ChannelLayout::dxt5nm)
-        note("bumpkit: " + std::string(stage) + ": " + file +
-             ": read as DXT5nm (X in alpha, Y in green; red and blue constant): Z rebuilt");
+void note_decoded(const char* stage, const std::string& file, const DecodedAs& decoded,
+                  PixelType type) {
+    const std::string head = "bumpkit: " + std::string(stage) + ": " + file + ": ";
+    if (decoded.layout == ChannelLayout::xy)
+        note(head + "read as X and Y (two channels, or --reconstruct-z): Z rebuilt");
+    else if (decoded.layout == ChannelLayout::dxt5nm)
+        note(head + "read as DXT5nm (X in alpha, Y in green; red and blue constant): Z rebuilt");
+    if (is_float(type) && decoded.encoding == SampleRange::unit_interval)
+        note(head +
+             "float samples in 0..1: read as n * 0.5 + 0.5 (--encoding signed reads "
+             "them as they are)");
 }
 
 CLI::Validator finite_number() {
@@ -207,12 +211,12 @@ Result<Image> read_normals(const std::string& path, const ReadOptions& read,
     if (!loaded) return loaded.status();
     if (info) *info = loaded.value().info;
     Image normals;
-    ChannelLayout layout = ChannelLayout::xyz;
+    DecodedAs decoded;
     if (Status s = decode_normals(loaded.value().pixels.view(), loaded.value().info.type, decode,
-                                  normals, {}, &layout);
+                                  normals, {}, &decoded);
         !s)
         return Status::error(s.code(), s.what(), path, s.cause());
-    note_layout("read", path, layout);
+    note_decoded("read", path, decoded, loaded.value().info.type);
     return normals;
 }
 

@@ -60,8 +60,10 @@ void inform(bool quiet, const std::string& line);
 /// by the chain after its summaries (not with --quiet). Per thread.
 void note(const std::string& line);
 std::vector<std::string> take_notes();
-/// The note for a normal map read in `layout` (nothing for xyz).
-void note_layout(const char* stage, const std::string& file, ChannelLayout layout);
+/// The note for a normal map read other than as signed or coded X, Y, Z
+/// (two channels, DXT5nm, a float map stored 0..1).
+void note_decoded(const char* stage, const std::string& file, const DecodedAs& decoded,
+                  PixelType type);
 void set_messages_to_stderr(bool on);
 
 /// An option taking one of EnumNames<E>'s spellings. The help text lists the

@@ -150,6 +150,9 @@ Result<CompareResult> compare_images(const CompareInput& a_in, const CompareInpu
             if (in->decode.reconstruct_z && in->decode.layout == ChannelLayout::xyz)
                 in->decode.layout = ChannelLayout::xy;
         }
+    for (CompareInput* in : {&a, &b})
+        if (in->decode.encoding == SampleRange::automatic)
+            in->decode.encoding = detect_sample_range(in->samples, in->type);
     if (a.samples.width != b.samples.width || a.samples.height != b.samples.height)
         return Status::error(ErrorCode::input, "compare", "",
                              "sizes differ: " + std::to_string(a.samples.width) + "x" +

@@ -43,8 +43,38 @@ ChannelLayout detect_normal_layout(ConstImageView v, PixelType type) noexcept {
                : ChannelLayout::xyz;
 }
 
+SampleRange detect_sample_range(ConstImageView v, PixelType type) noexcept {
+    if (!is_float(type)) return SampleRange::unit_interval;
+    if (v.channels < 3 || v.width <= 0 || v.height <= 0) return SampleRange::signed_values;
+    const long n = static_cast<long>(v.width) * v.height;
+    const long samples = std::min<long>(n, 1024);
+    std::vector<float> as_signed, as_unsigned;
+    for (long k = 0; k < samples; ++k) {
+        const long i = k * n / samples;  // evenly spread
+        const float* p = v.row(static_cast<int>(i / v.width)) +
+                         static_cast<std::ptrdiff_t>(i % v.width) * v.channels;
+        double s2 = 0, u2 = 0;
+        for (int c = 0; c < 3; ++c) {
+            const double x = p[c];
+            if (!(x >= 0.0 && x <= 1.0)) return SampleRange::signed_values;  // NaN too
+            s2 += x * x;
+            u2 += (2 * x - 1) * (2 * x - 1);
+        }
+        as_signed.push_back(static_cast<float>(std::sqrt(s2)));
+        as_unsigned.push_back(static_cast<float>(std::sqrt(u2)));
+    }
+    auto median = [](std::vector<float>& l) {
+        const auto mid = l.begin() + static_cast<std::ptrdiff_t>(l.size() / 2);
+        std::nth_element(l.begin(), mid, l.end());
+        return static_cast<double>(*mid);
+    };
+    return std::abs(median(as_unsigned) - 1) < std::abs(median(as_signed) - 1)
+               ? SampleRange::unit_interval
+               : SampleRange::signed_values;
+}
+
 Status decode_normals(ConstImageView in, PixelType type, const NormalDecodeOptions& o, Image& out,
-                      const Execution& exec, ChannelLayout* layout_out) {
+                      const Execution& exec, DecodedAs* decoded_as) {
     if (in.empty()) return Status::error(ErrorCode::input, "decode", "", "the normal map is empty");
     if (in.channels < 2)
         return Status::error(ErrorCode::usage, "decode", "",
@@ -55,10 +85,14 @@ Status decode_normals(ConstImageView in, PixelType type, const NormalDecodeOptio
     if (layout == ChannelLayout::dxt5nm && in.channels < 4) layout = ChannelLayout::xy;
     if (layout == ChannelLayout::xyz && in.channels < 3) layout = ChannelLayout::xy;
     if (o.reconstruct_z && layout == ChannelLayout::xyz) layout = ChannelLayout::xy;
-    if (layout_out) *layout_out = layout;
+    const SampleRange encoding = !is_float(type) ? SampleRange::unit_interval
+                                    : o.encoding == SampleRange::automatic
+                                        ? detect_sample_range(in, type)
+                                        : o.encoding;
+    if (decoded_as) *decoded_as = {layout, encoding};
     const bool two = layout != ChannelLayout::xyz;
     const int xc = layout == ChannelLayout::dxt5nm ? 3 : 0;  // the channel holding X
-    const bool unorm = !is_float(type);
+    const bool unorm = encoding == SampleRange::unit_interval;
     const float sy = o.y == YConvention::down ? -1.0f : 1.0f;
     out = Image::uninitialized(in.width, in.height, 3);
     const ImageView ov = out.view();

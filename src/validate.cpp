@@ -201,6 +201,8 @@ Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType typ
     r.findings = Image::uninitialized(samples.width, samples.height, 1);  // every texel written
     NormalDecodeOptions decode;
     decode.layout = detect_normal_layout(samples, type);  // once: rows decode alone
+    decode.encoding = detect_sample_range(samples, type);
+    r.encoding = decode.encoding;
     r.layout = decode.layout;
     // Rows decoded as they are read (decode_normals of one row): no decoded
     // copy of the whole map.

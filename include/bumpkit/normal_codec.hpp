@@ -33,6 +33,23 @@ struct EnumNames<ChannelLayout> {
     }};
 };
 
+/// How a float map stores its components (integer maps are always codes:
+/// code / max * 2 - 1).
+enum class SampleRange {
+    automatic,      ///< detect_sample_range decides
+    signed_values,  ///< float samples are the components, in [-1, 1]
+    unit_interval,  ///< float samples are v = n * 0.5 + 0.5, in [0, 1] (what oiiotool makes of a
+                    ///< PNG, and many bakers write)
+};
+template <>
+struct EnumNames<SampleRange> {
+    static constexpr std::array<std::pair<SampleRange, std::string_view>, 3> table{{
+        {SampleRange::automatic, "auto"},
+        {SampleRange::signed_values, "signed"},
+        {SampleRange::unit_interval, "unsigned"},
+    }};
+};
+
 struct NormalDecodeOptions {
     /// Convention the map was made in; decoding returns the Y-up frame
     /// (YConvention::down negates the green component).
@@ -45,7 +62,22 @@ struct NormalDecodeOptions {
     /// automatic: detect_normal_layout on the samples decoded (callers that
     /// decode a map row by row detect once on the whole map and set it).
     ChannelLayout layout = ChannelLayout::automatic;
+    /// Float maps only (integer codes are unsigned whatever this says).
+    SampleRange encoding = SampleRange::automatic;
 };
+
+/// What decode_normals read a map as.
+struct DecodedAs {
+    ChannelLayout layout = ChannelLayout::xyz;
+    SampleRange encoding = SampleRange::signed_values;  ///< unit_interval for integer maps
+};
+
+/// The encoding of stored samples: unit_interval for integer types; for
+/// float types with 3+ channels, unit_interval when every sampled component
+/// (1024 texels) lies in [0, 1] and the median length of 2v - 1 is closer to
+/// 1 than that of v (a float map stored 0..1 has v around (0.5, 0.5, 1),
+/// length 1.22; a flat signed map (0, 0, 1) stays signed); else signed.
+SampleRange detect_sample_range(ConstImageView stored, PixelType stored_type) noexcept;
 
 /// The layout of stored samples (code / max, as read_image returns them):
 /// 2 channels: xy; 4 channels whose R and B are constant (within 2 codes of
@@ -60,11 +92,11 @@ ChannelLayout detect_normal_layout(ConstImageView stored, PixelType stored_type)
 /// already signed. `out` gets 3 channels in the Y-up frame, not normalized
 /// (non-unit, zero and non-finite texels are kept as they are). Channels
 /// beyond the third (alpha) are ignored.
-/// `layout`, when given, gets the layout decoded (xy for reconstruct_z on
-/// an xyz map).
+/// `decoded_as`, when given, gets the layout and encoding decoded (xy for
+/// reconstruct_z on an xyz map).
 Status decode_normals(ConstImageView stored, PixelType stored_type,
                       const NormalDecodeOptions& options, Image& out, const Execution& exec = {},
-                      ChannelLayout* layout = nullptr);
+                      DecodedAs* decoded_as = nullptr);
 
 /// Encodes signed normals (3 channels, Y-up frame) for storage in the
 /// convention `y`: unorm codes round((n * 0.5 + 0.5) * max) for u8/u16,

@@ -49,6 +49,8 @@ struct ValidateReport {
     int data_bits = 0;
     /// Where the components are: xyz, xy (2 channels) or dxt5nm (X in alpha).
     ChannelLayout layout = ChannelLayout::xyz;
+    /// How float samples were read (detect_sample_range); unit_interval for codes.
+    SampleRange encoding = SampleRange::unit_interval;
     double median_length = 0;
     /// The Y convention whose slope field is closer to curl-free: a map made
     /// from a height field is curl-free only under its own convention.

@@ -854,8 +854,13 @@ TEST(CliPolarBad, InverseRefusesCodesOutOfRange) {
 // any work, naming the output where it is the output that is refused.
 TEST(CliPolarBad, UsageErrors) {
     const std::string in_dir = test::temp_dir("polar_usage_in");
-    const std::vector<double> xy(4 * 4 * 2, 30000.0);
-    const std::string two = write_two_channel(in_dir + "/xy.png", PixelType::u16, 4, 4, xy, {});
+    const std::string one = in_dir + "/grey.png";
+    {
+        PixelBuffer px(PixelType::u8, 4, 4, 1);
+        WriteOptions o;
+        o.type = PixelType::u8;
+        EXPECT_TRUE(write_image(one, px, o).ok());
+    }
     const std::string& wood = wood_normals();
     OutputDir d_bits("polar_usage_bits", "p.png"), d_range("polar_usage_range", "p.png"),
         d_tif("polar_usage_tif", "p.tif"), d_jpg("polar_usage_jpg", "p.jpg"),
@@ -878,9 +883,9 @@ TEST(CliPolarBad, UsageErrors) {
          {"polar", wood, "-o", d_fpng.out, "--bits", "float"},
          {{2}, {d_fpng.out}, {".exr"}},
          &d_fpng},
-        {"2 channels without --reconstruct-z",
-         {"polar", two, "-o", d_two.out},
-         {{2}, {two}, {"--reconstruct-z"}},
+        {"1 channel (a height map)",
+         {"polar", one, "-o", d_two.out},
+         {{2}, {one}, {"1-channel"}},
          &d_two},
     });
 }

@@ -226,7 +226,11 @@ TEST(CliToHeight, StdinAndReconstructZ) {
                             {"to-height", dir + "/xy.png", "-o", dir + "/no.png"}});
     ASSERT_EQ(r[0].exit_code, 0) << r[0].err;
     EXPECT_LT(misfit(load(dir + "/direct.png").pixels, load(dir + "/z.png").pixels), 1e-3);
-    expect_clean_failure(r[1], {{2}, {"xy.png"}, {"--reconstruct-z"}});
+    // Two channels rebuild Z without the option too (issue 17, item 1).
+    ASSERT_EQ(r[1].exit_code, 0) << r[1].err;
+    EXPECT_NE(r[1].out.find("read as X and Y"), std::string::npos) << r[1].out;
+    EXPECT_EQ(read_bytes(dir + "/z.png").size() > 0, true);
+    EXPECT_LT(misfit(load(dir + "/z.png").pixels, load(dir + "/no.png").pixels), 1e-9);
 }
 
 TEST(CliToHeight, BadInputsAreRefused) {

@@ -150,13 +150,13 @@ TEST(Validate, TwoChannelAndDxt5nmMapsDecodeWithoutOptions) {
     EXPECT_EQ(detect_normal_layout(rg.view(), PixelType::u8), ChannelLayout::xy);
     EXPECT_EQ(detect_normal_layout(d5.view(), PixelType::u8), ChannelLayout::dxt5nm);
     Image a, b, c;
-    ChannelLayout la{}, lb{}, lc{};
+    DecodedAs la, lb, lc;
     ASSERT_TRUE(decode_normals(rgb.view(), PixelType::u8, {}, a, {}, &la).ok());
     ASSERT_TRUE(decode_normals(rg.view(), PixelType::u8, {}, b, {}, &lb).ok());
     ASSERT_TRUE(decode_normals(d5.view(), PixelType::u8, {}, c, {}, &lc).ok());
-    EXPECT_EQ(la, ChannelLayout::xyz);
-    EXPECT_EQ(lb, ChannelLayout::xy);
-    EXPECT_EQ(lc, ChannelLayout::dxt5nm);
+    EXPECT_EQ(la.layout, ChannelLayout::xyz);
+    EXPECT_EQ(lb.layout, ChannelLayout::xy);
+    EXPECT_EQ(lc.layout, ChannelLayout::dxt5nm);
     EXPECT_LT(angular_error(a.view(), b.view()).max_deg, 1e-3);
     EXPECT_LT(angular_error(a.view(), c.view()).max_deg, 1e-3);
     auto v = validate_normal_map(d5.view(), PixelType::u8);
@@ -174,4 +174,30 @@ TEST(Validate, TwoChannelAndDxt5nmMapsDecodeWithoutOptions) {
     EXPECT_EQ(detect_normal_layout(rgba.view(), PixelType::u8), ChannelLayout::xyz);
     Image grey(64, 48, 1);
     EXPECT_FALSE(decode_normals(grey.view(), PixelType::u8, {}, a).ok());
+}
+
+// Issue 17, item 2: a float map stored 0..1 is read as n * 0.5 + 0.5; a
+// signed one (even a flat one, all (0, 0, 1)) as it is; the option forces.
+TEST(Validate, FloatMapsStoredZeroToOneAreDecoded) {
+    const Image n = analytic_normals(64, 48, YConvention::up);
+    Image u(64, 48, 3), flat(64, 48, 3);
+    for (int i = 0; i < 64 * 48 * 3; ++i)
+        u.data()[i] = n.data()[i] * 0.5f + 0.5f;
+    for (int i = 0; i < 64 * 48; ++i)
+        flat.data()[3 * i + 2] = 1.0f;
+    EXPECT_EQ(detect_sample_range(u.view(), PixelType::f32), SampleRange::unit_interval);
+    EXPECT_EQ(detect_sample_range(n.view(), PixelType::f32), SampleRange::signed_values);
+    EXPECT_EQ(detect_sample_range(flat.view(), PixelType::f32), SampleRange::signed_values);
+    Image a, forced;
+    DecodedAs as;
+    ASSERT_TRUE(decode_normals(u.view(), PixelType::f32, {}, a, {}, &as).ok());
+    EXPECT_EQ(as.encoding, SampleRange::unit_interval);
+    EXPECT_LT(angular_error(a.view(), n.view()).max_deg, 1e-3);
+    NormalDecodeOptions o;
+    o.encoding = SampleRange::signed_values;
+    ASSERT_TRUE(decode_normals(u.view(), PixelType::f32, o, forced).ok());
+    EXPECT_GT(angular_error(forced.view(), n.view()).max_deg, 1.0);
+    auto v = validate_normal_map(u.view(), PixelType::f32);
+    ASSERT_TRUE(v.ok());
+    EXPECT_EQ(v.value().kind, MapKind::unit_normals) << "not 'unnormalized, median 1.22'";
 }
