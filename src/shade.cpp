@@ -244,34 +244,163 @@ SurfacePoint surface_at(const ShadeSetup& s, int x, int y) noexcept {
     return sp;
 }
 
+namespace {
+
+// atan of x >= 0 (in double, with the float polynomial of polar.cpp and the
+// kernels): absolute error below 2e-7 rad, held to 1e-6 by the callers'
+// margins and to std::atan2 by Shade.GeometryBufferMatchesSurfaceAt.
+BUMPKIT_INLINE double atan_positive_approx(double x) {
+    const bool big = x > 2.41421356237309504880;
+    const bool mid = x > 0.41421356237309504880;
+    const double xb = -1.0 / (big ? x : 1.0);
+    const double xm = (x - 1.0) / (x + 1.0);
+    const double r = big ? xb : (mid ? xm : x);
+    const double base = big ? 1.57079632679489661923 : (mid ? 0.78539816339744830962 : 0.0);
+    const double z = r * r;
+    return base + ((((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z -
+                    3.33329491539e-1) *
+                       z * r +
+                   r);
+}
+BUMPKIT_INLINE double atan2_approx(double y, double x) {
+    const double ax = std::fabs(x), ay = std::fabs(y);
+    double r = atan_positive_approx(ay / (ax > 0 ? ax : 1.0));
+    r = ax > 0 ? r : (ay > 0 ? kPi / 2 : 0.0);
+    r = x < 0 ? kPi - r : r;
+    return y < 0 ? -r : r;
+}
+constexpr double kAtanError = 1e-6;  // bound used for the texel margins (rad)
+
+// surface_at's wrap(t, n) = floor(t * n) mod n for an approximate t whose
+// product t * n is off by at most `err`: the index, or -2 when t * n lies
+// within err of a cell edge (the caller takes the exact path).
+BUMPKIT_INLINE double wrap_or_flag(double tn, double err, double n) {
+    const double lo = std::floor(tn - err), hi = std::floor(tn + err);
+    const double m = lo - n * std::floor(lo / n);
+    return lo == hi && m >= 0 && m < n ? m : -2.0;
+}
+
+}  // namespace
+
+// The buffer without per-pixel trig: the frame's sines and cosines are the
+// position's components (sin aG = y / |p|, cos aG = hypot(x, z) / |p|,
+// sin bG = x / hypot(x, z), cos bG = z / hypot(x, z)), and the texel comes
+// from polynomial angles, except within a margin of a texel edge, where
+// surface_at (std::atan2 in double) decides; so every texel index equals
+// surface_at's (Shade.GeometryBufferMatchesSurfaceAt).
 GeometryBuffer build_geometry(const ShadeSetup& s, int threads) {
     GeometryBuffer g;
-    g.width = s.plan.width;
-    g.height = s.plan.height;
+    const ShadePlan& p = s.plan;
+    g.width = p.width;
+    g.height = p.height;
+    const bool positions = p.light_per_pixel || p.view_per_pixel;
+    const Geometry geom = s.scene.geometry;
+    const bool plane = geom == Geometry::plane;
+    if (plane && p.width == s.map_w && p.height == s.map_h && s.scene.tile_u == 1 &&
+        s.scene.tile_v == 1) {
+        g.direct = true;  // texel = pixel
+        if (positions) {
+            g.col_px.resize(static_cast<std::size_t>(g.width));
+            g.row_py.resize(static_cast<std::size_t>(g.height));
+            for (int x = 0; x < g.width; ++x)
+                g.col_px[static_cast<std::size_t>(x)] =
+                    static_cast<float>(surface_at(s, x, 0).p[0]);
+            for (int y = 0; y < g.height; ++y)
+                g.row_py[static_cast<std::size_t>(y)] =
+                    static_cast<float>(surface_at(s, 0, y).p[1]);
+        }
+        return g;
+    }
     const std::size_t n = static_cast<std::size_t>(g.width) * static_cast<std::size_t>(g.height);
     g.texel.resize(n);
-    for (auto* v : {&g.sin_a, &g.cos_a, &g.sin_b, &g.cos_b, &g.px, &g.py, &g.pz})
-        v->resize(n);
-    g.turn_a.resize(n);
-    g.turn_b.resize(n);
-    parallel_rows(g.height, g.width, threads, [&](int y0, int y1) {
-        for (int y = y0; y < y1; ++y)
-            for (int x = 0; x < g.width; ++x) {
-                const std::size_t i =
-                    static_cast<std::size_t>(y) * static_cast<std::size_t>(g.width) +
-                    static_cast<std::size_t>(x);
-                const SurfacePoint sp = surface_at(s, x, y);
-                g.texel[i] = sp.covered ? sp.texel : -1;
-                g.sin_a[i] = static_cast<float>(std::sin(sp.a));
-                g.cos_a[i] = static_cast<float>(std::cos(sp.a));
-                g.sin_b[i] = static_cast<float>(std::sin(sp.b));
-                g.cos_b[i] = static_cast<float>(std::cos(sp.b));
-                g.turn_a[i] = turn_from_radians(sp.a);
-                g.turn_b[i] = turn_from_radians(sp.b);
-                g.px[i] = static_cast<float>(sp.p[0]);
-                g.py[i] = static_cast<float>(sp.p[1]);
-                g.pz[i] = static_cast<float>(sp.p[2]);
+    if (!plane)
+        for (auto* v : {&g.sin_a, &g.cos_a, &g.sin_b, &g.cos_b})
+            v->resize(n);
+    if (positions)
+        for (auto* v : {&g.px, &g.py, &g.pz})
+            v->resize(n);
+    const double W = p.width, H = p.height;
+    constexpr double margin = 1.05;  // surface_at's, with its order of operations
+    const double sx = std::max(1.0, s.aspect), sy = std::max(1.0, 1.0 / s.aspect);
+    const double nu = s.scene.tile_u * s.map_w, nv = s.scene.tile_v * s.map_h;
+    const double mw = s.map_w, mh = s.map_h;
+    // Error of t * n from the approximate angles, plus rounding.
+    const double err_u = kAtanError / (2 * kPi) * nu + 1e-9 * (nu + 1);
+    const double err_v = kAtanError / kPi * nv + 1e-9 * (nv + 1);
+    const bool sphere = geom == Geometry::sphere;
+    Execution exec;  // SIMD automatic: both builds give the same bits
+    exec.threads = threads;
+    parallel_rows_simd(g.height, g.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        for (int y = y0; y < y1; ++y) {
+            const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(g.width);
+            std::int32_t* __restrict texel = g.texel.data() + row;
+            if (plane) {  // no trig: surface_at itself
+                for (int x = 0; x < g.width; ++x) {
+                    const SurfacePoint sp = surface_at(s, x, y);
+                    texel[x] = sp.texel;
+                    if (positions) {
+                        g.px[row + static_cast<std::size_t>(x)] = static_cast<float>(sp.p[0]);
+                        g.py[row + static_cast<std::size_t>(x)] = static_cast<float>(sp.p[1]);
+                        g.pz[row + static_cast<std::size_t>(x)] = 0.0f;
+                    }
+                }
+                continue;
             }
+            float* __restrict sa = g.sin_a.data() + row;
+            float* __restrict ca = g.cos_a.data() + row;
+            float* __restrict sb = g.sin_b.data() + row;
+            float* __restrict cb = g.cos_b.data() + row;
+            const double fy = (y + 0.5) / H;
+            const double Y = (1 - fy * 2) * margin * sy;
+            bool exact_needed = false;
+            for (int x = 0; x < g.width; ++x) {  // branch-free: vectorized
+                const double fx = (x + 0.5) / W;
+                const double X = (fx * 2 - 1) * margin * sx;
+                double covered, Z, a, b, v;
+                if (sphere) {
+                    const double r2 = X * X + Y * Y;
+                    covered = r2 < 1.0 ? 1.0 : 0.0;
+                    Z = std::sqrt(covered > 0 ? 1.0 - r2 : 1.0);
+                } else {
+                    covered = std::abs(X) < 1.0 && std::abs(Y) <= 1.0 ? 1.0 : 0.0;
+                    Z = std::sqrt(covered > 0 ? 1.0 - X * X : 1.0);
+                }
+                const double h = std::sqrt(X * X + Z * Z);  // hypot(X, Z) > 0 when covered
+                const double ih = 1.0 / h;
+                b = atan2_approx(X, Z);
+                if (sphere) {
+                    const double il = 1.0 / std::sqrt(Y * Y + h * h);
+                    sa[x] = static_cast<float>(Y * il);
+                    ca[x] = static_cast<float>(h * il);
+                    a = atan2_approx(Y, h);
+                    v = a / kPi + 0.5;
+                } else {
+                    sa[x] = 0.0f;
+                    ca[x] = 1.0f;
+                    v = (Y + 1) / 2;
+                }
+                sb[x] = static_cast<float>(X * ih);
+                cb[x] = static_cast<float>(Z * ih);
+                const double u = b / (2 * kPi) + 0.5;
+                const double tx = wrap_or_flag(u * s.scene.tile_u * mw, err_u, mw);
+                const double ty = wrap_or_flag((1 - v) * s.scene.tile_v * mh,
+                                               sphere ? err_v : 1e-9 * (nv + 1), mh);
+                const double t = tx < 0 || ty < 0 ? -2.0 : ty * mw + tx;
+                texel[x] = covered > 0 ? static_cast<std::int32_t>(t) : -1;
+                exact_needed |= covered > 0 && t < 0;
+                if (positions) {
+                    g.px[row + static_cast<std::size_t>(x)] =
+                        static_cast<float>(covered > 0 ? X : 0);
+                    g.py[row + static_cast<std::size_t>(x)] =
+                        static_cast<float>(covered > 0 ? Y : 0);
+                    g.pz[row + static_cast<std::size_t>(x)] =
+                        static_cast<float>(covered > 0 ? Z : 0);
+                }
+            }
+            if (exact_needed)  // the few pixels near a texel edge: std::atan2
+                for (int x = 0; x < g.width; ++x)
+                    if (texel[x] == -2) texel[x] = surface_at(s, x, y).texel;
+        }
     });
     return g;
 }

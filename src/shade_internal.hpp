@@ -42,12 +42,20 @@ inline Vec3 normalized(Vec3 v, Vec3 fallback) noexcept {
 
 /// Float geometry per output pixel for the fast methods (built once per
 /// image when the frame or position varies per pixel).
+///
+/// `direct`: the plane at the map's size, untiled: texel = pixel and the
+/// frame is the identity, so only the positions are kept, per column
+/// (col_px) and per row (row_py; z = 0). Otherwise every vector has one
+/// entry per output pixel; the frame's sines and cosines only for a curved
+/// geometry (empty for the plane), the positions only when L or V varies
+/// per pixel.
 struct GeometryBuffer {
     int width = 0, height = 0;
-    std::vector<std::int32_t> texel;                ///< -1 = background
-    std::vector<float> sin_a, cos_a, sin_b, cos_b;  ///< frame angles' sines/cosines
-    std::vector<Turn> turn_a, turn_b;               ///< frame angles as Turns
-    std::vector<float> px, py, pz;                  ///< world position
+    bool direct = false;
+    std::vector<float> col_px, row_py;                                     ///< direct only
+    std::vector<std::int32_t, ImageAllocator<std::int32_t>> texel;         ///< -1 = background
+    std::vector<float, ImageAllocator<float>> sin_a, cos_a, sin_b, cos_b;  ///< frame
+    std::vector<float, ImageAllocator<float>> px, py, pz;                  ///< world position
 };
 GeometryBuffer build_geometry(const ShadeSetup& s, int threads);
 

@@ -1,35 +1,36 @@
 // Shading: the fast methods (tbn, polar, polar-lut).
 //
-// Rows are processed in stages over small planar arrays, so each stage is a
-// branch-free loop the compiler vectorizes (AVX2 gathers for table lookups):
-//   1. fetch the texels the row needs (normals, angles or Turns)
+// Fused: 8 pixels at a time go through every stage in registers (v8::F, see
+// vec8.hpp), and the interleaved RGB is written straight from them:
+//   1. fetch the texels (normals, angles or Turns; direct loads when texel =
+//      pixel, else through the geometry buffer's index)
 //   2. per light: the diffuse and specular bases, computed only as the plan
 //      says (identity frame: no transform; constant L and H: per image)
-//   3. the specular power by repeated squaring (integer n) or pow
-//   4. compose with albedo, gloss, ambient, background
+//   3. the specular power by repeated squaring (integer n, unrolled over the
+//      loop-invariant exponent) or pow
+//   4. compose with albedo, gloss, ambient, background, the no-NaN guard
+// The polar method takes its sines and cosines from v8::sincos (sincos.hpp),
+// polar-lut from the SinCosTable.
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
-#include <optional>
+#include <cstring>
 
 #include "bumpkit/polar_transform.hpp"
-#include "interleave.hpp"
 #include "parallel.hpp"
 #include "shade_internal.hpp"
 #include "simd.hpp"
+#include "sincos.hpp"
+#include "vec8.hpp"
 
 namespace bumpkit::detail {
 namespace {
-
-constexpr int kChunk = 256;                                // pixels per stage
-constexpr float kTurnsPerRadian = 683565275.57643158978f;  // 2^32 / 2pi
 
 struct LightConst {
     float lx = 0, ly = 0, lz = 1;  // unit L (directional), or position (point)
     float hx = 0, hy = 0, hz = 1;  // unit H (directional + ortho)
     float sin_al = 0, cos_al = 1, sin_ah = 0, cos_ah = 1;
     float bl = 0, bh = 0;  // longitudes in radians
-    float sin_bl = 0, cos_bl = 1, sin_bh = 0, cos_bh = 1;
     Turn turn_bl = 0, turn_bh = 0;
     float r = 1, g = 1, b = 1;  // intensity * colour
     bool h_degenerate = false;  // L = -V: no half vector; H' = +Z (the geometric normal) per pixel
@@ -53,386 +54,387 @@ struct Ctx {
          identity = true;
     ShadeMethod method = ShadeMethod::tbn;
     bool linear = true;
-    bool stream = false;  // output far larger than the caches: non-temporal stores
 };
 
-// --- small helpers (inlined into both builds) ----------------------------------
+// --- one group of 8 pixels ---------------------------------------------------
+//
+// Everything below works on v8::F (8 floats, one ymm register in the AVX2
+// build, two xmm registers in the baseline build): a pixel's whole
+// computation, from the texel fetch to the interleaved store, stays in
+// registers. Tails (the last pixels of a row when the width is not a
+// multiple of 8) go through the same code with padded copies, so every pixel
+// gets the same arithmetic wherever it lies.
 
-BUMPKIT_INLINE float rsqrt_exact(float v) {
-    return 1.0f / std::sqrt(v);
+using v8::F;
+using v8::I;
+using v8::kLanes;
+using v8::U;
+
+// p[0..n) into the lanes, `fill` in the rest.
+BUMPKIT_INLINE F load_n(const float* p, int n, float fill) {
+    if (n == kLanes) return v8::load(p);
+    F r = v8::splat(fill);
+    for (int i = 0; i < n; ++i)
+        r[i] = p[i];
+    return r;
+}
+BUMPKIT_INLINE I load_n(const std::int32_t* p, int n, std::int32_t fill) {
+    if (n == kLanes) return v8::loadi(p);
+    I r = v8::splati(fill);
+    for (int i = 0; i < n; ++i)
+        r[i] = p[i];
+    return r;
+}
+BUMPKIT_INLINE U load_n(const Turn* p, int n) {
+    if (n == kLanes) return v8::loadu(p);
+    U r = v8::splatu(0);
+    for (int i = 0; i < n; ++i)
+        r[i] = p[i];
+    return r;
 }
 
+BUMPKIT_INLINE F dot3(F ax, F ay, F az, F bx, F by, F bz) {
+    return ax * bx + ay * by + az * bz;
+}
+
+// The texels of a group: direct (texel = pixel, plain loads) or through the
+// geometry buffer's index (background texels read texel 0).
+struct Texels {
+    std::size_t base = 0;  // direct: first texel
+    I index;               // indirect: texel per lane, >= 0
+    int n = kLanes;
+};
+template <bool Direct>
+BUMPKIT_INLINE F fetch(const float* data, const Texels& t, float fill) {
+    if constexpr (Direct)
+        return load_n(data + t.base, t.n, fill);
+    else
+        return v8::gather(data, t.index);
+}
+template <bool Direct>
+BUMPKIT_INLINE U fetch(const Turn* data, const Texels& t) {
+    if constexpr (Direct) {
+        return load_n(data + t.base, t.n);
+    } else {
+        U r;
+        for (int i = 0; i < kLanes; ++i)
+            r[i] = data[t.index[i]];
+        return r;
+    }
+}
+
+// Per-pixel geometry of a group: the frame's sines and cosines (identity:
+// 0, 1), the geometric normal, the world position and the view vector.
+struct Frame {
+    F sa, ca, sb, cb;
+    F ngx, ngy, ngz;
+    F px, py, pz;
+    F vx, vy, vz;
+};
+
+// World L and H (unit) of a light for a group, and the geometric gate
+// (L . Ng > 0). H only when the plan has specular.
+struct WorldLH {
+    F lx, ly, lz, hx, hy, hz;
+    I gate;
+};
+BUMPKIT_INLINE WorldLH world_lh(const Ctx& c, const LightConst& l, const Frame& f) {
+    WorldLH w;
+    if (c.per_pixel_l) {
+        F lx = l.lx - f.px, ly = l.ly - f.py, lz = l.lz - f.pz;
+        const F len2 = dot3(lx, ly, lz, lx, ly, lz);
+        const F inv = v8::select(len2 > 1e-30f, 1.0f / v8::sqrt(len2), F{});
+        w.lx = lx * inv, w.ly = ly * inv, w.lz = lz * inv;
+    } else {
+        w.lx = v8::splat(l.lx), w.ly = v8::splat(l.ly), w.lz = v8::splat(l.lz);
+    }
+    if (c.specular) {
+        if (c.per_pixel_l || c.per_pixel_v) {
+            const F hx = w.lx + f.vx, hy = w.ly + f.vy, hz = w.lz + f.vz;
+            const F h2 = dot3(hx, hy, hz, hx, hy, hz);
+            const I ok = h2 > 1e-12f;
+            const F hinv = 1.0f / v8::sqrt(v8::select(ok, h2, v8::splat(1.0f)));
+            // L = -V: no half vector; the geometric normal (+Z in tangent space).
+            w.hx = v8::select(ok, hx * hinv, f.ngx);
+            w.hy = v8::select(ok, hy * hinv, f.ngy);
+            w.hz = v8::select(ok, hz * hinv, f.ngz);
+        } else if (l.h_degenerate) {
+            w.hx = f.ngx, w.hy = f.ngy, w.hz = f.ngz;
+        } else {
+            w.hx = v8::splat(l.hx), w.hy = v8::splat(l.hy), w.hz = v8::splat(l.hz);
+        }
+    }
+    w.gate = dot3(w.lx, w.ly, w.lz, f.ngx, f.ngy, f.ngz) > 0.0f;
+    return w;
+}
+
+// tbn: v into the frame by [T; B; N] v, normalized (as a renderer with
+// interpolated frames must), dotted with the unit N'.
+BUMPKIT_INLINE F tbn_term(const Frame& f, F vx, F vy, F vz, F nx, F ny, F nz) {
+    const F a0 = f.cb * vx - f.sb * vz;
+    const F a1 = (-f.sa * f.sb) * vx + f.ca * vy + (-f.sa * f.cb) * vz;
+    const F a2 = dot3(f.ngx, f.ngy, f.ngz, vx, vy, vz);
+    const F inv = 1.0f / v8::sqrt(v8::maxv(dot3(a0, a1, a2, a0, a1, a2), v8::splat(1e-30f)));
+    return v8::max0(dot3(a0, a1, a2, nx, ny, nz) * inv);
+}
+
+// polar: eq. 5, v in the frame of the angles (aG, bG), dotted with N' from
+// its angles. The vector's polar sines and cosines are its components (sin
+// aV = vy, cos aV sin bV = vx, cos aV cos bV = vz: no atan2), and
+// sin/cos(bV - bG) expand by the difference identities. No normalization:
+// the frame of two angles is orthonormal by construction.
+BUMPKIT_INLINE F polar_term(const Frame& f, F vx, F vy, F vz, F nx, F ny, F nz) {
+    const F tx = vx * f.cb - vz * f.sb;  // cos aV sin(bV - bG)
+    const F vk = vz * f.cb + vx * f.sb;  // cos aV cos(bV - bG)
+    const F ty = vy * f.ca - vk * f.sa;
+    const F tz = vy * f.sa + vk * f.ca;
+    return v8::max0(dot3(tx, ty, tz, nx, ny, nz));
+}
+
+// The specular power: repeated squaring for an integer n, pow otherwise.
+BUMPKIT_INLINE F power(const Ctx& c, F s) {
+    if (c.n_int > 0) {
+        F result = v8::splat(1.0f), base = s;
+        for (int e = c.n_int; e > 0; e >>= 1) {
+            if (e & 1) result *= base;
+            if (e > 1) base *= base;
+        }
+        return result;
+    }
+    for (int i = 0; i < kLanes; ++i)
+        s[i] = std::pow(s[i], c.n);
+    return s;
+}
+
+// Table sine and cosine of Turns (polar-lut), nearest or linear.
 template <bool Linear>
-BUMPKIT_INLINE void table_sincos(const Ctx& c, Turn t, float& s, float& co) {
+BUMPKIT_INLINE void table_sincos(const Ctx& c, U t, F& s, F& co) {
     const int shift = 32 - c.log2_table;
     if constexpr (Linear) {
-        const std::uint32_t i = t >> shift;
-        const float f =
-            static_cast<float>(static_cast<std::int32_t>(t & ((Turn{1} << shift) - 1))) *
-            (1.0f / static_cast<float>(Turn{1} << shift));
-        s = c.sin_t[i] + f * (c.sin_t[i + 1] - c.sin_t[i]);
-        co = c.cos_t[i] + f * (c.cos_t[i + 1] - c.cos_t[i]);
+        const U i = t >> shift;
+        const U frac = t & ((Turn{1} << shift) - 1);
+        const F f = v8::to_float(v8::as_i(frac)) * (1.0f / static_cast<float>(Turn{1} << shift));
+        const F s0 = v8::gather(c.sin_t, i), s1 = v8::gather(c.sin_t, i + 1u);
+        const F c0 = v8::gather(c.cos_t, i), c1 = v8::gather(c.cos_t, i + 1u);
+        s = s0 + f * (s1 - s0);
+        co = c0 + f * (c1 - c0);
     } else {
-        const std::uint32_t i =
-            ((t + (Turn{1} << (shift - 1))) >> shift) & ((1u << c.log2_table) - 1);
-        s = c.sin_t[i];
-        co = c.cos_t[i];
+        const U i = ((t + (Turn{1} << (shift - 1))) >> shift) & ((1u << c.log2_table) - 1);
+        s = v8::gather(c.sin_t, i);
+        co = v8::gather(c.cos_t, i);
     }
 }
-
-// Radians (|a| <= pi) to a Turn, in float (resolution 2^-24 of a turn).
-BUMPKIT_INLINE Turn turn_of(float a) {
-    float t = a * kTurnsPerRadian;
-    t = t < 2147483520.0f ? t : 2147483520.0f;
-    return static_cast<Turn>(static_cast<std::int32_t>(t));
+template <bool Linear>
+BUMPKIT_INLINE F table_cos(const Ctx& c, U t) {
+    F s, co;
+    table_sincos<Linear>(c, t, s, co);
+    return co;
 }
 
-// atan2 as in polar.cpp: branch-free polynomial, ~3e-7 rad.
-BUMPKIT_INLINE float atan_positive(float x) {
-    const bool big = x > 2.41421356237309504880f;
-    const bool mid = x > 0.41421356237309504880f;
-    const float xb = -1.0f / x;
-    const float xm = (x - 1.0f) / (x + 1.0f);
-    const float r = big ? xb : (mid ? xm : x);
-    const float base = big ? 1.57079632679489661923f : (mid ? 0.78539816339744830962f : 0.0f);
-    const float z = r * r;
-    return base + ((((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z -
-                    3.33329491539e-1f) *
-                       z * r +
-                   r);
-}
-BUMPKIT_INLINE float fast_atan2(float y, float x) {
-    const float ax = std::fabs(x), ay = std::fabs(y);
-    float r = atan_positive(ay / ax);
-    r = ax + ay == 0.0f ? 0.0f : r;
-    r = x < 0.0f ? 3.14159265358979323846f - r : r;
-    return y < 0.0f ? -r : r;
-}
-
-// --- per-pixel vectors ------------------------------------------------------
-
-struct RowVec {
-    float x[kChunk], y[kChunk], z[kChunk];
-};
-
-// World L (unit) and H (unit) per pixel for point lights / perspective, with
-// the geometric gate (L . Ng > 0) in `gate`.
-BUMPKIT_INLINE void world_lh(const Ctx& c, const LightConst& l, const float* px, const float* py,
-                             const float* pz, const float* ngx, const float* ngy, const float* ngz,
-                             int n, RowVec& L, RowVec& H, float* gate) {
-    for (int i = 0; i < n; ++i) {
-        float lx = l.lx, ly = l.ly, lz = l.lz;
-        if (c.per_pixel_l) {
-            lx = l.lx - px[i], ly = l.ly - py[i], lz = l.lz - pz[i];
-            const float len2 = lx * lx + ly * ly + lz * lz;
-            const float inv = len2 > 1e-30f ? rsqrt_exact(len2) : 0.0f;
-            lx *= inv, ly *= inv, lz *= inv;
-        }
-        float vx = c.vx, vy = c.vy, vz = c.vz;
-        if (c.per_pixel_v) {
-            vx = c.vx - px[i], vy = c.vy - py[i], vz = c.vz - pz[i];
-            const float inv = rsqrt_exact(vx * vx + vy * vy + vz * vz);
-            vx *= inv, vy *= inv, vz *= inv;
-        }
-        float hx = lx + vx, hy = ly + vy, hz = lz + vz;
-        const float h2 = hx * hx + hy * hy + hz * hz;
-        const bool ok = h2 > 1e-12f;
-        const float hinv = rsqrt_exact(ok ? h2 : 1.0f);
-        // L = -V: no half vector; use the geometric normal (+Z in tangent space).
-        H.x[i] = ok ? hx * hinv : ngx[i];
-        H.y[i] = ok ? hy * hinv : ngy[i];
-        H.z[i] = ok ? hz * hinv : ngz[i];
-        L.x[i] = lx, L.y[i] = ly, L.z[i] = lz;
-        gate[i] = lx * ngx[i] + ly * ngy[i] + lz * ngz[i] > 0.0f ? 1.0f : 0.0f;
-    }
-}
-
-// --- stage 3: power ------------------------------------------------------------
-
-BUMPKIT_INLINE void power(const Ctx& c, float* s, int n) {
-    if (c.n_int > 0) {
-        float result[kChunk], base[kChunk];
-        for (int i = 0; i < n; ++i)
-            result[i] = 1.0f, base[i] = s[i];
-        for (int e = c.n_int; e > 0; e >>= 1) {
-            if (e & 1)
-                for (int i = 0; i < n; ++i)
-                    result[i] *= base[i];
-            if (e > 1)
-                for (int i = 0; i < n; ++i)
-                    base[i] *= base[i];
-        }
-        for (int i = 0; i < n; ++i)
-            s[i] = result[i];
-    } else {
-        for (int i = 0; i < n; ++i)
-            s[i] = std::pow(s[i], c.n);
-    }
-}
-
-// --- stage 2: the methods ------------------------------------------------------
-
-// tbn: N' normalized; L, H into the frame by a 3x3 transform (unless identity).
-// Texel of chunk pixel i: direct (the plane at the map's size: texel = pixel)
-// or through the geometry buffer's index, so direct rows use plain loads.
-template <bool Direct>
-BUMPKIT_INLINE std::size_t texel_at(const int* texel, std::size_t base, int i) {
-    if constexpr (Direct)
-        return base + static_cast<std::size_t>(i);
-    else
-        return static_cast<std::size_t>(texel[i] < 0 ? 0 : texel[i]);
-}
-
-template <bool Avx2, bool Direct>
-BUMPKIT_INLINE void terms_tbn(const Ctx& c, const LightConst& l, const int* texel, std::size_t base,
-                              const float* const* g, int n, int offset, float* d, float* s) {
-    const MapData& m = *c.map;
-    // N' is unit length already (normalized once per texel in prepare_shade).
-    float nx[kChunk], ny[kChunk], nz[kChunk];
-    for (int i = 0; i < n; ++i) {
-        const std::size_t t = texel_at<Direct>(texel, base, i);
-        nx[i] = m.nx[t], ny[i] = m.ny[t], nz[i] = m.nz[t];
-    }
-    if (c.identity && !c.per_pixel_l && !c.per_pixel_v) {
-        for (int i = 0; i < n; ++i) {
-            d[i] = std::max(0.0f, l.lx * nx[i] + l.ly * ny[i] + l.lz * nz[i]);
-            s[i] = std::max(0.0f, l.hx * nx[i] + l.hy * ny[i] + l.hz * nz[i]);
-        }
-        if (l.lz <= 0.0f)  // light below the plane
-            for (int i = 0; i < n; ++i)
-                d[i] = s[i] = 0.0f;
-        return;
-    }
-    // Frame T, B, N from the geometry's angles (identity for the plane).
-    float tx[kChunk], tz[kChunk], bx[kChunk], by[kChunk], bz[kChunk], ngx[kChunk], ngy[kChunk],
-        ngz[kChunk];
-    for (int i = 0; i < n; ++i) {
-        const float sa = c.identity ? 0.0f : g[0][offset + i],
-                    ca = c.identity ? 1.0f : g[1][offset + i];
-        const float sb = c.identity ? 0.0f : g[2][offset + i],
-                    cb = c.identity ? 1.0f : g[3][offset + i];
-        tx[i] = cb, tz[i] = -sb;
-        bx[i] = -sa * sb, by[i] = ca, bz[i] = -sa * cb;
-        ngx[i] = ca * sb, ngy[i] = sa, ngz[i] = ca * cb;
-    }
-    RowVec L, H;
-    float gate[kChunk];
-    world_lh(c, l, g[4] + offset, g[5] + offset, g[6] + offset, ngx, ngy, ngz, n, L, H, gate);
-    for (int i = 0; i < n; ++i) {
-        // [T; B; N] v, then normalize (as a renderer with interpolated frames must).
-        float a0 = tx[i] * L.x[i] + tz[i] * L.z[i];
-        float a1 = bx[i] * L.x[i] + by[i] * L.y[i] + bz[i] * L.z[i];
-        float a2 = ngx[i] * L.x[i] + ngy[i] * L.y[i] + ngz[i] * L.z[i];
-        float inv = rsqrt_exact(std::max(a0 * a0 + a1 * a1 + a2 * a2, 1e-30f));
-        d[i] = gate[i] * std::max(0.0f, (a0 * nx[i] + a1 * ny[i] + a2 * nz[i]) * inv);
-        a0 = tx[i] * H.x[i] + tz[i] * H.z[i];
-        a1 = bx[i] * H.x[i] + by[i] * H.y[i] + bz[i] * H.z[i];
-        a2 = ngx[i] * H.x[i] + ngy[i] * H.y[i] + ngz[i] * H.z[i];
-        inv = rsqrt_exact(std::max(a0 * a0 + a1 * a1 + a2 * a2, 1e-30f));
-        s[i] = gate[i] * std::max(0.0f, (a0 * nx[i] + a1 * ny[i] + a2 * nz[i]) * inv);
-    }
-}
-
-// polar / polar-lut. Exact: libm sin/cos; Lut: table lookups on Turns.
-template <bool Lut, bool Linear, bool Direct>
-BUMPKIT_INLINE void terms_polar(const Ctx& c, const LightConst& l, const int* texel,
-                                std::size_t base, const float* const* g, const Turn* geo_turn_b,
-                                int n, int offset, float* d, float* s) {
-    const MapData& m = *c.map;
-    float sn[kChunk], cn[kChunk];
-    Turn tb[kChunk];
-    float bn[kChunk];
-    for (int i = 0; i < n; ++i) {
-        const std::size_t t = texel_at<Direct>(texel, base, i);
-        if constexpr (Lut) {
-            table_sincos<Linear>(c, m.turn_a[t], sn[i], cn[i]);
-            tb[i] = m.turn_b[t];
-        } else {
-            sn[i] = std::sin(m.a[t]);
-            cn[i] = std::cos(m.a[t]);
-            bn[i] = m.b[t];
-        }
-    }
-    if (c.identity && !c.per_pixel_l && !c.per_pixel_v) {
-        // z-form of eq. 5: L . N' = sin aL sin aN + cos aL cos aN cos(bL - bN).
-        for (int i = 0; i < n; ++i) {
-            float cdl, cdh;
-            if constexpr (Lut) {
-                float unused;
-                table_sincos<Linear>(c, static_cast<Turn>(l.turn_bl - tb[i]), unused, cdl);
-                table_sincos<Linear>(c, static_cast<Turn>(l.turn_bh - tb[i]), unused, cdh);
-            } else {
-                cdl = std::cos(l.bl - bn[i]);
-                cdh = std::cos(l.bh - bn[i]);
-            }
-            d[i] = std::max(0.0f, l.sin_al * sn[i] + l.cos_al * cn[i] * cdl);
-            s[i] = std::max(0.0f, l.sin_ah * sn[i] + l.cos_ah * cn[i] * cdh);
-        }
-        if (l.lz <= 0.0f)
-            for (int i = 0; i < n; ++i)
-                d[i] = s[i] = 0.0f;
-        return;
-    }
-    // N' as a vector from its angles: (cos aN sin bN, sin aN, cos aN cos bN).
-    float nx[kChunk], ny[kChunk], nz[kChunk];
-    for (int i = 0; i < n; ++i) {
-        float sb, cb;
-        if constexpr (Lut) {
-            table_sincos<Linear>(c, tb[i], sb, cb);
-        } else {
-            const std::size_t t = texel_at<Direct>(texel, base, i);
-            sb = std::sin(m.b[t]);
-            cb = std::cos(m.b[t]);
-        }
-        nx[i] = cn[i] * sb, ny[i] = sn[i], nz[i] = cn[i] * cb;
-    }
-    // Frame angles (identity: aG = bG = 0) and world L, H per pixel.
-    float ngx[kChunk], ngy[kChunk], ngz[kChunk];
-    for (int i = 0; i < n; ++i) {
-        const float sa = c.identity ? 0.0f : g[0][offset + i],
-                    ca = c.identity ? 1.0f : g[1][offset + i];
-        const float sb = c.identity ? 0.0f : g[2][offset + i],
-                    cb = c.identity ? 1.0f : g[3][offset + i];
-        ngx[i] = ca * sb, ngy[i] = sa, ngz[i] = ca * cb;
-    }
-    RowVec L, H;
-    float gate[kChunk];
-    world_lh(c, l, g[4] + offset, g[5] + offset, g[6] + offset, ngx, ngy, ngz, n, L, H, gate);
-    for (int pass = 0; pass < 2; ++pass) {
-        const RowVec& v = pass == 0 ? L : H;
-        float* outp = pass == 0 ? d : s;
-        // A vector that is the same for every pixel has its angles per image.
-        const bool varies =
-            pass == 0 ? c.per_pixel_l : (c.per_pixel_l || c.per_pixel_v || l.h_degenerate);
-        const float sa_c = pass == 0 ? l.sin_al : l.sin_ah, ca_c = pass == 0 ? l.cos_al : l.cos_ah;
-        const float sb_c = pass == 0 ? l.sin_bl : l.sin_bh, cb_c = pass == 0 ? l.cos_bl : l.cos_bh;
-        const Turn tb_c = pass == 0 ? l.turn_bl : l.turn_bh;
-        for (int i = 0; i < n; ++i) {
-            float sav = sa_c, cav = ca_c, sdb, cdb;
-            float av = 0, bv = 0;
-            if (varies) {  // polar angles of a per-pixel vector: two atan2
-                av = fast_atan2(v.y[i], std::sqrt(v.x[i] * v.x[i] + v.z[i] * v.z[i]));
-                bv = fast_atan2(v.x[i], v.z[i]);
-            }
-            const float sg = c.identity ? 0.0f : g[2][offset + i],
-                        cg = c.identity ? 1.0f : g[3][offset + i];
-            if constexpr (Lut) {
-                if (varies) table_sincos<Linear>(c, turn_of(av), sav, cav);
-                const Turn tg = c.identity ? Turn{0} : geo_turn_b[offset + i];
-                table_sincos<Linear>(c, static_cast<Turn>((varies ? turn_of(bv) : tb_c) - tg), sdb,
-                                     cdb);
-            } else {
-                float sbv = sb_c, cbv = cb_c;
-                if (varies)
-                    sav = std::sin(av), cav = std::cos(av), sbv = std::sin(bv), cbv = std::cos(bv);
-                sdb = sbv * cg - cbv * sg;  // sin(bv - bG)
-                cdb = cbv * cg + sbv * sg;  // cos(bv - bG)
-            }
-            const float sa = c.identity ? 0.0f : g[0][offset + i],
-                        ca = c.identity ? 1.0f : g[1][offset + i];
-            // Eq. 5: v in the frame of (aG, bG).
-            const float vk = cdb * cav;
-            const float tx = cav * sdb;
-            const float ty = sav * ca - vk * sa;
-            const float tz = sav * sa + vk * ca;
-            outp[i] = gate[i] * std::max(0.0f, tx * nx[i] + ty * ny[i] + tz * nz[i]);
-        }
-    }
-}
+enum class Kind { tbn, polar, lut_nearest, lut_linear };
 
 // --- a row ------------------------------------------------------------------------
 
-template <bool Avx2, bool Direct>
+// Direct: texel = pixel (the plane at the map's size). Constant: identity
+// frame with per-image L and H (the plane, directional, ortho).
+template <Kind K, bool Direct, bool Constant>
 BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
+    constexpr bool kLut = K == Kind::lut_nearest || K == Kind::lut_linear;
+    constexpr bool kLinear = K == Kind::lut_linear;
     const int w = c.out.width;
     const MapData& m = *c.map;
     const bool has_albedo = !m.albedo_r.empty(), has_gloss = !m.gloss.empty();
+    const bool positions = c.per_pixel_l || c.per_pixel_v;
     float* dst = c.out.row(y);
     const int channels = c.out.channels;
-    const float* g[7] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
     const std::size_t row0 = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    const Turn* geo_turn_b = c.geo ? c.geo->turn_b.data() + row0 : nullptr;
-    if (c.geo) {
-        g[0] = c.geo->sin_a.data() + row0, g[1] = c.geo->cos_a.data() + row0;
-        g[2] = c.geo->sin_b.data() + row0, g[3] = c.geo->cos_b.data() + row0;
-        g[4] = c.geo->px.data() + row0, g[5] = c.geo->py.data() + row0,
-        g[6] = c.geo->pz.data() + row0;
-    }
-    for (int x0 = 0; x0 < w; x0 += kChunk) {
-        const int n = std::min(kChunk, w - x0);
-        const std::size_t base = row0 + static_cast<std::size_t>(x0);  // Direct: texel = pixel
-        int texel[kChunk];
-        if constexpr (!Direct)
-            for (int i = 0; i < n; ++i)
-                texel[i] = c.geo->texel[base + static_cast<std::size_t>(i)];
-        float r[kChunk], gr[kChunk], b[kChunk], ar[kChunk], ag[kChunk], ab[kChunk], gl[kChunk];
-        for (int i = 0; i < n; ++i) {
-            const std::size_t t = texel_at<Direct>(texel, base, i);
-            ar[i] = has_albedo ? m.albedo_r[t] : 1.0f;
-            ag[i] = has_albedo ? m.albedo_g[t] : 1.0f;
-            ab[i] = has_albedo ? m.albedo_b[t] : 1.0f;
-            gl[i] = has_gloss ? m.gloss[t] : 1.0f;
-            r[i] = c.amb_r * ar[i], gr[i] = c.amb_g * ag[i], b[i] = c.amb_b * ab[i];
+    const GeometryBuffer* geo = c.geo;
+    const float row_py =
+        geo && geo->direct && positions ? geo->row_py[static_cast<std::size_t>(y)] : 0.0f;
+    for (int x0 = 0; x0 < w; x0 += kLanes) {
+        const int n = std::min(kLanes, w - x0);
+        const std::size_t p0 = row0 + static_cast<std::size_t>(x0);  // first pixel
+        Texels t;
+        t.n = n;
+        t.base = p0;
+        I background{};
+        if constexpr (!Direct) {
+            const I index = load_n(geo->texel.data() + p0, n, -1);
+            background = index < 0;
+            t.index = index & ~background;
+        }
+        // The texel's normal data.
+        F nx{}, ny{}, nz{}, sn{}, cn{}, bn{};
+        U tb{};
+        if constexpr (K == Kind::tbn) {
+            nx = fetch<Direct>(m.nx.data(), t, 0.0f);
+            ny = fetch<Direct>(m.ny.data(), t, 0.0f);
+            nz = fetch<Direct>(m.nz.data(), t, 1.0f);
+        } else if constexpr (K == Kind::polar) {
+            v8::sincos(fetch<Direct>(m.a.data(), t, 0.0f), sn, cn);
+            bn = fetch<Direct>(m.b.data(), t, 0.0f);
+        } else {
+            table_sincos<kLinear>(c, fetch<Direct>(m.turn_a.data(), t), sn, cn);
+            tb = fetch<Direct>(m.turn_b.data(), t);
+        }
+        if constexpr (!Constant && K != Kind::tbn) {  // N' from its angles
+            F sb, cb;
+            if constexpr (kLut)
+                table_sincos<kLinear>(c, tb, sb, cb);
+            else
+                v8::sincos(bn, sb, cb);
+            nx = cn * sb, ny = sn, nz = cn * cb;
+        }
+        // Albedo, gloss, ambient.
+        F ar = v8::splat(1.0f), ag = ar, ab = ar, gl = ar;
+        if (has_albedo) {
+            ar = fetch<Direct>(m.albedo_r.data(), t, 1.0f);
+            ag = fetch<Direct>(m.albedo_g.data(), t, 1.0f);
+            ab = fetch<Direct>(m.albedo_b.data(), t, 1.0f);
+        }
+        if (has_gloss) gl = fetch<Direct>(m.gloss.data(), t, 1.0f);
+        F r = c.amb_r * ar, g = c.amb_g * ag, b = c.amb_b * ab;
+        // Per-pixel geometry (not for the constant case).
+        Frame f{};
+        if constexpr (!Constant) {
+            if (c.identity) {
+                f.sa = F{}, f.ca = v8::splat(1.0f), f.sb = F{}, f.cb = f.ca;
+                f.ngx = F{}, f.ngy = F{}, f.ngz = f.ca;
+            } else {
+                f.sa = load_n(geo->sin_a.data() + p0, n, 0.0f);
+                f.ca = load_n(geo->cos_a.data() + p0, n, 1.0f);
+                f.sb = load_n(geo->sin_b.data() + p0, n, 0.0f);
+                f.cb = load_n(geo->cos_b.data() + p0, n, 1.0f);
+                f.ngx = f.ca * f.sb, f.ngy = f.sa, f.ngz = f.ca * f.cb;
+            }
+            if (positions) {
+                if (geo->direct) {
+                    f.px = load_n(geo->col_px.data() + x0, n, 0.0f);
+                    f.py = v8::splat(row_py);
+                    f.pz = F{};
+                } else {
+                    f.px = load_n(geo->px.data() + p0, n, 0.0f);
+                    f.py = load_n(geo->py.data() + p0, n, 0.0f);
+                    f.pz = load_n(geo->pz.data() + p0, n, 0.0f);
+                }
+            }
+            if (c.per_pixel_v) {
+                const F vx = c.vx - f.px, vy = c.vy - f.py, vz = c.vz - f.pz;
+                const F inv = 1.0f / v8::sqrt(dot3(vx, vy, vz, vx, vy, vz));
+                f.vx = vx * inv, f.vy = vy * inv, f.vz = vz * inv;
+            } else {
+                f.vx = v8::splat(c.vx), f.vy = v8::splat(c.vy), f.vz = v8::splat(c.vz);
+            }
         }
         for (const LightConst& l : c.lights) {
-            float d[kChunk], s[kChunk];
-            const int offset = x0;
-            switch (c.method) {
-            case ShadeMethod::polar:
-                terms_polar<false, false, Direct>(c, l, texel, base, g, geo_turn_b, n, offset, d,
-                                                  s);
-                break;
-            case ShadeMethod::polar_lut:
-                if (c.linear)
-                    terms_polar<true, true, Direct>(c, l, texel, base, g, geo_turn_b, n, offset, d,
-                                                    s);
-                else
-                    terms_polar<true, false, Direct>(c, l, texel, base, g, geo_turn_b, n, offset, d,
-                                                     s);
-                break;
-            default: terms_tbn<Avx2, Direct>(c, l, texel, base, g, n, offset, d, s); break;
+            F d, s{};
+            if constexpr (Constant) {
+                if (l.lz <= 0.0f) continue;  // light below the plane: nothing
+                if constexpr (K == Kind::tbn) {
+                    d = v8::max0(
+                        dot3(v8::splat(l.lx), v8::splat(l.ly), v8::splat(l.lz), nx, ny, nz));
+                    if (c.specular)
+                        s = v8::max0(
+                            dot3(v8::splat(l.hx), v8::splat(l.hy), v8::splat(l.hz), nx, ny, nz));
+                } else {
+                    // z-form of eq. 5: L . N' = sin aL sin aN + cos aL cos aN cos(bL - bN).
+                    F cdl, cdh{};
+                    if constexpr (kLut) {
+                        cdl = table_cos<kLinear>(c, l.turn_bl - tb);
+                        if (c.specular) cdh = table_cos<kLinear>(c, l.turn_bh - tb);
+                    } else {
+                        cdl = v8::cos(l.bl - bn);
+                        if (c.specular) cdh = v8::cos(l.bh - bn);
+                    }
+                    d = v8::max0(l.sin_al * sn + l.cos_al * cn * cdl);
+                    if (c.specular) s = v8::max0(l.sin_ah * sn + l.cos_ah * cn * cdh);
+                }
+            } else {
+                const WorldLH v = world_lh(c, l, f);
+                if (c.identity) {  // tangent space = world: no transform
+                    d = v8::max0(dot3(v.lx, v.ly, v.lz, nx, ny, nz));
+                    if (c.specular) s = v8::max0(dot3(v.hx, v.hy, v.hz, nx, ny, nz));
+                } else if constexpr (K == Kind::tbn) {
+                    d = tbn_term(f, v.lx, v.ly, v.lz, nx, ny, nz);
+                    if (c.specular) s = tbn_term(f, v.hx, v.hy, v.hz, nx, ny, nz);
+                } else {
+                    d = polar_term(f, v.lx, v.ly, v.lz, nx, ny, nz);
+                    if (c.specular) s = polar_term(f, v.hx, v.hy, v.hz, nx, ny, nz);
+                }
+                d = v8::select(v.gate, d, F{});
+                s = v8::select(v.gate, s, F{});
             }
-            if (c.specular) power(c, s, n);
-            for (int i = 0; i < n; ++i) {
-                const float kd = c.kd * d[i], ks = c.specular ? c.ks * gl[i] * s[i] : 0.0f;
-                r[i] += l.r * (kd * ar[i] + ks);
-                gr[i] += l.g * (kd * ag[i] + ks);
-                b[i] += l.b * (kd * ab[i] + ks);
+            const F kd = c.kd * d;
+            if (c.specular) {
+                const F ks = (c.ks * gl) * power(c, s);
+                r += l.r * (kd * ar + ks);
+                g += l.g * (kd * ag + ks);
+                b += l.b * (kd * ab + ks);
+            } else {
+                r += l.r * (kd * ar);
+                g += l.g * (kd * ag);
+                b += l.b * (kd * ab);
             }
         }
         // Background and the no-NaN guarantee: anything non-finite stores 0.
-        for (int i = 0; i < n; ++i) {
-            const bool bg = Direct ? false : texel[i] < 0;
-            const float vr = bg ? c.bg_r : r[i], vg = bg ? c.bg_g : gr[i], vb = bg ? c.bg_b : b[i];
-            r[i] = vr <= FLT_MAX ? vr : 0.0f;
-            gr[i] = vg <= FLT_MAX ? vg : 0.0f;
-            b[i] = vb <= FLT_MAX ? vb : 0.0f;
-            ar[i] = bg ? 0.0f : 1.0f;  // alpha
+        if constexpr (!Direct) {
+            r = v8::select(background, v8::splat(c.bg_r), r);
+            g = v8::select(background, v8::splat(c.bg_g), g);
+            b = v8::select(background, v8::splat(c.bg_b), b);
         }
+        r = v8::select(r <= FLT_MAX, r, F{});
+        g = v8::select(g <= FLT_MAX, g, F{});
+        b = v8::select(b <= FLT_MAX, b, F{});
         float* p = dst + static_cast<std::ptrdiff_t>(x0) * channels;
         if (channels == 3) {
-            interleave3<Avx2>(r, gr, b, p, n, c.stream);
+            if (n == kLanes) {
+                v8::store_rgb(p, r, g, b);
+            } else {
+                float tmp[3 * kLanes];
+                v8::store_rgb(tmp, r, g, b);
+                std::memcpy(p, tmp, sizeof(float) * 3 * static_cast<std::size_t>(n));
+            }
         } else {
+            const F alpha = v8::select(background, F{}, v8::splat(1.0f));
             for (int i = 0; i < n; ++i)
-                p[4 * i] = r[i], p[4 * i + 1] = gr[i], p[4 * i + 2] = b[i], p[4 * i + 3] = ar[i];
+                p[4 * i] = r[i], p[4 * i + 1] = g[i], p[4 * i + 2] = b[i], p[4 * i + 3] = alpha[i];
         }
     }
 }
 
-template <bool Avx2>
-BUMPKIT_INLINE void shade_rows_impl(const Ctx& c, int y0, int y1) {
-    if (c.geo)
+template <Kind K, bool Direct>
+BUMPKIT_INLINE void rows_kind(const Ctx& c, int y0, int y1) {
+    if (c.identity && !c.per_pixel_l && !c.per_pixel_v)
         for (int y = y0; y < y1; ++y)
-            shade_row<Avx2, false>(c, y);
+            shade_row<K, Direct, true>(c, y);
     else
         for (int y = y0; y < y1; ++y)
-            shade_row<Avx2, true>(c, y);
+            shade_row<K, Direct, false>(c, y);
+}
+template <Kind K>
+BUMPKIT_INLINE void rows_direct(const Ctx& c, int y0, int y1) {
+    if (!c.geo || c.geo->direct)
+        rows_kind<K, true>(c, y0, y1);
+    else
+        rows_kind<K, false>(c, y0, y1);
+}
+BUMPKIT_INLINE void shade_rows_impl(const Ctx& c, int y0, int y1) {
+    switch (c.method) {
+    case ShadeMethod::polar: rows_direct<Kind::polar>(c, y0, y1); break;
+    case ShadeMethod::polar_lut:
+        if (c.linear)
+            rows_direct<Kind::lut_linear>(c, y0, y1);
+        else
+            rows_direct<Kind::lut_nearest>(c, y0, y1);
+        break;
+    default: rows_direct<Kind::tbn>(c, y0, y1); break;
+    }
 }
 BUMPKIT_TARGET_AVX2 void shade_rows_avx2(const Ctx& c, int y0, int y1) {
-    shade_rows_impl<true>(c, y0, y1);
+    shade_rows_impl(c, y0, y1);
 }
 void shade_rows_baseline(const Ctx& c, int y0, int y1) {
-    shade_rows_impl<false>(c, y0, y1);
+    shade_rows_impl(c, y0, y1);
 }
 
 LightConst light_constants(const ShadeSetup& s, std::size_t i) {
@@ -451,8 +453,6 @@ LightConst light_constants(const ShadeSetup& s, std::size_t i) {
     l.sin_al = static_cast<float>(std::sin(al)), l.cos_al = static_cast<float>(std::cos(al));
     l.sin_ah = static_cast<float>(std::sin(ah)), l.cos_ah = static_cast<float>(std::cos(ah));
     l.bl = static_cast<float>(bl), l.bh = static_cast<float>(bh);
-    l.sin_bl = static_cast<float>(std::sin(bl)), l.cos_bl = static_cast<float>(std::cos(bl));
-    l.sin_bh = static_cast<float>(std::sin(bh)), l.cos_bh = static_cast<float>(std::cos(bh));
     l.turn_bl = turn_from_radians(bl);
     l.turn_bh = turn_from_radians(bh);
     l.r = static_cast<float>(light.intensity * light.color.x);
@@ -505,10 +505,6 @@ Status shade_fast(const ShadeSetup& s, const MapData& map, const GeometryBuffer*
         out = Image::uninitialized(s.plan.width, s.plan.height,
                                    channels);  // else reuse (renders in a loop)
     c.out = out.view();
-    // Non-temporal stores were measured slower here (656 vs 700-740 Mpix/s at
-    // 4096^2, tbn): the output is written by both cores at memory speed
-    // either way, so plain stores stay.
-    c.stream = false;
     const bool avx2 = use_avx2(o.exec.simd);
     parallel_rows(s.plan.height, s.plan.width, resolve_threads(o.exec.threads),
                   [&](int y0, int y1) {

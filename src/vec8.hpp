@@ -1,0 +1,137 @@
+// Private: 8-lane float / int vectors for the fused shading kernels.
+//
+// GCC/clang vector extensions, not intrinsics: a kernel written with these
+// types is an always-inline template compiled twice (simd.hpp), and the
+// compiler lowers each operation for the caller's target: one ymm operation
+// in the AVX2 build, two xmm operations in the baseline build. Every
+// operation is one IEEE operation per lane (no FMA: -ffp-contract=off), so
+// both builds give identical bits.
+#pragma once
+
+#include <bit>
+#include <cstdint>
+#include <cstring>
+
+#include "simd.hpp"
+
+// The helpers take and return 32-byte vectors; they are always inlined, so
+// the ABI note GCC gives for a baseline-target function does not apply. GCC
+// reports it at the end of the translation unit, so the suppression is not
+// popped: include this header only from the kernels' own .cpp files.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+namespace bumpkit::detail::v8 {
+
+constexpr int kLanes = 8;
+typedef float F __attribute__((vector_size(32)));
+typedef std::int32_t I __attribute__((vector_size(32)));
+typedef std::uint32_t U __attribute__((vector_size(32)));
+
+BUMPKIT_INLINE F splat(float x) {
+    return F{x, x, x, x, x, x, x, x};
+}
+BUMPKIT_INLINE I splati(std::int32_t x) {
+    return I{x, x, x, x, x, x, x, x};
+}
+BUMPKIT_INLINE U splatu(std::uint32_t x) {
+    return U{x, x, x, x, x, x, x, x};
+}
+BUMPKIT_INLINE F load(const float* p) {
+    F r;
+    std::memcpy(&r, p, sizeof r);
+    return r;
+}
+BUMPKIT_INLINE I loadi(const std::int32_t* p) {
+    I r;
+    std::memcpy(&r, p, sizeof r);
+    return r;
+}
+BUMPKIT_INLINE U loadu(const std::uint32_t* p) {
+    U r;
+    std::memcpy(&r, p, sizeof r);
+    return r;
+}
+BUMPKIT_INLINE void store(float* p, F v) {
+    std::memcpy(p, &v, sizeof v);
+}
+
+BUMPKIT_INLINE F as_f(I v) {
+    return std::bit_cast<F>(v);
+}
+BUMPKIT_INLINE I as_i(F v) {
+    return std::bit_cast<I>(v);
+}
+
+BUMPKIT_INLINE I as_i(U v) {
+    return std::bit_cast<I>(v);
+}
+BUMPKIT_INLINE U as_u(I v) {
+    return std::bit_cast<U>(v);
+}
+
+/// m ? a : b per lane (m: all ones or all zeros, from a comparison).
+BUMPKIT_INLINE F select(I m, F a, F b) {
+    return as_f((as_i(a) & m) | (as_i(b) & ~m));
+}
+/// std::max(0.0f, x): 0 for NaN.
+BUMPKIT_INLINE F max0(F x) {
+    return select(x > 0.0f, x, F{});
+}
+/// std::max(a, b) as the standard writes it: (a < b) ? b : a.
+BUMPKIT_INLINE F maxv(F a, F b) {
+    return select(a < b, b, a);
+}
+BUMPKIT_INLINE F sqrt(F x) {
+    F r;
+    for (int i = 0; i < kLanes; ++i)
+        r[i] = __builtin_sqrtf(x[i]);
+    return r;
+}
+/// Truncation toward zero (static_cast<int32_t>).
+BUMPKIT_INLINE I to_int(F x) {
+    return __builtin_convertvector(x, I);
+}
+BUMPKIT_INLINE F to_float(I x) {
+    return __builtin_convertvector(x, F);
+}
+/// t[idx[i]] per lane (scalar loads; the table is small and hot).
+BUMPKIT_INLINE F gather(const float* t, I idx) {
+    F r;
+    for (int i = 0; i < kLanes; ++i)
+        r[i] = t[idx[i]];
+    return r;
+}
+BUMPKIT_INLINE F gather(const float* t, U idx) {
+    F r;
+    for (int i = 0; i < kLanes; ++i)
+        r[i] = t[idx[i]];
+    return r;
+}
+
+/// Writes 8 RGB pixels interleaved (24 floats) to `out`.
+BUMPKIT_INLINE void store_rgb(float* out, F r, F g, F b) {
+#if defined(__clang__)
+    const F o0 = __builtin_shufflevector(__builtin_shufflevector(r, g, 0, 8, 0, 1, 9, 0, 2, 10), b,
+                                         0, 1, 8, 3, 4, 9, 6, 7);
+    const F o1 = __builtin_shufflevector(__builtin_shufflevector(r, g, 0, 3, 11, 0, 4, 12, 0, 5), b,
+                                         10, 1, 2, 11, 4, 5, 12, 7);
+    const F o2 = __builtin_shufflevector(__builtin_shufflevector(r, g, 13, 0, 6, 14, 0, 7, 15, 0),
+                                         b, 0, 13, 2, 3, 14, 5, 6, 15);
+#else
+    // Lane j of output vector k is sample 8k + j: pixel (8k + j) / 3,
+    // channel (8k + j) % 3.
+    const F rg0 = __builtin_shuffle(r, g, I{0, 8, 0, 1, 9, 0, 2, 10});
+    const F o0 = __builtin_shuffle(rg0, b, I{0, 1, 8, 3, 4, 9, 6, 7});
+    const F rg1 = __builtin_shuffle(r, g, I{0, 3, 11, 0, 4, 12, 0, 5});
+    const F o1 = __builtin_shuffle(rg1, b, I{10, 1, 2, 11, 4, 5, 12, 7});
+    const F rg2 = __builtin_shuffle(r, g, I{13, 0, 6, 14, 0, 7, 15, 0});
+    const F o2 = __builtin_shuffle(rg2, b, I{0, 13, 2, 3, 14, 5, 6, 15});
+#endif
+    store(out, o0);
+    store(out + 8, o1);
+    store(out + 16, o2);
+}
+
+}  // namespace bumpkit::detail::v8
