@@ -70,28 +70,35 @@ Status validate(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions& 
 
 OpCounts shade_op_counts(ShadeMethod m, const ShadePlan& p) {
     // Per pixel and light, for diffuse (+ specular when the plan has it), as
-    // the kernels in src/shade_kernels.cpp are written. atan2 counts as a
-    // trig call (polar-lut evaluates it with a polynomial, polar with libm).
+    // the kernels in src/shade_kernels.cpp are written (a sign flip or a
+    // select counts as nothing). Trig counts sin and cos separately (the
+    // polar method evaluates them with v8::sincos, polar-lut reads a table).
     const int terms = p.specular ? 2 : 1;
     const bool constant = p.identity_frame && !p.light_per_pixel && !p.view_per_pixel;
     OpCounts c;
     auto world_vectors = [&] {  // L, V per pixel as needed; H = normalize(L + V); the L . Ng gate
         if (p.light_per_pixel) c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
         if (p.view_per_pixel) c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
-        c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
+        if (p.specular && (p.light_per_pixel || p.view_per_pixel))
+            c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
         c.mul += 3, c.add += 2;
     };
     const bool polar = m == ShadeMethod::polar || m == ShadeMethod::polar_lut;
-    int& fetch = m == ShadeMethod::polar_lut ? c.lookups : c.trig;  // sin/cos: table or libm
+    int& fetch = m == ShadeMethod::polar_lut ? c.lookups : c.trig;  // sin/cos: table or v8::sincos
     if (!polar) {
         if (constant) {
             c.mul = 3 * terms;  // a dot per term (N' is unit already, L and H per image)
             c.add = 2 * terms;
         } else {
             world_vectors();
-            c.mul += 6;  // T, B, N from the frame's sines and cosines
-            c.mul += terms * (9 + 3 + 3 + 1), c.add += terms * (6 + 2 + 2);  // 3x3, normalize, dot
-            c.sqrt += terms, c.div += terms;
+            if (p.identity_frame) {
+                c.mul += 3 * terms, c.add += 2 * terms;  // tangent space = world: a dot
+            } else {
+                c.mul += 4;  // the frame's products (Ng, and B's x and z)
+                // [T; B; N] v (8 mul 5 add), normalize (4 mul 2 add), dot
+                c.mul += terms * (8 + 4 + 3), c.add += terms * (5 + 2 + 2);
+                c.sqrt += terms, c.div += terms;
+            }
         }
         if (m == ShadeMethod::reference && !p.identity_frame) c.trig += 4;
     } else if (constant) {
@@ -103,15 +110,14 @@ OpCounts shade_op_counts(ShadeMethod m, const ShadePlan& p) {
         world_vectors();
         c.mul += 2;  // N' from its angles
         fetch += 4;  // sin/cos aN, sin/cos bN
-        const int varying = (p.light_per_pixel ? 1 : 0) +
-                            (p.specular && (p.light_per_pixel || p.view_per_pixel) ? 1 : 0);
-        c.trig += 2 * varying, c.sqrt += varying, c.mul += 2 * varying,
-            c.add += varying;  // polar angles
-        fetch += 2 * varying;  // sin/cos av
-        fetch += 2 * terms;    // sin/cos(bv - bG)
-        if (m == ShadeMethod::polar)
-            c.mul += 4 * terms, c.add += 2 * terms;          // difference identities
-        c.mul += terms * (6 + 3), c.add += terms * (2 + 2);  // eq. 5, dot
+        if (p.identity_frame) {
+            c.mul += 3 * terms, c.add += 2 * terms;  // a dot
+        } else {
+            // Eq. 5 with the vector's polar sines/cosines taken from its
+            // components and the difference identities for bV - bG (8 mul
+            // 4 add), then the dot; the frame's Ng (2 mul).
+            c.mul += 2 + terms * (8 + 3), c.add += terms * (4 + 2);
+        }
     }
     return c;
 }

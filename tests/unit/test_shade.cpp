@@ -7,6 +7,8 @@
 
 #include "bumpkit/bumpkit.hpp"
 #include "run.hpp"
+#include "shade_internal.hpp"
+#include "sincos.hpp"
 
 using namespace bumpkit;
 
@@ -322,7 +324,11 @@ TEST(Shade, PlanComputesOnlyWhatTheSceneNeeds) {
     s.light_type = LightType::point;
     p = plan_shade(in, s, o);
     EXPECT_TRUE(p.value().light_per_pixel);
-    EXPECT_GT(p.value().ops.trig, 0);  // per-pixel polar angles of L
+    // Per-pixel L: normalized (sqrt, div); its polar sines and cosines are its
+    // components, so no atan2 and no further lookups.
+    EXPECT_EQ(p.value().ops.sqrt, 1);
+    EXPECT_EQ(p.value().ops.trig, 0);
+    EXPECT_EQ(p.value().ops.lookups, 4);  // sin/cos aN, sin/cos bN
     s.geometry = Geometry::sphere;
     p = plan_shade(in, s, o);
     EXPECT_FALSE(p.value().identity_frame);
@@ -375,4 +381,144 @@ TEST(Parse, VectorsAndSizes) {
         EXPECT_FALSE(parse_size(bad).has_value()) << bad;
     EXPECT_DOUBLE_EQ(parse_pair("2,3")->second, 3.0);
     (void)kPi;
+}
+
+// --- the kernels' building blocks (private headers) ----------------------------
+
+namespace {
+
+void sincos_baseline(const float* x, float* s, float* c) {
+    detail::v8::F vs, vc;
+    detail::v8::sincos(detail::v8::load(x), vs, vc);
+    detail::v8::store(s, vs);
+    detail::v8::store(c, vc);
+}
+BUMPKIT_TARGET_AVX2 void sincos_avx2(const float* x, float* s, float* c) {
+    detail::v8::F vs, vc;
+    detail::v8::sincos(detail::v8::load(x), vs, vc);
+    detail::v8::store(s, vs);
+    detail::v8::store(c, vc);
+}
+
+}  // namespace
+
+TEST(Shade, VectorSinCosMatchesFloat64) {
+    // v8::sincos (the polar method's sin/cos) against std::sin/cos in double
+    // over |x| <= 8192 (the kernels pass |x| <= 2 pi): absolute error at most
+    // 1.2e-7 (measured 7.8e-8); the AVX2 build gives the same bits.
+    const bool avx2 = simd_available();
+    double worst = 0, worst_small = 0;
+    for (const double range : {2 * kPi, 8192.0}) {
+        const int n = 1 << 21;
+        for (int i = 0; i < n; i += 8) {
+            float x[8], s[8], c[8], s2[8], c2[8];
+            for (int k = 0; k < 8; ++k)
+                x[k] = static_cast<float>(-range + 2 * range * (i + k) / n);
+            sincos_baseline(x, s, c);
+            if (avx2) {
+                sincos_avx2(x, s2, c2);
+                ASSERT_EQ(std::memcmp(s, s2, sizeof s), 0) << x[0];
+                ASSERT_EQ(std::memcmp(c, c2, sizeof c), 0) << x[0];
+            }
+            for (int k = 0; k < 8; ++k) {
+                const double e = std::max(std::abs(double{s[k]} - std::sin(double{x[k]})),
+                                          std::abs(double{c[k]} - std::cos(double{x[k]})));
+                worst = std::max(worst, e);
+                if (range < 10) worst_small = std::max(worst_small, e);
+            }
+        }
+    }
+    EXPECT_LT(worst, 1.2e-7);
+    EXPECT_LT(worst_small, 1.0e-7);
+    EXPECT_GT(worst, 1e-9);  // the measurement measures something (float results)
+    // Exact points and non-finite input.
+    const float half_pi = static_cast<float>(kPi / 2), pi = static_cast<float>(kPi);
+    float x[8] = {0, half_pi, -half_pi, pi, 1e-30f, -0.0f, std::nanf(""), INFINITY};
+    float s[8], c[8];
+    sincos_baseline(x, s, c);
+    EXPECT_EQ(s[0], 0.0f);
+    EXPECT_EQ(c[0], 1.0f);
+    EXPECT_NEAR(s[1], 1.0f, 1e-7f);
+    EXPECT_NEAR(s[2], -1.0f, 1e-7f);
+    EXPECT_NEAR(c[3], -1.0f, 1e-7f);
+    EXPECT_EQ(s[4], 1e-30f);
+    EXPECT_TRUE(std::isnan(s[6]) && std::isnan(c[6]));
+    EXPECT_TRUE(std::isnan(s[7]) && std::isnan(c[7]));
+}
+
+TEST(Shade, GeometryBufferMatchesSurfaceAt) {
+    // build_geometry (no per-pixel trig, polynomial angles with an exact
+    // fallback near texel edges) against surface_at (std::atan2 in double):
+    // every texel index equal, the frame within float rounding, positions
+    // the same floats.
+    struct Case {
+        Geometry g;
+        int w, h, map_w, map_h;
+        double tu, tv;
+    };
+    const Case cases[] = {{Geometry::sphere, 301, 203, 64, 32, 1, 1},
+                          {Geometry::sphere, 512, 512, 4096, 2048, 4, 4},
+                          // Texels far smaller than a pixel: the polynomial's
+                          // error (8e-9 rad) spans texel edges, so most pixels
+                          // take the exact path.
+                          {Geometry::sphere, 96, 96, 4096, 2048, 10000, 10000},
+                          {Geometry::sphere, 190, 257, 37, 41, 1, 1},
+                          {Geometry::cylinder, 257, 190, 128, 64, 2, 1},
+                          {Geometry::plane, 100, 80, 64, 64, 1, 1},
+                          {Geometry::plane, 64, 64, 64, 64, 3, 2}};
+    for (const Case& k : cases) {
+        detail::ShadeSetup s;
+        s.scene.geometry = k.g;
+        s.scene.tile_u = k.tu;
+        s.scene.tile_v = k.tv;
+        s.scene.light_type = LightType::point;
+        s.plan.width = k.w;
+        s.plan.height = k.h;
+        s.plan.identity_frame = k.g == Geometry::plane;
+        s.plan.light_per_pixel = true;
+        s.map_w = k.map_w;
+        s.map_h = k.map_h;
+        s.aspect = static_cast<double>(k.w) / k.h;
+        const detail::GeometryBuffer g = detail::build_geometry(s, 2);
+        ASSERT_FALSE(g.direct);
+        int covered = 0;
+        double worst = 0;
+        for (int y = 0; y < k.h; ++y)
+            for (int x = 0; x < k.w; ++x) {
+                const detail::SurfacePoint sp = detail::surface_at(s, x, y);
+                const std::size_t i = static_cast<std::size_t>(y * k.w + x);
+                ASSERT_EQ(g.texel[i], sp.covered ? sp.texel : -1)
+                    << to_string(k.g) << " " << x << "," << y;
+                ASSERT_EQ(g.px[i], static_cast<float>(sp.p[0]));
+                ASSERT_EQ(g.py[i], static_cast<float>(sp.p[1]));
+                ASSERT_EQ(g.pz[i], static_cast<float>(sp.p[2]));
+                if (!sp.covered || k.g == Geometry::plane) continue;
+                ++covered;
+                worst = std::max({worst, std::abs(double{g.sin_a[i]} - std::sin(sp.a)),
+                                  std::abs(double{g.cos_a[i]} - std::cos(sp.a)),
+                                  std::abs(double{g.sin_b[i]} - std::sin(sp.b)),
+                                  std::abs(double{g.cos_b[i]} - std::cos(sp.b))});
+            }
+        EXPECT_LT(worst, 1.2e-7) << to_string(k.g);
+        if (k.g != Geometry::plane) {
+            EXPECT_GT(covered, k.w * k.h / 4);
+        }
+    }
+    // The plane at the map's size: texel = pixel, positions per column and row.
+    detail::ShadeSetup s;
+    s.plan.width = 40;
+    s.plan.height = 30;
+    s.plan.light_per_pixel = true;
+    s.map_w = 40;
+    s.map_h = 30;
+    s.aspect = 40.0 / 30;
+    const detail::GeometryBuffer g = detail::build_geometry(s, 1);
+    ASSERT_TRUE(g.direct);
+    for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 40; ++x) {
+            const detail::SurfacePoint sp = detail::surface_at(s, x, y);
+            ASSERT_EQ(sp.texel, y * 40 + x);
+            ASSERT_EQ(g.col_px[static_cast<std::size_t>(x)], static_cast<float>(sp.p[0]));
+            ASSERT_EQ(g.row_py[static_cast<std::size_t>(y)], static_cast<float>(sp.p[1]));
+        }
 }
