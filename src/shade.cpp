@@ -10,6 +10,7 @@
 #include "shade_internal.hpp"
 #include "simd.hpp"
 #include "turn.hpp"
+#include "vec8.hpp"
 
 namespace bumpkit {
 namespace {
@@ -252,38 +253,117 @@ SurfacePoint surface_at(const ShadeSetup& s, int x, int y) noexcept {
 
 namespace {
 
-// atan of x >= 0 (in double, with the float polynomial of polar.cpp and the
-// kernels): absolute error below 2e-7 rad, held to 1e-6 by the callers'
-// margins and to std::atan2 by Shade.GeometryBufferMatchesSurfaceAt.
-BUMPKIT_INLINE double atan_positive_approx(double x) {
-    const bool big = x > 2.41421356237309504880;
-    const bool mid = x > 0.41421356237309504880;
-    const double xb = -1.0 / (big ? x : 1.0);
-    const double xm = (x - 1.0) / (x + 1.0);
-    const double r = big ? xb : (mid ? xm : x);
-    const double base = big ? 1.57079632679489661923 : (mid ? 0.78539816339744830962 : 0.0);
-    const double z = r * r;
+using v8::D4;
+using v8::dabs;
+using v8::dfloor;
+using v8::dselect;
+using v8::dsplat;
+using v8::dsqrt;
+using v8::L4;
+
+// atan of x >= 0 in double with the float polynomial of polar.cpp and the
+// kernels: absolute error 8e-9 rad (measured), taken as 1e-6 by the texel
+// margins (Shade.GeometryBufferMatchesSurfaceAt holds the result to
+// std::atan2's texels, and fails without the margins).
+BUMPKIT_INLINE D4 atan_positive_approx(D4 x) {
+    const L4 big = x > 2.41421356237309504880;
+    const L4 mid = x > 0.41421356237309504880;
+    const D4 one = dsplat(1.0);
+    const D4 xb = -1.0 / dselect(big, x, one);
+    const D4 xm = (x - 1.0) / (x + 1.0);
+    const D4 r = dselect(big, xb, dselect(mid, xm, x));
+    const D4 base = dselect(big, dsplat(1.57079632679489661923),
+                            dselect(mid, dsplat(0.78539816339744830962), D4{}));
+    const D4 z = r * r;
     return base + ((((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z -
                     3.33329491539e-1) *
                        z * r +
                    r);
 }
-BUMPKIT_INLINE double atan2_approx(double y, double x) {
-    const double ax = std::fabs(x), ay = std::fabs(y);
-    double r = atan_positive_approx(ay / (ax > 0 ? ax : 1.0));
-    r = ax > 0 ? r : (ay > 0 ? kPi / 2 : 0.0);
-    r = x < 0 ? kPi - r : r;
-    return y < 0 ? -r : r;
+// atan2(y, x) for x >= 0 (both uses: Z >= 0, hypot >= 0).
+BUMPKIT_INLINE D4 atan2_approx(D4 y, D4 x) {
+    const D4 ay = dabs(y);
+    const L4 xpos = x > 0.0;
+    D4 r = atan_positive_approx(ay / dselect(xpos, x, dsplat(1.0)));
+    r = dselect(xpos, r, dselect(ay > 0.0, dsplat(kPi / 2), D4{}));
+    return dselect(y < 0.0, -r, r);
 }
 constexpr double kAtanError = 1e-6;  // bound used for the texel margins (rad)
 
-// surface_at's wrap(t, n) = floor(t * n) mod n for an approximate t whose
-// product t * n is off by at most `err`: the index, or -2 when t * n lies
-// within err of a cell edge (the caller takes the exact path).
-BUMPKIT_INLINE double wrap_or_flag(double tn, double err, double n) {
-    const double lo = std::floor(tn - err), hi = std::floor(tn + err);
-    const double m = lo - n * std::floor(lo / n);
-    return lo == hi && m >= 0 && m < n ? m : -2.0;
+// surface_at's wrap(t, n) = floor(t * n) mod n for an approximate t * n off
+// by at most `err`: the index, or -2 when t * n lies within err of a cell
+// edge (or the modulo rounded badly): the caller takes the exact path.
+BUMPKIT_INLINE D4 wrap_or_flag(D4 tn, double err, double n) {
+    const D4 lo = dfloor(tn - err), hi = dfloor(tn + err);
+    const D4 m = lo - n * dfloor(lo * (1.0 / n));
+    return dselect((lo == hi) & (m >= 0.0) & (m < n), m, dsplat(-2.0));
+}
+
+// One row of a curved geometry (sphere or cylinder), 4 pixels at a time.
+template <bool Sphere, bool Positions>
+BUMPKIT_INLINE void curved_row(const ShadeSetup& s, GeometryBuffer& g, int y, double err_u,
+                               double err_v) {
+    const ShadePlan& p = s.plan;
+    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(g.width);
+    constexpr double margin = 1.05;  // surface_at's, with its order of operations
+    const double sx = std::max(1.0, s.aspect), sy = std::max(1.0, 1.0 / s.aspect);
+    const double mw = s.map_w, mh = s.map_h, W = p.width;
+    const double fy = (y + 0.5) / p.height;
+    const double Yd = (1 - fy * 2) * margin * sy;
+    const D4 Y = dsplat(Yd);
+    bool exact_needed = false;
+    for (int x0 = 0; x0 < g.width; x0 += 4) {
+        const int n = std::min(4, g.width - x0);
+        const D4 xi = D4{0, 1, 2, 3} + static_cast<double>(x0);
+        const D4 fx = (xi + 0.5) / W;
+        const D4 X = (fx * 2 - 1) * margin * sx;
+        L4 covered;
+        D4 Z;
+        if constexpr (Sphere) {
+            const D4 r2 = X * X + Y * Y;
+            covered = r2 < 1.0;
+            Z = dsqrt(dselect(covered, 1.0 - r2, dsplat(1.0)));
+        } else {
+            covered = (dabs(X) < 1.0) & (std::abs(Yd) <= 1.0 ? L4{} - 1 : L4{});
+            Z = dsqrt(dselect(covered, 1.0 - X * X, dsplat(1.0)));
+        }
+        const D4 h = dsqrt(X * X + Z * Z);  // hypot(X, Z) > 0
+        const D4 ih = 1.0 / h;
+        const D4 u = atan2_approx(X, Z) * (1 / (2 * kPi)) + 0.5;
+        D4 sa, ca, v;
+        if constexpr (Sphere) {
+            const D4 il = 1.0 / dsqrt(Y * Y + h * h);
+            sa = Y * il, ca = h * il;
+            v = atan2_approx(Y, h) * (1 / kPi) + 0.5;
+        } else {
+            sa = D4{}, ca = dsplat(1.0);
+            v = (Y + 1) / 2;  // surface_at's, exact
+        }
+        const D4 sb = X * ih, cb = Z * ih;
+        const D4 tx = wrap_or_flag(u * s.scene.tile_u * mw, err_u, mw);
+        const D4 ty = wrap_or_flag((1 - v) * s.scene.tile_v * mh, err_v, mh);
+        const D4 t = dselect((tx < 0.0) | (ty < 0.0), dsplat(-2.0), ty * mw + tx);
+        const D4 texel = dselect(covered, t, dsplat(-1.0));
+        for (int i = 0; i < n; ++i) {
+            const std::size_t o = row + static_cast<std::size_t>(x0 + i);
+            g.texel[o] = static_cast<std::int32_t>(texel[i]);
+            exact_needed |= texel[i] == -2.0;
+            g.sin_a[o] = static_cast<float>(sa[i]);
+            g.cos_a[o] = static_cast<float>(ca[i]);
+            g.sin_b[o] = static_cast<float>(sb[i]);
+            g.cos_b[o] = static_cast<float>(cb[i]);
+            if constexpr (Positions) {
+                g.px[o] = covered[i] ? static_cast<float>(X[i]) : 0.0f;
+                g.py[o] = covered[i] ? static_cast<float>(Yd) : 0.0f;
+                g.pz[o] = covered[i] ? static_cast<float>(Z[i]) : 0.0f;
+            }
+        }
+    }
+    if (exact_needed)  // the few pixels near a texel edge: std::atan2
+        for (int x = 0; x < g.width; ++x) {
+            std::int32_t& t = g.texel[row + static_cast<std::size_t>(x)];
+            if (t == -2) t = surface_at(s, x, y).texel;
+        }
 }
 
 }  // namespace
@@ -325,87 +405,40 @@ GeometryBuffer build_geometry(const ShadeSetup& s, int threads) {
     if (positions)
         for (auto* v : {&g.px, &g.py, &g.pz})
             v->resize(n);
-    const double W = p.width, H = p.height;
-    constexpr double margin = 1.05;  // surface_at's, with its order of operations
-    const double sx = std::max(1.0, s.aspect), sy = std::max(1.0, 1.0 / s.aspect);
     const double nu = s.scene.tile_u * s.map_w, nv = s.scene.tile_v * s.map_h;
-    const double mw = s.map_w, mh = s.map_h;
     // Error of t * n from the approximate angles, plus rounding.
     const double err_u = kAtanError / (2 * kPi) * nu + 1e-9 * (nu + 1);
-    const double err_v = kAtanError / kPi * nv + 1e-9 * (nv + 1);
+    const double err_v =
+        geom == Geometry::sphere ? kAtanError / kPi * nv + 1e-9 * (nv + 1) : 1e-9 * (nv + 1);
     const bool sphere = geom == Geometry::sphere;
     Execution exec;  // SIMD automatic: both builds give the same bits
     exec.threads = threads;
     parallel_rows_simd(g.height, g.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
         for (int y = y0; y < y1; ++y) {
-            const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(g.width);
-            std::int32_t* __restrict texel = g.texel.data() + row;
             if (plane) {  // no trig: surface_at itself
+                const std::size_t row =
+                    static_cast<std::size_t>(y) * static_cast<std::size_t>(g.width);
                 for (int x = 0; x < g.width; ++x) {
                     const SurfacePoint sp = surface_at(s, x, y);
-                    texel[x] = sp.texel;
+                    const std::size_t o = row + static_cast<std::size_t>(x);
+                    g.texel[o] = sp.texel;
                     if (positions) {
-                        g.px[row + static_cast<std::size_t>(x)] = static_cast<float>(sp.p[0]);
-                        g.py[row + static_cast<std::size_t>(x)] = static_cast<float>(sp.p[1]);
-                        g.pz[row + static_cast<std::size_t>(x)] = 0.0f;
+                        g.px[o] = static_cast<float>(sp.p[0]);
+                        g.py[o] = static_cast<float>(sp.p[1]);
+                        g.pz[o] = 0.0f;
                     }
                 }
-                continue;
+            } else if (sphere) {
+                if (positions)
+                    curved_row<true, true>(s, g, y, err_u, err_v);
+                else
+                    curved_row<true, false>(s, g, y, err_u, err_v);
+            } else {
+                if (positions)
+                    curved_row<false, true>(s, g, y, err_u, err_v);
+                else
+                    curved_row<false, false>(s, g, y, err_u, err_v);
             }
-            float* __restrict sa = g.sin_a.data() + row;
-            float* __restrict ca = g.cos_a.data() + row;
-            float* __restrict sb = g.sin_b.data() + row;
-            float* __restrict cb = g.cos_b.data() + row;
-            const double fy = (y + 0.5) / H;
-            const double Y = (1 - fy * 2) * margin * sy;
-            bool exact_needed = false;
-            for (int x = 0; x < g.width; ++x) {  // branch-free: vectorized
-                const double fx = (x + 0.5) / W;
-                const double X = (fx * 2 - 1) * margin * sx;
-                double covered, Z, a, b, v;
-                if (sphere) {
-                    const double r2 = X * X + Y * Y;
-                    covered = r2 < 1.0 ? 1.0 : 0.0;
-                    Z = std::sqrt(covered > 0 ? 1.0 - r2 : 1.0);
-                } else {
-                    covered = std::abs(X) < 1.0 && std::abs(Y) <= 1.0 ? 1.0 : 0.0;
-                    Z = std::sqrt(covered > 0 ? 1.0 - X * X : 1.0);
-                }
-                const double h = std::sqrt(X * X + Z * Z);  // hypot(X, Z) > 0 when covered
-                const double ih = 1.0 / h;
-                b = atan2_approx(X, Z);
-                if (sphere) {
-                    const double il = 1.0 / std::sqrt(Y * Y + h * h);
-                    sa[x] = static_cast<float>(Y * il);
-                    ca[x] = static_cast<float>(h * il);
-                    a = atan2_approx(Y, h);
-                    v = a / kPi + 0.5;
-                } else {
-                    sa[x] = 0.0f;
-                    ca[x] = 1.0f;
-                    v = (Y + 1) / 2;
-                }
-                sb[x] = static_cast<float>(X * ih);
-                cb[x] = static_cast<float>(Z * ih);
-                const double u = b / (2 * kPi) + 0.5;
-                const double tx = wrap_or_flag(u * s.scene.tile_u * mw, err_u, mw);
-                const double ty = wrap_or_flag((1 - v) * s.scene.tile_v * mh,
-                                               sphere ? err_v : 1e-9 * (nv + 1), mh);
-                const double t = tx < 0 || ty < 0 ? -2.0 : ty * mw + tx;
-                texel[x] = covered > 0 ? static_cast<std::int32_t>(t) : -1;
-                exact_needed |= covered > 0 && t < 0;
-                if (positions) {
-                    g.px[row + static_cast<std::size_t>(x)] =
-                        static_cast<float>(covered > 0 ? X : 0);
-                    g.py[row + static_cast<std::size_t>(x)] =
-                        static_cast<float>(covered > 0 ? Y : 0);
-                    g.pz[row + static_cast<std::size_t>(x)] =
-                        static_cast<float>(covered > 0 ? Z : 0);
-                }
-            }
-            if (exact_needed)  // the few pixels near a texel edge: std::atan2
-                for (int x = 0; x < g.width; ++x)
-                    if (texel[x] == -2) texel[x] = surface_at(s, x, y).texel;
         }
     });
     return g;

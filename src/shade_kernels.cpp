@@ -16,6 +16,10 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 #include "bumpkit/polar_transform.hpp"
 #include "parallel.hpp"
 #include "shade_internal.hpp"
@@ -34,6 +38,18 @@ struct LightConst {
     Turn turn_bl = 0, turn_bh = 0;
     float r = 1, g = 1, b = 1;  // intensity * colour
     bool h_degenerate = false;  // L = -V: no half vector; H' = +Z (the geometric normal) per pixel
+    // The same, broadcast to 8 lanes once (the kernels read them per group).
+    v8::F vlx, vly, vlz, vhx, vhy, vhz, vsin_al, vcos_al, vsin_ah, vcos_ah, vbl, vbh, vr, vg, vb;
+    v8::U vturn_bl, vturn_bh;
+    void broadcast() {
+        vlx = v8::splat(lx), vly = v8::splat(ly), vlz = v8::splat(lz);
+        vhx = v8::splat(hx), vhy = v8::splat(hy), vhz = v8::splat(hz);
+        vsin_al = v8::splat(sin_al), vcos_al = v8::splat(cos_al);
+        vsin_ah = v8::splat(sin_ah), vcos_ah = v8::splat(cos_ah);
+        vbl = v8::splat(bl), vbh = v8::splat(bh);
+        vr = v8::splat(r), vg = v8::splat(g), vb = v8::splat(b);
+        vturn_bl = v8::splatu(turn_bl), vturn_bh = v8::splatu(turn_bh);
+    }
 };
 
 struct Ctx {
@@ -50,6 +66,16 @@ struct Ctx {
     int n_int = 0;  // > 0: integer shininess, repeated squaring
     float amb_r = 0, amb_g = 0, amb_b = 0;
     float bg_r = 0, bg_g = 0, bg_b = 0;
+    // Broadcast copies for the kernels.
+    v8::F vvx, vvy, vvz, vkd, vks, vamb_r, vamb_g, vamb_b, vbg_r, vbg_g, vbg_b;
+    void broadcast() {
+        vvx = v8::splat(vx), vvy = v8::splat(vy), vvz = v8::splat(vz);
+        vkd = v8::splat(kd), vks = v8::splat(ks);
+        vamb_r = v8::splat(amb_r), vamb_g = v8::splat(amb_g), vamb_b = v8::splat(amb_b);
+        vbg_r = v8::splat(bg_r), vbg_g = v8::splat(bg_g), vbg_b = v8::splat(bg_b);
+        for (LightConst& l : lights)
+            l.broadcast();
+    }
     bool transparent = false, specular = true, per_pixel_l = false, per_pixel_v = false,
          identity = true;
     ShadeMethod method = ShadeMethod::tbn;
@@ -141,12 +167,12 @@ struct WorldLH {
 BUMPKIT_INLINE WorldLH world_lh(const Ctx& c, const LightConst& l, const Frame& f) {
     WorldLH w;
     if (c.per_pixel_l) {
-        F lx = l.lx - f.px, ly = l.ly - f.py, lz = l.lz - f.pz;
+        F lx = l.vlx - f.px, ly = l.vly - f.py, lz = l.vlz - f.pz;
         const F len2 = dot3(lx, ly, lz, lx, ly, lz);
         const F inv = v8::select(len2 > 1e-30f, 1.0f / v8::sqrt(len2), F{});
         w.lx = lx * inv, w.ly = ly * inv, w.lz = lz * inv;
     } else {
-        w.lx = v8::splat(l.lx), w.ly = v8::splat(l.ly), w.lz = v8::splat(l.lz);
+        w.lx = l.vlx, w.ly = l.vly, w.lz = l.vlz;
     }
     if (c.specular) {
         if (c.per_pixel_l || c.per_pixel_v) {
@@ -161,7 +187,7 @@ BUMPKIT_INLINE WorldLH world_lh(const Ctx& c, const LightConst& l, const Frame& 
         } else if (l.h_degenerate) {
             w.hx = f.ngx, w.hy = f.ngy, w.hz = f.ngz;
         } else {
-            w.hx = v8::splat(l.hx), w.hy = v8::splat(l.hy), w.hz = v8::splat(l.hz);
+            w.hx = l.vhx, w.hy = l.vhy, w.hz = l.vhz;
         }
     }
     w.gate = dot3(w.lx, w.ly, w.lz, f.ngx, f.ngy, f.ngz) > 0.0f;
@@ -293,7 +319,7 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
             ab = fetch<Direct>(m.albedo_b.data(), t, 1.0f);
         }
         if (has_gloss) gl = fetch<Direct>(m.gloss.data(), t, 1.0f);
-        F r = c.amb_r * ar, g = c.amb_g * ag, b = c.amb_b * ab;
+        F r = c.vamb_r * ar, g = c.vamb_g * ag, b = c.vamb_b * ab;
         // Per-pixel geometry (not for the constant case).
         Frame f{};
         if constexpr (!Constant) {
@@ -319,11 +345,11 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
                 }
             }
             if (c.per_pixel_v) {
-                const F vx = c.vx - f.px, vy = c.vy - f.py, vz = c.vz - f.pz;
+                const F vx = c.vvx - f.px, vy = c.vvy - f.py, vz = c.vvz - f.pz;
                 const F inv = 1.0f / v8::sqrt(dot3(vx, vy, vz, vx, vy, vz));
                 f.vx = vx * inv, f.vy = vy * inv, f.vz = vz * inv;
             } else {
-                f.vx = v8::splat(c.vx), f.vy = v8::splat(c.vy), f.vz = v8::splat(c.vz);
+                f.vx = c.vvx, f.vy = c.vvy, f.vz = c.vvz;
             }
         }
         for (const LightConst& l : c.lights) {
@@ -331,23 +357,20 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
             if constexpr (Constant) {
                 if (l.lz <= 0.0f) continue;  // light below the plane: nothing
                 if constexpr (K == Kind::tbn) {
-                    d = v8::max0(
-                        dot3(v8::splat(l.lx), v8::splat(l.ly), v8::splat(l.lz), nx, ny, nz));
-                    if (c.specular)
-                        s = v8::max0(
-                            dot3(v8::splat(l.hx), v8::splat(l.hy), v8::splat(l.hz), nx, ny, nz));
+                    d = v8::max0(dot3(l.vlx, l.vly, l.vlz, nx, ny, nz));
+                    if (c.specular) s = v8::max0(dot3(l.vhx, l.vhy, l.vhz, nx, ny, nz));
                 } else {
                     // z-form of eq. 5: L . N' = sin aL sin aN + cos aL cos aN cos(bL - bN).
                     F cdl, cdh{};
                     if constexpr (kLut) {
-                        cdl = table_cos<kLinear>(c, l.turn_bl - tb);
-                        if (c.specular) cdh = table_cos<kLinear>(c, l.turn_bh - tb);
+                        cdl = table_cos<kLinear>(c, l.vturn_bl - tb);
+                        if (c.specular) cdh = table_cos<kLinear>(c, l.vturn_bh - tb);
                     } else {
-                        cdl = v8::cos(l.bl - bn);
-                        if (c.specular) cdh = v8::cos(l.bh - bn);
+                        cdl = v8::cos(l.vbl - bn);
+                        if (c.specular) cdh = v8::cos(l.vbh - bn);
                     }
-                    d = v8::max0(l.sin_al * sn + l.cos_al * cn * cdl);
-                    if (c.specular) s = v8::max0(l.sin_ah * sn + l.cos_ah * cn * cdh);
+                    d = v8::max0(l.vsin_al * sn + l.vcos_al * cn * cdl);
+                    if (c.specular) s = v8::max0(l.vsin_ah * sn + l.vcos_ah * cn * cdh);
                 }
             } else {
                 const WorldLH v = world_lh(c, l, f);
@@ -364,23 +387,23 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
                 d = v8::select(v.gate, d, F{});
                 s = v8::select(v.gate, s, F{});
             }
-            const F kd = c.kd * d;
+            const F kd = c.vkd * d;
             if (c.specular) {
-                const F ks = (c.ks * gl) * power(c, s);
-                r += l.r * (kd * ar + ks);
-                g += l.g * (kd * ag + ks);
-                b += l.b * (kd * ab + ks);
+                const F ks = (c.vks * gl) * power(c, s);
+                r += l.vr * (kd * ar + ks);
+                g += l.vg * (kd * ag + ks);
+                b += l.vb * (kd * ab + ks);
             } else {
-                r += l.r * (kd * ar);
-                g += l.g * (kd * ag);
-                b += l.b * (kd * ab);
+                r += l.vr * (kd * ar);
+                g += l.vg * (kd * ag);
+                b += l.vb * (kd * ab);
             }
         }
         // Background and the no-NaN guarantee: anything non-finite stores 0.
         if constexpr (!Direct) {
-            r = v8::select(background, v8::splat(c.bg_r), r);
-            g = v8::select(background, v8::splat(c.bg_g), g);
-            b = v8::select(background, v8::splat(c.bg_b), b);
+            r = v8::select(background, c.vbg_r, r);
+            g = v8::select(background, c.vbg_g, g);
+            b = v8::select(background, c.vbg_b, b);
         }
         r = v8::select(r <= FLT_MAX, r, F{});
         g = v8::select(g <= FLT_MAX, g, F{});
@@ -430,10 +453,32 @@ BUMPKIT_INLINE void shade_rows_impl(const Ctx& c, int y0, int y1) {
     default: rows_direct<Kind::tbn>(c, y0, y1); break;
     }
 }
+// Denormals flushed to zero (inputs and results) while a kernel runs: the
+// specular power of a small base underflows through the denormal range,
+// where each multiply takes a microcode assist (n = 1000 ran 10x slower).
+// The values lost are below 1.2e-38; both builds flush alike, so they still
+// give the same bits.
+class FlushDenormals {
+public:
+#if defined(__x86_64__) || defined(__i386__)
+    FlushDenormals() : saved_(_mm_getcsr()) {
+        _mm_setcsr(saved_ | 0x8040u);
+    }  // FTZ | DAZ
+    ~FlushDenormals() {
+        _mm_setcsr(saved_);
+    }
+
+private:
+    unsigned saved_;
+#endif
+};
+
 BUMPKIT_TARGET_AVX2 void shade_rows_avx2(const Ctx& c, int y0, int y1) {
+    const FlushDenormals ftz;
     shade_rows_impl(c, y0, y1);
 }
 void shade_rows_baseline(const Ctx& c, int y0, int y1) {
+    const FlushDenormals ftz;
     shade_rows_impl(c, y0, y1);
 }
 
@@ -500,6 +545,7 @@ Status shade_fast(const ShadeSetup& s, const MapData& map, const GeometryBuffer*
     c.transparent = s.scene.transparent_background;
     for (std::size_t i = 0; i < s.scene.lights.size(); ++i)
         c.lights.push_back(light_constants(s, i));
+    c.broadcast();
     const int channels = c.transparent ? 4 : 3;
     if (out.width() != s.plan.width || out.height() != s.plan.height || out.channels() != channels)
         out = Image::uninitialized(s.plan.width, s.plan.height,

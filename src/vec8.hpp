@@ -134,4 +134,31 @@ BUMPKIT_INLINE void store_rgb(float* out, F r, F g, F b) {
     store(out + 16, o2);
 }
 
+// 4 doubles (the geometry buffer's exact-enough double path): one ymm
+// register in the AVX2 build.
+typedef double D4 __attribute__((vector_size(32)));
+typedef std::int64_t L4 __attribute__((vector_size(32)));
+
+BUMPKIT_INLINE D4 dsplat(double x) {
+    return D4{x, x, x, x};
+}
+BUMPKIT_INLINE D4 dselect(L4 m, D4 a, D4 b) {
+    return std::bit_cast<D4>((std::bit_cast<L4>(a) & m) | (std::bit_cast<L4>(b) & ~m));
+}
+BUMPKIT_INLINE D4 dsqrt(D4 x) {
+    D4 r;
+    for (int i = 0; i < 4; ++i)
+        r[i] = __builtin_sqrt(x[i]);
+    return r;
+}
+BUMPKIT_INLINE D4 dfloor(D4 x) {
+    D4 r;
+    for (int i = 0; i < 4; ++i)
+        r[i] = __builtin_floor(x[i]);
+    return r;
+}
+BUMPKIT_INLINE D4 dabs(D4 x) {
+    return std::bit_cast<D4>(std::bit_cast<L4>(x) & ~std::bit_cast<L4>(dsplat(-0.0)));
+}
+
 }  // namespace bumpkit::detail::v8

@@ -4,7 +4,10 @@
 // Results: docs/performance.md, section shade.
 #include <benchmark/benchmark.h>
 
+#include <cstring>
 #include <map>
+#include <thread>
+#include <vector>
 
 #include "bumpkit/bumpkit.hpp"
 
@@ -93,6 +96,36 @@ void BM_ShadePrepare(benchmark::State& state) {
                    std::string(to_string(o.method)));
 }
 
+// The memory yardstick for the renders: memcpy of `bytes` per pixel (12: a
+// float RGB image, what tbn reads as normals and writes as output) over
+// size^2 pixels, split over `threads` threads, in image memory. GB/s counts
+// read + write; a method moving B bytes per pixel (in + out) is capped near
+// GB/s / B.
+void BM_ShadeMemcpy(benchmark::State& state) {
+    const int size = static_cast<int>(state.range(0));
+    const std::size_t bytes = static_cast<std::size_t>(size) * static_cast<std::size_t>(size) *
+                              static_cast<std::size_t>(state.range(1));
+    const int threads = static_cast<int>(state.range(2));
+    std::vector<char, ImageAllocator<char>> a(bytes, 1), b(bytes, 2);
+    for (auto _ : state) {
+        std::vector<std::thread> pool;
+        const std::size_t part = bytes / static_cast<std::size_t>(threads);
+        for (int t = 1; t < threads; ++t)
+            pool.emplace_back([&, t] {
+                const std::size_t o = part * static_cast<std::size_t>(t);
+                std::memcpy(b.data() + o, a.data() + o, t == threads - 1 ? bytes - o : part);
+            });
+        std::memcpy(b.data(), a.data(), threads == 1 ? bytes : part);
+        for (auto& th : pool)
+            th.join();
+        benchmark::DoNotOptimize(b.data());
+    }
+    state.counters["Mpix/s"] = benchmark::Counter(static_cast<double>(size) * size * 1e-6,
+                                                  benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["GB/s"] = benchmark::Counter(2.0 * static_cast<double>(bytes) * 1e-9,
+                                                benchmark::Counter::kIsIterationInvariantRate);
+}
+
 constexpr int kRef = static_cast<int>(ShadeMethod::reference);
 constexpr int kTbn = static_cast<int>(ShadeMethod::tbn);
 constexpr int kPolar = static_cast<int>(ShadeMethod::polar);
@@ -129,7 +162,30 @@ BENCHMARK(BM_Shade)
     ->UseRealTime()
     ->MinWarmUpTime(0.2)
     ->Unit(benchmark::kMillisecond);
+// 1 thread against 2, every fast method (the 2-thread rows are above).
+BENCHMARK(BM_Shade)
+    ->ArgsProduct({{4096}, {0}, {kPolar}, {1}, {4096}, {1}, {1}})
+    ->UseRealTime()
+    ->MinWarmUpTime(0.2)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Shade)
+    ->ArgsProduct({{2048}, {1, 2, 3}, {kTbn}, {1}, {4096}, {1}, {1}})
+    ->UseRealTime()
+    ->MinWarmUpTime(0.2)
+    ->Unit(benchmark::kMillisecond);
+// The memory yardstick: 12 bytes per pixel (tbn's normals or output), 1 and
+// 2 threads, at the sizes of the rows above.
+BENCHMARK(BM_ShadeMemcpy)
+    ->ArgsProduct({{4096, 2048}, {12}, {1, 2}})
+    ->UseRealTime()
+    ->MinWarmUpTime(0.2)
+    ->Unit(benchmark::kMillisecond);
+// Preparation, every scene and fast method (compare with one render above).
 BENCHMARK(BM_ShadePrepare)
-    ->ArgsProduct({{2048}, {0, 2}, {kTbn, kLut}})
+    ->ArgsProduct({{2048}, {0, 1, 2, 3, 4}, {kTbn, kPolar, kLut}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ShadePrepare)
+    ->ArgsProduct({{4096}, {0}, {kTbn, kPolar, kLut}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
