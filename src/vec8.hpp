@@ -25,9 +25,14 @@
 namespace bumpkit::detail::v8 {
 
 constexpr int kLanes = 8;
-typedef float F __attribute__((vector_size(32)));
-typedef std::int32_t I __attribute__((vector_size(32)));
-typedef std::uint32_t U __attribute__((vector_size(32)));
+// The alignment is explicit: without it a baseline translation unit gives
+// these types 16-byte alignment (structs holding them, heap containers)
+// while the AVX2 code in the same unit loads them with 32-byte aligned
+// instructions.
+typedef float F __attribute__((vector_size(32), aligned(32)));
+typedef std::int32_t I __attribute__((vector_size(32), aligned(32)));
+typedef std::uint32_t U __attribute__((vector_size(32), aligned(32)));
+static_assert(alignof(F) == 32 && alignof(I) == 32 && alignof(U) == 32);
 
 BUMPKIT_INLINE F splat(float x) {
     return F{x, x, x, x, x, x, x, x};
@@ -136,8 +141,8 @@ BUMPKIT_INLINE void store_rgb(float* out, F r, F g, F b) {
 
 // 4 doubles (the geometry buffer's exact-enough double path): one ymm
 // register in the AVX2 build.
-typedef double D4 __attribute__((vector_size(32)));
-typedef std::int64_t L4 __attribute__((vector_size(32)));
+typedef double D4 __attribute__((vector_size(32), aligned(32)));
+typedef std::int64_t L4 __attribute__((vector_size(32), aligned(32)));
 
 BUMPKIT_INLINE D4 dsplat(double x) {
     return D4{x, x, x, x};
