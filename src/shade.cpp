@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "parallel.hpp"
@@ -107,6 +108,13 @@ OpCounts shade_op_counts(ShadeMethod m, const ShadePlan& p) {
         c.mul = 3 * terms;
         c.add = 2 * terms;  // the sum and the angle difference
         fetch = 2 + terms;  // sin/cos aN, cos(bv - bN) per term
+        if (m == ShadeMethod::polar && terms * p.lights > 1) {
+            // polar with two or more terms: sin/cos bN once, cos(bV - bN)
+            // by the difference identity (2 mul, and an add for the
+            // subtraction's)
+            c.trig = 4;
+            c.mul += 2 * terms;
+        }
     } else {
         world_vectors();
         c.mul += 2;  // N' from its angles
@@ -261,32 +269,28 @@ using v8::dsplat;
 using v8::dsqrt;
 using v8::L4;
 
-// atan of x >= 0 in double with the float polynomial of polar.cpp and the
-// kernels: absolute error 8e-9 rad (measured), taken as 1e-6 by the texel
-// margins (Shade.GeometryBufferMatchesSurfaceAt holds the result to
-// std::atan2's texels, and fails without the margins).
-BUMPKIT_INLINE D4 atan_positive_approx(D4 x) {
-    const L4 big = x > 2.41421356237309504880;
-    const L4 mid = x > 0.41421356237309504880;
-    const D4 one = dsplat(1.0);
-    const D4 xb = -1.0 / dselect(big, x, one);
-    const D4 xm = (x - 1.0) / (x + 1.0);
-    const D4 r = dselect(big, xb, dselect(mid, xm, x));
+// atan2(y, x) for x >= 0 (Z >= 0 here) in double, with the float
+// polynomial of polar.cpp and the kernels after the usual reduction (y/x,
+// (y - x)/(y + x) or -x/y: one division): absolute error 8e-9 rad
+// (measured), taken as 1e-6 by the texel margins
+// (Shade.GeometryBufferMatchesSurfaceAt holds the result to std::atan2's
+// texels, and fails without the margins).
+BUMPKIT_INLINE D4 atan2_approx(D4 y, D4 x) {
+    const D4 ay = dabs(y);
+    const L4 big = ay > 2.41421356237309504880 * x;  // y/x > tan(3 pi / 8)
+    const L4 mid = ay > 0.41421356237309504880 * x;  // y/x > tan(pi / 8)
+    const D4 num = dselect(big, -x, dselect(mid, ay - x, ay));
+    const D4 den = dselect(big, ay, dselect(mid, ay + x, x));
+    const L4 zero = den == 0.0;  // x = y = 0
+    const D4 r = num / dselect(zero, dsplat(1.0), den);
     const D4 base = dselect(big, dsplat(1.57079632679489661923),
                             dselect(mid, dsplat(0.78539816339744830962), D4{}));
     const D4 z = r * r;
-    return base + ((((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z -
-                    3.33329491539e-1) *
-                       z * r +
-                   r);
-}
-// atan2(y, x) for x >= 0 (both uses: Z >= 0, hypot >= 0).
-BUMPKIT_INLINE D4 atan2_approx(D4 y, D4 x) {
-    const D4 ay = dabs(y);
-    const L4 xpos = x > 0.0;
-    D4 r = atan_positive_approx(ay / dselect(xpos, x, dsplat(1.0)));
-    r = dselect(xpos, r, dselect(ay > 0.0, dsplat(kPi / 2), D4{}));
-    return dselect(y < 0.0, -r, r);
+    const D4 t = base + ((((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z -
+                          3.33329491539e-1) *
+                             z * r +
+                         r);
+    return dselect(y < 0.0, -t, t);
 }
 constexpr double kAtanError = 1e-6;  // bound used for the texel margins (rad)
 
@@ -299,10 +303,23 @@ BUMPKIT_INLINE D4 wrap_or_flag(D4 tn, double err, double n) {
     return dselect((lo == hi) & (m >= 0.0) & (m < n), m, dsplat(-2.0));
 }
 
+// The first n (<= 4) lanes of v to p.
+template <class T, class V>
+BUMPKIT_INLINE void store4(T* p, V v, int n) {
+    if (n == 4)
+        std::memcpy(p, &v, sizeof v);
+    else
+        std::memcpy(p, &v, sizeof(T) * static_cast<std::size_t>(n));
+}
+
 // One row of a curved geometry (sphere or cylinder), 4 pixels at a time.
+// What depends on the row alone is computed once: on the unit sphere
+// hypot(X, Z) = sqrt(1 - Y^2), so sin aG, cos aG and the texel row are the
+// row's (the texel row from std::atan2, with the margin for hypot's
+// rounding); per pixel remain Z, the longitude's polynomial and the texel
+// column.
 template <bool Sphere, bool Positions>
-BUMPKIT_INLINE void curved_row(const ShadeSetup& s, GeometryBuffer& g, int y, double err_u,
-                               double err_v) {
+BUMPKIT_INLINE void curved_row(const ShadeSetup& s, GeometryBuffer& g, int y, double err_u) {
     const ShadePlan& p = s.plan;
     const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(g.width);
     constexpr double margin = 1.05;  // surface_at's, with its order of operations
@@ -311,7 +328,17 @@ BUMPKIT_INLINE void curved_row(const ShadeSetup& s, GeometryBuffer& g, int y, do
     const double fy = (y + 0.5) / p.height;
     const double Yd = (1 - fy * 2) * margin * sy;
     const D4 Y = dsplat(Yd);
-    bool exact_needed = false;
+    // The row's latitude (sphere) or height (cylinder) and texel row.
+    const double hrow = Sphere && std::abs(Yd) < 1 ? std::sqrt(1 - Yd * Yd) : 1.0;
+    const double lrow = 1 / std::sqrt(Yd * Yd + hrow * hrow);
+    const double sa_row = Sphere ? Yd * lrow : 0.0;
+    const double ca_row = Sphere ? hrow * lrow : 1.0;
+    const double v = Sphere ? std::atan2(Yd, hrow) / kPi + 0.5 : (Yd + 1) / 2;
+    const double tv = (1 - v) * s.scene.tile_v * mh;  // surface_at's wrap argument
+    const double ty = wrap_or_flag(dsplat(tv), 1e-9 * (std::abs(tv) + 1), mh)[0];
+    const double ihrow = 1 / hrow;
+    const L4 row_flag = ty < 0 ? L4{} - 1 : L4{};  // the texel row needs the exact path
+    L4 flagged{};
     for (int x0 = 0; x0 < g.width; x0 += 4) {
         const int n = std::min(4, g.width - x0);
         const D4 xi = D4{0, 1, 2, 3} + static_cast<double>(x0);
@@ -327,45 +354,33 @@ BUMPKIT_INLINE void curved_row(const ShadeSetup& s, GeometryBuffer& g, int y, do
             covered = (dabs(X) < 1.0) & (std::abs(Yd) <= 1.0 ? L4{} - 1 : L4{});
             Z = dsqrt(dselect(covered, 1.0 - X * X, dsplat(1.0)));
         }
-        const D4 h = dsqrt(X * X + Z * Z);  // hypot(X, Z) > 0
-        const D4 ih = 1.0 / h;
         const D4 u = atan2_approx(X, Z) * (1 / (2 * kPi)) + 0.5;
-        D4 sa, ca, v;
-        if constexpr (Sphere) {
-            const D4 il = 1.0 / dsqrt(Y * Y + h * h);
-            sa = Y * il, ca = h * il;
-            v = atan2_approx(Y, h) * (1 / kPi) + 0.5;
-        } else {
-            sa = D4{}, ca = dsplat(1.0);
-            v = (Y + 1) / 2;  // surface_at's, exact
-        }
-        const D4 sb = X * ih, cb = Z * ih;
+        const D4 sb = X * ihrow, cb = Z * ihrow;
         const D4 tx = wrap_or_flag(u * s.scene.tile_u * mw, err_u, mw);
-        const D4 ty = wrap_or_flag((1 - v) * s.scene.tile_v * mh, err_v, mh);
-        const D4 t = dselect((tx < 0.0) | (ty < 0.0), dsplat(-2.0), ty * mw + tx);
+        const D4 t = dselect((tx < 0.0) | row_flag, dsplat(-2.0), ty * mw + tx);
         const D4 texel = dselect(covered, t, dsplat(-1.0));
-        for (int i = 0; i < n; ++i) {
-            const std::size_t o = row + static_cast<std::size_t>(x0 + i);
-            g.texel[o] = static_cast<std::int32_t>(texel[i]);
-            exact_needed |= texel[i] == -2.0;
-            g.sin_a[o] = static_cast<float>(sa[i]);
-            g.cos_a[o] = static_cast<float>(ca[i]);
-            g.sin_b[o] = static_cast<float>(sb[i]);
-            g.cos_b[o] = static_cast<float>(cb[i]);
-            if constexpr (Positions) {
-                g.px[o] = covered[i] ? static_cast<float>(X[i]) : 0.0f;
-                g.py[o] = covered[i] ? static_cast<float>(Yd) : 0.0f;
-                g.pz[o] = covered[i] ? static_cast<float>(Z[i]) : 0.0f;
-            }
+        flagged |= texel == -2.0;
+        const std::size_t o = row + static_cast<std::size_t>(x0);
+        store4(g.texel.data() + o, v8::to_i4(texel), n);
+        store4(g.sin_a.data() + o, v8::to_f4(dsplat(sa_row)), n);
+        store4(g.cos_a.data() + o, v8::to_f4(dsplat(ca_row)), n);
+        store4(g.sin_b.data() + o, v8::to_f4(sb), n);
+        store4(g.cos_b.data() + o, v8::to_f4(cb), n);
+        if constexpr (Positions) {
+            store4(g.px.data() + o, v8::to_f4(dselect(covered, X, D4{})), n);
+            store4(g.py.data() + o, v8::to_f4(dselect(covered, Y, D4{})), n);
+            store4(g.pz.data() + o, v8::to_f4(dselect(covered, Z, D4{})), n);
         }
     }
+    bool exact_needed = false;
+    for (int i = 0; i < 4; ++i)
+        exact_needed |= flagged[i] != 0;
     if (exact_needed)  // the few pixels near a texel edge: std::atan2
         for (int x = 0; x < g.width; ++x) {
             std::int32_t& t = g.texel[row + static_cast<std::size_t>(x)];
             if (t == -2) t = surface_at(s, x, y).texel;
         }
 }
-
 }  // namespace
 
 // The buffer without per-pixel trig: the frame's sines and cosines are the
@@ -405,11 +420,9 @@ GeometryBuffer build_geometry(const ShadeSetup& s, int threads) {
     if (positions)
         for (auto* v : {&g.px, &g.py, &g.pz})
             v->resize(n);
-    const double nu = s.scene.tile_u * s.map_w, nv = s.scene.tile_v * s.map_h;
+    const double nu = s.scene.tile_u * s.map_w;
     // Error of t * n from the approximate angles, plus rounding.
     const double err_u = kAtanError / (2 * kPi) * nu + 1e-9 * (nu + 1);
-    const double err_v =
-        geom == Geometry::sphere ? kAtanError / kPi * nv + 1e-9 * (nv + 1) : 1e-9 * (nv + 1);
     const bool sphere = geom == Geometry::sphere;
     Execution exec;  // SIMD automatic: both builds give the same bits
     exec.threads = threads;
@@ -430,14 +443,14 @@ GeometryBuffer build_geometry(const ShadeSetup& s, int threads) {
                 }
             } else if (sphere) {
                 if (positions)
-                    curved_row<true, true>(s, g, y, err_u, err_v);
+                    curved_row<true, true>(s, g, y, err_u);
                 else
-                    curved_row<true, false>(s, g, y, err_u, err_v);
+                    curved_row<true, false>(s, g, y, err_u);
             } else {
                 if (positions)
-                    curved_row<false, true>(s, g, y, err_u, err_v);
+                    curved_row<false, true>(s, g, y, err_u);
                 else
-                    curved_row<false, false>(s, g, y, err_u, err_v);
+                    curved_row<false, false>(s, g, y, err_u);
             }
         }
     });
@@ -448,16 +461,12 @@ GeometryBuffer build_geometry(const ShadeSetup& s, int threads) {
 
 namespace {
 
-// Texel data the chosen method reads, prepared once per image.
-//
-// unit_normals and polar_angles are the serial double loops they replaced,
-// rows in parallel and vectorized (AVX2 dispatch) with the same operations
-// in the same precision, so every float they store has the same bits
-// (tests/unit/test_pipeline_fast.cpp holds them to the per-texel reference
-// byte for byte).
+// Texel data the chosen method reads, prepared once per image, rows in
+// parallel and vectorized (AVX2 dispatch; both builds give the same bits).
 
 // Unit length once per texel (zero and non-finite texels: +Z), so the
-// kernels do no per-pixel normalization of N': detail::normalized in double.
+// kernels do no per-pixel normalization of N': detail::normalized's test, in
+// double (a reciprocal and three products).
 template <int Channels>
 BUMPKIT_INLINE void unit_row(const float* __restrict px, int channels, int w, float* __restrict nx,
                              float* __restrict ny, float* __restrict nz) {
@@ -468,9 +477,10 @@ BUMPKIT_INLINE void unit_row(const float* __restrict px, int channels, int w, fl
                      Z = px[static_cast<std::ptrdiff_t>(x) * ch + 2];
         const double l = std::sqrt(X * X + Y * Y + Z * Z);
         const bool ok = l > 1e-300 && l <= DBL_MAX;  // detail::normalized's test
-        nx[x] = ok ? static_cast<float>(X / l) : 0.0f;
-        ny[x] = ok ? static_cast<float>(Y / l) : 0.0f;
-        nz[x] = ok ? static_cast<float>(Z / l) : 1.0f;
+        const double inv = 1.0 / (ok ? l : 1.0);     // one division per texel, not three
+        nx[x] = ok ? static_cast<float>(X * inv) : 0.0f;
+        ny[x] = ok ? static_cast<float>(Y * inv) : 0.0f;
+        nz[x] = ok ? static_cast<float>(Z * inv) : 1.0f;
     }
 }
 
@@ -489,8 +499,9 @@ void unit_normals(ConstImageView src, const Execution& exec, float* nx, float* n
     });
 }
 
-// Angles of the codes (decode_polar_angles) in radians and as Turns (exact
-// for table codes).
+// Angles of the codes (decode_polar_angles) in radians (polar: a_out,
+// b_out) or as Turns (polar-lut: ta_out, tb_out; exact for table codes);
+// the outputs a method does not read are null and not computed.
 void polar_angles(const PolarMap& pm, const Execution& exec, float* a_out, float* b_out,
                   Turn* ta_out, Turn* tb_out) {
     const int w = pm.angles.width();
@@ -501,22 +512,30 @@ void polar_angles(const PolarMap& pm, const Execution& exec, float* a_out, float
     const double step = kPi / std::ldexp(1.0, bits), half = std::ldexp(1.0, bits - 1);
     const bool full = l.b_range == BRange::full;
     const ConstImageView v = pm.angles.view();
+    const bool radians = a_out != nullptr;
     detail::parallel_rows_simd(v.height, w, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
         for (int y = y0; y < y1; ++y) {
             const float* __restrict codes = v.row(y);
             const std::size_t o = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-            float* __restrict ar = a_out + o;
-            float* __restrict br = b_out + o;
-            Turn* __restrict tar = ta_out + o;
-            Turn* __restrict tbr = tb_out + o;
-            for (int x = 0; x < w; ++x) {
-                const double ca = codes[2 * x], cb = codes[2 * x + 1];
-                const double a = f32 ? ca : (ca - half) * step;
-                const double b = f32 ? cb : (full ? cb * 2.0 * step : (cb - half) * step);
-                ar[x] = static_cast<float>(a);
-                br[x] = static_cast<float>(b);
-                tar[x] = detail::turn_from_radians_inline(a);
-                tbr[x] = detail::turn_from_radians_inline(b);
+            if (radians) {
+                float* __restrict ar = a_out + o;
+                float* __restrict br = b_out + o;
+                for (int x = 0; x < w; ++x) {
+                    const double ca = codes[2 * x], cb = codes[2 * x + 1];
+                    ar[x] = static_cast<float>(f32 ? ca : (ca - half) * step);
+                    br[x] = static_cast<float>(f32 ? cb
+                                                   : (full ? cb * 2.0 * step : (cb - half) * step));
+                }
+            } else {
+                Turn* __restrict tar = ta_out + o;
+                Turn* __restrict tbr = tb_out + o;
+                for (int x = 0; x < w; ++x) {
+                    const double ca = codes[2 * x], cb = codes[2 * x + 1];
+                    const double a = f32 ? ca : (ca - half) * step;
+                    const double b = f32 ? cb : (full ? cb * 2.0 * step : (cb - half) * step);
+                    tar[x] = detail::turn_from_radians_inline(a);
+                    tbr[x] = detail::turn_from_radians_inline(b);
+                }
             }
         }
     });
@@ -551,11 +570,15 @@ Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions
             if (Status s = normals_to_polar(nview, po, decoded_polar, nullptr); !s) return s;
             pm = &decoded_polar;
         }
-        m.a.resize(n);
-        m.b.resize(n);
-        m.turn_a.resize(n);
-        m.turn_b.resize(n);
-        polar_angles(*pm, o.exec, m.a.data(), m.b.data(), m.turn_a.data(), m.turn_b.data());
+        if (p.method == ShadeMethod::polar) {
+            m.a.resize(n);
+            m.b.resize(n);
+            polar_angles(*pm, o.exec, m.a.data(), m.b.data(), nullptr, nullptr);
+        } else {
+            m.turn_a.resize(n);
+            m.turn_b.resize(n);
+            polar_angles(*pm, o.exec, nullptr, nullptr, m.turn_a.data(), m.turn_b.data());
+        }
     }
     return {};
 }

@@ -40,6 +40,7 @@ struct LightConst {
     bool h_degenerate = false;  // L = -V: no half vector; H' = +Z (the geometric normal) per pixel
     // The same, broadcast to 8 lanes once (the kernels read them per group).
     v8::F vlx, vly, vlz, vhx, vhy, vhz, vsin_al, vcos_al, vsin_ah, vcos_ah, vbl, vbh, vr, vg, vb;
+    v8::F vsin_bl, vcos_bl, vsin_bh, vcos_bh;  // set by light_constants
     v8::U vturn_bl, vturn_bh;
     void broadcast() {
         vlx = v8::splat(lx), vly = v8::splat(ly), vlz = v8::splat(lz);
@@ -80,6 +81,10 @@ struct Ctx {
          identity = true;
     ShadeMethod method = ShadeMethod::tbn;
     bool linear = true;
+    // polar, constant case: cos(bV - bN) by the difference identity from
+    // sin/cos bN (one sincos per pixel for every term) rather than a cos per
+    // term: when there are two or more terms (specular, or lights).
+    bool polar_expand = false;
 };
 
 // --- one group of 8 pixels ---------------------------------------------------
@@ -290,7 +295,7 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
             t.index = index & ~background;
         }
         // The texel's normal data.
-        F nx{}, ny{}, nz{}, sn{}, cn{}, bn{};
+        F nx{}, ny{}, nz{}, sn{}, cn{}, bn{}, sbn{}, cbn{};
         U tb{};
         if constexpr (K == Kind::tbn) {
             nx = fetch<Direct>(m.nx.data(), t, 0.0f);
@@ -299,6 +304,8 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
         } else if constexpr (K == Kind::polar) {
             v8::sincos(fetch<Direct>(m.a.data(), t, 0.0f), sn, cn);
             bn = fetch<Direct>(m.b.data(), t, 0.0f);
+            if constexpr (Constant)
+                if (c.polar_expand) v8::sincos(bn, sbn, cbn);
         } else {
             table_sincos<kLinear>(c, fetch<Direct>(m.turn_a.data(), t), sn, cn);
             tb = fetch<Direct>(m.turn_b.data(), t);
@@ -365,6 +372,9 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
                     if constexpr (kLut) {
                         cdl = table_cos<kLinear>(c, l.vturn_bl - tb);
                         if (c.specular) cdh = table_cos<kLinear>(c, l.vturn_bh - tb);
+                    } else if (c.polar_expand) {  // cos(bV - bN) = cos bV cos bN + sin bV sin bN
+                        cdl = l.vcos_bl * cbn + l.vsin_bl * sbn;
+                        if (c.specular) cdh = l.vcos_bh * cbn + l.vsin_bh * sbn;
                     } else {
                         cdl = v8::cos(l.vbl - bn);
                         if (c.specular) cdh = v8::cos(l.vbh - bn);
@@ -498,6 +508,10 @@ LightConst light_constants(const ShadeSetup& s, std::size_t i) {
     l.sin_al = static_cast<float>(std::sin(al)), l.cos_al = static_cast<float>(std::cos(al));
     l.sin_ah = static_cast<float>(std::sin(ah)), l.cos_ah = static_cast<float>(std::cos(ah));
     l.bl = static_cast<float>(bl), l.bh = static_cast<float>(bh);
+    l.vsin_bl = v8::splat(static_cast<float>(std::sin(bl)));
+    l.vcos_bl = v8::splat(static_cast<float>(std::cos(bl)));
+    l.vsin_bh = v8::splat(static_cast<float>(std::sin(bh)));
+    l.vcos_bh = v8::splat(static_cast<float>(std::cos(bh)));
     l.turn_bl = turn_from_radians(bl);
     l.turn_bh = turn_from_radians(bh);
     l.r = static_cast<float>(light.intensity * light.color.x);
@@ -525,6 +539,7 @@ Status shade_fast(const ShadeSetup& s, const MapData& map, const GeometryBuffer*
     c.per_pixel_l = s.plan.light_per_pixel;
     c.per_pixel_v = s.plan.view_per_pixel;
     c.specular = s.plan.specular;
+    c.polar_expand = (c.specular ? 2 : 1) * s.scene.lights.size() > 1;
     c.kd = static_cast<float>(s.scene.kd);
     c.ks = static_cast<float>(s.scene.ks);
     c.n = static_cast<float>(s.scene.shininess);

@@ -144,6 +144,15 @@ BUMPKIT_INLINE void store_rgb(float* out, F r, F g, F b) {
 typedef double D4 __attribute__((vector_size(32), aligned(32)));
 typedef std::int64_t L4 __attribute__((vector_size(32), aligned(32)));
 
+typedef float F4 __attribute__((vector_size(16)));
+typedef std::int32_t I4 __attribute__((vector_size(16)));
+/// D4 to 4 floats (rounded) or to 4 int32 (truncated).
+BUMPKIT_INLINE F4 to_f4(D4 x) {
+    return __builtin_convertvector(x, F4);
+}
+BUMPKIT_INLINE I4 to_i4(D4 x) {
+    return __builtin_convertvector(x, I4);
+}
 BUMPKIT_INLINE D4 dsplat(double x) {
     return D4{x, x, x, x};
 }
