@@ -2,6 +2,7 @@
 #include "bumpkit/shade.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
@@ -499,6 +500,32 @@ void unit_normals(ConstImageView src, const Execution& exec, float* nx, float* n
     });
 }
 
+// True when every texel of a tightly packed 3-channel map is finite and
+// unit length to float rounding (|n|^2 within 2^-22 of 1, about twice what
+// rounding a normalized vector to float leaves): the kernels can then read
+// the map in place, and what they compute differs from the normalized copy
+// by float rounding (Shade.UnitMapsAreReadInPlace). A read-only pass; the
+// copy costs an allocation, a read and a write.
+bool unit_already(ConstImageView v, const Execution& exec) {
+    if (v.row_stride != static_cast<std::ptrdiff_t>(v.width) * 3) return false;
+    // The kernels' gathers index it with int32 (3 * texel).
+    if (static_cast<double>(v.width) * v.height * 3 > 2147483647.0) return false;
+    std::atomic<bool> unit{true};
+    detail::parallel_rows_simd(v.height, v.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        for (int y = y0; y < y1 && unit.load(std::memory_order_relaxed); ++y) {
+            const float* __restrict p = v.row(y);
+            bool ok = true;
+            for (int x = 0; x < v.width; ++x) {  // branch-free: vectorized
+                const double X = p[3 * x], Y = p[3 * x + 1], Z = p[3 * x + 2];
+                const double l2 = X * X + Y * Y + Z * Z;  // NaN fails both tests
+                ok &= l2 >= 1 - 0x1p-22 && l2 <= 1 + 0x1p-22;
+            }
+            if (!ok) unit.store(false, std::memory_order_relaxed);
+        }
+    });
+    return unit.load();
+}
+
 // Angles of the codes (decode_polar_angles) in radians (polar: a_out,
 // b_out) or as Turns (polar-lut: ta_out, tb_out; exact for table codes);
 // the outputs a method does not read are null and not computed.
@@ -551,6 +578,10 @@ Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     const bool polar_method = p.method == ShadeMethod::polar || p.method == ShadeMethod::polar_lut;
     if (!polar_method) {
+        if (in.normals && nview.channels == 3 && unit_already(nview, o.exec)) {
+            m.normals_in = nview.data;  // read in place: no copy
+            return {};
+        }
         Image decoded;
         ConstImageView src = nview;
         if (in.polar) {

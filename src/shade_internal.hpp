@@ -63,7 +63,10 @@ GeometryBuffer build_geometry(const ShadeSetup& s, int threads);
 struct MapData {
     int width = 0, height = 0;
     // Default-initialized storage (first touched by the parallel preparation).
-    std::vector<float, ImageAllocator<float>> nx, ny, nz;    ///< tbn: unit normals
+    std::vector<float, ImageAllocator<float>> nx, ny, nz;  ///< tbn: unit normals
+    /// tbn: the input map's interleaved RGB when every texel is unit length
+    /// already (read in place; nx, ny, nz stay empty).
+    const float* normals_in = nullptr;
     std::vector<float, ImageAllocator<float>> a, b;          ///< polar: angles in radians
     std::vector<Turn, ImageAllocator<Turn>> turn_a, turn_b;  ///< polar-lut: angles as Turns
     std::vector<float> albedo_r, albedo_g, albedo_b;         ///< empty: albedo 1

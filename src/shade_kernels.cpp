@@ -154,6 +154,27 @@ BUMPKIT_INLINE U fetch(const Turn* data, const Texels& t) {
     }
 }
 
+// Interleaved RGB texels (a map read in place) into planes.
+template <bool Direct>
+BUMPKIT_INLINE void fetch_rgb(const float* data, const Texels& t, F& x, F& y, F& z) {
+    if constexpr (Direct) {
+        const float* p = data + 3 * t.base;
+        float tmp[3 * kLanes];
+        if (t.n < kLanes) {
+            for (int i = 0; i < kLanes; ++i)
+                tmp[3 * i] = 0.0f, tmp[3 * i + 1] = 0.0f, tmp[3 * i + 2] = 1.0f;
+            std::memcpy(tmp, p, sizeof(float) * 3 * static_cast<std::size_t>(t.n));
+            p = tmp;
+        }
+        v8::load_rgb(p, x, y, z);
+    } else {
+        const I i3 = t.index * 3;
+        x = v8::gather(data, i3);
+        y = v8::gather(data + 1, i3);
+        z = v8::gather(data + 2, i3);
+    }
+}
+
 // Per-pixel geometry of a group: the frame's sines and cosines (identity:
 // 0, 1), the geometric normal, the world position and the view vector.
 struct Frame {
@@ -298,9 +319,13 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
         F nx{}, ny{}, nz{}, sn{}, cn{}, bn{}, sbn{}, cbn{};
         U tb{};
         if constexpr (K == Kind::tbn) {
-            nx = fetch<Direct>(m.nx.data(), t, 0.0f);
-            ny = fetch<Direct>(m.ny.data(), t, 0.0f);
-            nz = fetch<Direct>(m.nz.data(), t, 1.0f);
+            if (m.normals_in)
+                fetch_rgb<Direct>(m.normals_in, t, nx, ny, nz);
+            else {
+                nx = fetch<Direct>(m.nx.data(), t, 0.0f);
+                ny = fetch<Direct>(m.ny.data(), t, 0.0f);
+                nz = fetch<Direct>(m.nz.data(), t, 1.0f);
+            }
         } else if constexpr (K == Kind::polar) {
             v8::sincos(fetch<Direct>(m.a.data(), t, 0.0f), sn, cn);
             bn = fetch<Direct>(m.b.data(), t, 0.0f);

@@ -115,6 +115,26 @@ BUMPKIT_INLINE F gather(const float* t, U idx) {
     return r;
 }
 
+/// Reads 8 RGB pixels interleaved (24 floats) from `in` into planes.
+BUMPKIT_INLINE void load_rgb(const float* in, F& r, F& g, F& b) {
+    const F v0 = load(in), v1 = load(in + 8), v2 = load(in + 16);
+#if defined(__clang__)
+    r = __builtin_shufflevector(__builtin_shufflevector(v0, v1, 0, 3, 6, 9, 12, 15, 0, 0), v2, 0, 1,
+                                2, 3, 4, 5, 10, 13);
+    g = __builtin_shufflevector(__builtin_shufflevector(v0, v1, 1, 4, 7, 10, 13, 0, 0, 0), v2, 0, 1,
+                                2, 3, 4, 8, 11, 14);
+    b = __builtin_shufflevector(__builtin_shufflevector(v0, v1, 2, 5, 8, 11, 14, 0, 0, 0), v2, 0, 1,
+                                2, 3, 4, 9, 12, 15);
+#else
+    r = __builtin_shuffle(__builtin_shuffle(v0, v1, I{0, 3, 6, 9, 12, 15, 0, 0}), v2,
+                          I{0, 1, 2, 3, 4, 5, 10, 13});
+    g = __builtin_shuffle(__builtin_shuffle(v0, v1, I{1, 4, 7, 10, 13, 0, 0, 0}), v2,
+                          I{0, 1, 2, 3, 4, 8, 11, 14});
+    b = __builtin_shuffle(__builtin_shuffle(v0, v1, I{2, 5, 8, 11, 14, 0, 0, 0}), v2,
+                          I{0, 1, 2, 3, 4, 9, 12, 15});
+#endif
+}
+
 /// Writes 8 RGB pixels interleaved (24 floats) to `out`.
 BUMPKIT_INLINE void store_rgb(float* out, F r, F g, F b) {
 #if defined(__clang__)

@@ -522,3 +522,38 @@ TEST(Shade, GeometryBufferMatchesSurfaceAt) {
             ASSERT_EQ(g.row_py[static_cast<std::size_t>(y)], static_cast<float>(sp.p[1]));
         }
 }
+
+TEST(Shade, UnitMapsAreReadInPlace) {
+    // A map whose texels are unit length to float rounding is read in place
+    // by tbn (no copy); the same map scaled by 2 is normalized into a copy.
+    // Both renders agree to float rounding, on every geometry, with a width
+    // that is not a multiple of 8 (the kernels' tail).
+    Image unit = bumpy_normals(61);
+    Image twice = unit;
+    for (int y = 0; y < unit.height(); ++y)
+        for (int x = 0; x < unit.width(); ++x) {
+            double v[3], l = 0;
+            for (int c = 0; c < 3; ++c)
+                v[c] = unit.at(x, y, c), l += v[c] * v[c];
+            for (int c = 0; c < 3; ++c) {
+                unit.at(x, y, c) = static_cast<float>(v[c] / std::sqrt(l));
+                twice.at(x, y, c) = 2 * unit.at(x, y, c);
+            }
+        }
+    for (Geometry g : {Geometry::plane, Geometry::sphere})
+        for (LightType lt : {LightType::directional, LightType::point}) {
+            ShadeScene s;
+            s.geometry = g;
+            s.light_type = lt;
+            if (lt == LightType::point) s.lights[0].vector = {-1.2, 1.5, 2.0};
+            if (g != Geometry::plane) s.width = s.height = 45;
+            const Image a = render(unit, s, ShadeMethod::tbn),
+                        b = render(twice, s, ShadeMethod::tbn);
+            ASSERT_EQ(a.sample_count(), b.sample_count());
+            double worst = 0;
+            for (std::size_t i = 0; i < a.sample_count(); ++i)
+                worst = std::max(worst, std::abs(double{a.data()[i]} - double{b.data()[i]}));
+            EXPECT_LT(worst, 2e-6) << to_string(g) << " " << to_string(lt);
+            EXPECT_LT(max_levels(a, render(unit, s, ShadeMethod::reference)), 0.01);
+        }
+}
