@@ -485,13 +485,64 @@ BUMPKIT_INLINE void unit_row(const float* __restrict px, int channels, int w, fl
     }
 }
 
+// unit_row for 3 channels, 8 texels at a time: the reciprocal length from a
+// float estimate and one Newton step in double (relative error 1.5e-14), so
+// the three divisions and the double sqrt are gone and the result is
+// unit_row's but where X / l lies within 1.5e-14 of a float rounding edge
+// (Shade.FastUnitNormalsMatchTheDoublePath: at most 1 ulp, almost never).
+// Texels the float estimate cannot take (zero, huge, tiny, non-finite) go
+// through unit_row.
+BUMPKIT_INLINE void unit_row3_fast(const float* __restrict px, int w, float* __restrict nx,
+                                   float* __restrict ny, float* __restrict nz) {
+    using detail::v8::D4;
+    using detail::v8::F4;
+    int x = 0;
+    for (; x + 8 <= w; x += 8) {
+        detail::v8::F fx, fy, fz;
+        detail::v8::load_rgb(px + 3 * static_cast<std::ptrdiff_t>(x), fx, fy, fz);
+        bool fallback = false;
+        for (int h = 0; h < 2; ++h) {
+            F4 hx, hy, hz;
+            std::memcpy(&hx, reinterpret_cast<const float*>(&fx) + 4 * h, sizeof hx);
+            std::memcpy(&hy, reinterpret_cast<const float*>(&fy) + 4 * h, sizeof hy);
+            std::memcpy(&hz, reinterpret_cast<const float*>(&fz) + 4 * h, sizeof hz);
+            const D4 X = __builtin_convertvector(hx, D4), Y = __builtin_convertvector(hy, D4),
+                     Z = __builtin_convertvector(hz, D4);
+            const D4 l2 = X * X + Y * Y + Z * Z;
+            // The float estimate's range (and no NaN, no zero).
+            const detail::v8::L4 ok = (l2 > 1e-30) & (l2 < 1e30);
+            const F4 l2f =
+                __builtin_convertvector(detail::v8::dselect(ok, l2, detail::v8::dsplat(1.0)), F4);
+            F4 r0;
+            for (int i = 0; i < 4; ++i)
+                r0[i] = 1.0f / __builtin_sqrtf(l2f[i]);
+            D4 r = __builtin_convertvector(r0, D4);
+            r = r * (1.5 - 0.5 * l2 * r * r);  // Newton: 1/sqrt(l2) to 1.5e-14
+            const F4 ox = __builtin_convertvector(X * r, F4);
+            const F4 oy = __builtin_convertvector(Y * r, F4);
+            const F4 oz = __builtin_convertvector(Z * r, F4);
+            std::memcpy(nx + x + 4 * h, &ox, sizeof ox);
+            std::memcpy(ny + x + 4 * h, &oy, sizeof oy);
+            std::memcpy(nz + x + 4 * h, &oz, sizeof oz);
+            for (int i = 0; i < 4; ++i)
+                fallback |= ok[i] == 0;
+        }
+        if (fallback)
+            unit_row<3>(px + 3 * static_cast<std::ptrdiff_t>(x), 3, 8, nx + x, ny + x, nz + x);
+    }
+    unit_row<3>(px + 3 * static_cast<std::ptrdiff_t>(x), 3, w - x, nx + x, ny + x, nz + x);
+}
+
+}  // namespace
+
+namespace detail {
 void unit_normals(ConstImageView src, const Execution& exec, float* nx, float* ny, float* nz) {
     const int w = src.width;
     detail::parallel_rows_simd(src.height, w, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
         for (int y = y0; y < y1; ++y) {
             const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
             if (src.channels == 3)
-                unit_row<3>(src.row(y), 3, w, nx + i, ny + i, nz + i);
+                unit_row3_fast(src.row(y), w, nx + i, ny + i, nz + i);
             else if (src.channels == 4)
                 unit_row<4>(src.row(y), 4, w, nx + i, ny + i, nz + i);
             else
@@ -499,6 +550,9 @@ void unit_normals(ConstImageView src, const Execution& exec, float* nx, float* n
         }
     });
 }
+}  // namespace detail
+
+namespace {
 
 // True when every texel of a tightly packed 3-channel map is finite and
 // unit length to float rounding (|n|^2 within 2^-22 of 1, about twice what
@@ -591,7 +645,7 @@ Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions
         m.nx.resize(n);
         m.ny.resize(n);
         m.nz.resize(n);
-        unit_normals(src, o.exec, m.nx.data(), m.ny.data(), m.nz.data());
+        detail::unit_normals(src, o.exec, m.nx.data(), m.ny.data(), m.nz.data());
     } else {
         const PolarMap* pm = in.polar;
         if (!pm) {

@@ -73,6 +73,12 @@ struct MapData {
     std::vector<float> gloss;                                ///< empty: gloss 1
 };
 
+/// Unit normals of a normal map's first three channels, planar (zero and
+/// non-finite texels: +Z): detail::normalized's result rounded to float,
+/// but for 3 channels where X / l lies within 1.5e-14 of a float rounding
+/// edge (1 ulp).
+void unit_normals(ConstImageView src, const Execution& exec, float* nx, float* ny, float* nz);
+
 /// Runs the fast method the plan names into `out` (linear RGB[A]).
 Status shade_fast(const ShadeSetup& s, const MapData& map, const GeometryBuffer* geometry,
                   const SinCosTable* table, const ShadeOptions& o, Image& out);

@@ -164,7 +164,7 @@ BUMPKIT_INLINE void store_rgb(float* out, F r, F g, F b) {
 typedef double D4 __attribute__((vector_size(32), aligned(32)));
 typedef std::int64_t L4 __attribute__((vector_size(32), aligned(32)));
 
-typedef float F4 __attribute__((vector_size(16)));
+typedef float F4 __attribute__((vector_size(16), aligned(16)));
 typedef std::int32_t I4 __attribute__((vector_size(16)));
 /// D4 to 4 floats (rounded) or to 4 int32 (truncated).
 BUMPKIT_INLINE F4 to_f4(D4 x) {

@@ -557,3 +557,47 @@ TEST(Shade, UnitMapsAreReadInPlace) {
             EXPECT_LT(max_levels(a, render(unit, s, ShadeMethod::reference)), 0.01);
         }
 }
+
+TEST(Shade, FastUnitNormalsMatchTheDoublePath) {
+    // unit_normals (float estimate + a Newton step in double) against
+    // detail::normalized in double rounded to float: at most 1 ulp, and equal
+    // for all but a handful of components; zero, huge, tiny and non-finite
+    // texels take the double path (+Z for zero and non-finite).
+    const int w = 203, h = 67;
+    Image n(w, h, 3);
+    std::uint32_t state = 12345;
+    auto next = [&] {
+        state = state * 1664525u + 1013904223u;
+        return static_cast<float>(state >> 8) / 16777216.0f * 2 - 1;  // [-1, 1)
+    };
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c)
+                n.at(x, y, c) = next() * (y % 7 == 0 ? 1e5f : 1.0f);
+    const float odd[][3] = {{0, 0, 0},         {std::nanf(""), 0, 1}, {INFINITY, 0, 0},
+                            {1e30f, 0, 1e30f}, {1e-30f, 2e-30f, 0},   {0, 0, -1}};
+    for (int i = 0; i < 6; ++i)
+        for (int c = 0; c < 3; ++c)
+            n.at(5 + 8 * i, 3, c) = odd[i][c];
+    const std::size_t count = static_cast<std::size_t>(w) * h;
+    std::vector<float> nx(count), ny(count), nz(count);
+    detail::unit_normals(n.view(), Execution{}, nx.data(), ny.data(), nz.data());
+    int differ = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const Vec3 e =
+                detail::normalized({n.at(x, y, 0), n.at(x, y, 1), n.at(x, y, 2)}, {0, 0, 1});
+            const std::size_t i = static_cast<std::size_t>(y * w + x);
+            const float got[3] = {nx[i], ny[i], nz[i]};
+            const double want[3] = {e.x, e.y, e.z};
+            for (int c = 0; c < 3; ++c) {
+                const float wf = static_cast<float>(want[c]);
+                if (got[c] == wf) continue;
+                ++differ;
+                EXPECT_TRUE(got[c] == std::nextafter(wf, 2.0f) ||
+                            got[c] == std::nextafter(wf, -2.0f))
+                    << x << "," << y << " " << got[c] << " vs " << wf;
+            }
+        }
+    EXPECT_LE(differ, 3);
+}
