@@ -65,7 +65,11 @@ void BM_Shade(benchmark::State& state) {
         state.SkipWithError(prepared.status().message().c_str());
         return;
     }
+    // One render before timing: the output's pages are faulted in (and
+    // zeroed by the kernel) once, as in any loop that reuses `out`; with a
+    // single timed iteration that first touch would otherwise dominate.
     Image out;
+    if (!prepared.value().render(out)) state.SkipWithError("render failed");
     for (auto _ : state) {
         if (!prepared.value().render(out)) state.SkipWithError("render failed");
         benchmark::DoNotOptimize(out.data());
