@@ -332,8 +332,8 @@ BUMPKIT_INLINE void curved_row(const ShadeSetup& s, GeometryBuffer& g, int y, do
     // The row's latitude (sphere) or height (cylinder) and texel row.
     const double hrow = Sphere && std::abs(Yd) < 1 ? std::sqrt(1 - Yd * Yd) : 1.0;
     const double lrow = 1 / std::sqrt(Yd * Yd + hrow * hrow);
-    const double sa_row = Sphere ? Yd * lrow : 0.0;
-    const double ca_row = Sphere ? hrow * lrow : 1.0;
+    g.sin_a[static_cast<std::size_t>(y)] = Sphere ? static_cast<float>(Yd * lrow) : 0.0f;
+    g.cos_a[static_cast<std::size_t>(y)] = Sphere ? static_cast<float>(hrow * lrow) : 1.0f;
     const double v = Sphere ? std::atan2(Yd, hrow) / kPi + 0.5 : (Yd + 1) / 2;
     const double tv = (1 - v) * s.scene.tile_v * mh;  // surface_at's wrap argument
     const double ty = wrap_or_flag(dsplat(tv), 1e-9 * (std::abs(tv) + 1), mh)[0];
@@ -363,8 +363,6 @@ BUMPKIT_INLINE void curved_row(const ShadeSetup& s, GeometryBuffer& g, int y, do
         flagged |= texel == -2.0;
         const std::size_t o = row + static_cast<std::size_t>(x0);
         store4(g.texel.data() + o, v8::to_i4(texel), n);
-        store4(g.sin_a.data() + o, v8::to_f4(dsplat(sa_row)), n);
-        store4(g.cos_a.data() + o, v8::to_f4(dsplat(ca_row)), n);
         store4(g.sin_b.data() + o, v8::to_f4(sb), n);
         store4(g.cos_b.data() + o, v8::to_f4(cb), n);
         if constexpr (Positions) {
@@ -415,9 +413,12 @@ GeometryBuffer build_geometry(const ShadeSetup& s, int threads) {
     }
     const std::size_t n = static_cast<std::size_t>(g.width) * static_cast<std::size_t>(g.height);
     g.texel.resize(n);
-    if (!plane)
-        for (auto* v : {&g.sin_a, &g.cos_a, &g.sin_b, &g.cos_b})
+    if (!plane) {
+        g.sin_a.resize(static_cast<std::size_t>(g.height));
+        g.cos_a.resize(static_cast<std::size_t>(g.height));
+        for (auto* v : {&g.sin_b, &g.cos_b})
             v->resize(n);
+    }
     if (positions)
         for (auto* v : {&g.px, &g.py, &g.pz})
             v->resize(n);

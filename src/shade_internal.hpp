@@ -46,16 +46,18 @@ inline Vec3 normalized(Vec3 v, Vec3 fallback) noexcept {
 /// `direct`: the plane at the map's size, untiled: texel = pixel and the
 /// frame is the identity, so only the positions are kept, per column
 /// (col_px) and per row (row_py; z = 0). Otherwise every vector has one
-/// entry per output pixel; the frame's sines and cosines only for a curved
-/// geometry (empty for the plane), the positions only when L or V varies
-/// per pixel.
+/// entry per output pixel, but sin_a and cos_a, one per row (the sphere's
+/// latitude and the cylinder's 0 depend on the row alone); the frame only
+/// for a curved geometry (empty for the plane), the positions only when L
+/// or V varies per pixel.
 struct GeometryBuffer {
     int width = 0, height = 0;
     bool direct = false;
-    std::vector<float> col_px, row_py;                                     ///< direct only
-    std::vector<std::int32_t, ImageAllocator<std::int32_t>> texel;         ///< -1 = background
-    std::vector<float, ImageAllocator<float>> sin_a, cos_a, sin_b, cos_b;  ///< frame
-    std::vector<float, ImageAllocator<float>> px, py, pz;                  ///< world position
+    std::vector<float> col_px, row_py;                              ///< direct only
+    std::vector<std::int32_t, ImageAllocator<std::int32_t>> texel;  ///< -1 = background
+    std::vector<float> sin_a, cos_a;                                ///< frame, per row
+    std::vector<float, ImageAllocator<float>> sin_b, cos_b;         ///< frame, per pixel
+    std::vector<float, ImageAllocator<float>> px, py, pz;           ///< world position
 };
 GeometryBuffer build_geometry(const ShadeSetup& s, int threads);
 

@@ -359,8 +359,8 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
                 f.sa = F{}, f.ca = v8::splat(1.0f), f.sb = F{}, f.cb = f.ca;
                 f.ngx = F{}, f.ngy = F{}, f.ngz = f.ca;
             } else {
-                f.sa = load_n(geo->sin_a.data() + p0, n, 0.0f);
-                f.ca = load_n(geo->cos_a.data() + p0, n, 1.0f);
+                f.sa = v8::splat(geo->sin_a[static_cast<std::size_t>(y)]);
+                f.ca = v8::splat(geo->cos_a[static_cast<std::size_t>(y)]);
                 f.sb = load_n(geo->sin_b.data() + p0, n, 0.0f);
                 f.cb = load_n(geo->cos_b.data() + p0, n, 1.0f);
                 f.ngx = f.ca * f.sb, f.ngy = f.sa, f.ngz = f.ca * f.cb;

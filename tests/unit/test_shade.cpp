@@ -494,8 +494,9 @@ TEST(Shade, GeometryBufferMatchesSurfaceAt) {
                 ASSERT_EQ(g.pz[i], static_cast<float>(sp.p[2]));
                 if (!sp.covered || k.g == Geometry::plane) continue;
                 ++covered;
-                worst = std::max({worst, std::abs(double{g.sin_a[i]} - std::sin(sp.a)),
-                                  std::abs(double{g.cos_a[i]} - std::cos(sp.a)),
+                const auto row = static_cast<std::size_t>(y);
+                worst = std::max({worst, std::abs(double{g.sin_a[row]} - std::sin(sp.a)),
+                                  std::abs(double{g.cos_a[row]} - std::cos(sp.a)),
                                   std::abs(double{g.sin_b[i]} - std::sin(sp.b)),
                                   std::abs(double{g.cos_b[i]} - std::cos(sp.b))});
             }
