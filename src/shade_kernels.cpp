@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -85,6 +86,8 @@ struct Ctx {
     // sin/cos bN (one sincos per pixel for every term) rather than a cos per
     // term: when there are two or more terms (specular, or lights).
     bool polar_expand = false;
+    bool stream = false;  // non-temporal output stores (large outputs)
+    bool avx2 = false;
 };
 
 // --- one group of 8 pixels ---------------------------------------------------
@@ -285,6 +288,38 @@ BUMPKIT_INLINE F table_cos(const Ctx& c, U t) {
 
 enum class Kind { tbn, polar, lut_nearest, lut_linear };
 
+// Non-temporal output: rows far larger than the caches are written with
+// streaming stores (no read for ownership: 12 bytes per pixel of memory
+// traffic saved), staged per kStream pixels in L1. Not inlined (GCC does not
+// inline an AVX2 function into a default-target one); the head up to a
+// 32-byte boundary and the tail are plain stores.
+constexpr int kStream = 128;
+BUMPKIT_TARGET_AVX2 void stream_floats_avx2(float* __restrict dst, const float* __restrict src,
+                                            int n) {
+    int i = 0;
+    for (; i < n && (reinterpret_cast<std::uintptr_t>(dst + i) & 31) != 0; ++i)
+        dst[i] = src[i];
+    for (; i + 8 <= n; i += 8)
+        _mm256_stream_ps(dst + i, _mm256_loadu_ps(src + i));
+    for (; i < n; ++i)
+        dst[i] = src[i];
+}
+void stream_floats_sse(float* __restrict dst, const float* __restrict src, int n) {
+    int i = 0;
+    for (; i < n && (reinterpret_cast<std::uintptr_t>(dst + i) & 15) != 0; ++i)
+        dst[i] = src[i];
+    for (; i + 4 <= n; i += 4)
+        _mm_stream_ps(dst + i, _mm_loadu_ps(src + i));
+    for (; i < n; ++i)
+        dst[i] = src[i];
+}
+BUMPKIT_INLINE void stream_floats(float* dst, const float* src, int n, bool avx2) {
+    if (avx2)
+        stream_floats_avx2(dst, src, n);
+    else
+        stream_floats_sse(dst, src, n);
+}
+
 // --- a row ------------------------------------------------------------------------
 
 // Direct: texel = pixel (the plane at the map's size). Constant: identity
@@ -303,6 +338,7 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
     const GeometryBuffer* geo = c.geo;
     const float row_py =
         geo && geo->direct && positions ? geo->row_py[static_cast<std::size_t>(y)] : 0.0f;
+    alignas(64) float staged[3 * kStream + 3 * kLanes];  // c.stream: the pixels not yet written
     for (int x0 = 0; x0 < w; x0 += kLanes) {
         const int n = std::min(kLanes, w - x0);
         const std::size_t p0 = row0 + static_cast<std::size_t>(x0);  // first pixel
@@ -444,7 +480,15 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
         g = v8::select(g <= FLT_MAX, g, F{});
         b = v8::select(b <= FLT_MAX, b, F{});
         float* p = dst + static_cast<std::ptrdiff_t>(x0) * channels;
-        if (channels == 3) {
+        if (channels == 3 && c.stream) {  // staged, then streamed out per kStream pixels
+            const int k = x0 % kStream;
+            v8::store_rgb(staged + 3 * k, r, g, b);
+            if (k + kLanes >= kStream || x0 + kLanes >= w) {
+                const int x_first = x0 - k;
+                stream_floats(dst + 3 * static_cast<std::ptrdiff_t>(x_first), staged,
+                              3 * (std::min(w, x_first + kStream) - x_first), c.avx2);
+            }
+        } else if (channels == 3) {
             if (n == kLanes) {
                 v8::store_rgb(p, r, g, b);
             } else {
@@ -511,10 +555,12 @@ private:
 BUMPKIT_TARGET_AVX2 void shade_rows_avx2(const Ctx& c, int y0, int y1) {
     const FlushDenormals ftz;
     shade_rows_impl(c, y0, y1);
+    if (c.stream) _mm_sfence();  // the streamed stores before the caller's join
 }
 void shade_rows_baseline(const Ctx& c, int y0, int y1) {
     const FlushDenormals ftz;
     shade_rows_impl(c, y0, y1);
+    if (c.stream) _mm_sfence();
 }
 
 LightConst light_constants(const ShadeSetup& s, std::size_t i) {
@@ -592,6 +638,13 @@ Status shade_fast(const ShadeSetup& s, const MapData& map, const GeometryBuffer*
                                    channels);  // else reuse (renders in a loop)
     c.out = out.view();
     const bool avx2 = use_avx2(o.exec.simd);
+    c.avx2 = avx2;
+    // Streaming stores for outputs far beyond the caches (measured at 4096^2,
+    // see the commit that added them); BUMPKIT_SHADE_STREAM=0/1 forces it.
+    const double out_bytes = 4.0 * channels * s.plan.width * static_cast<double>(s.plan.height);
+    c.stream = channels == 3 && out_bytes > 64e6;
+    if (const char* e = std::getenv("BUMPKIT_SHADE_STREAM"))
+        c.stream = channels == 3 && e[0] == '1';
     parallel_rows(s.plan.height, s.plan.width, resolve_threads(o.exec.threads),
                   [&](int y0, int y1) {
                       if (avx2)

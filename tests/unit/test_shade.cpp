@@ -7,6 +7,7 @@
 
 #include "bumpkit/bumpkit.hpp"
 #include "run.hpp"
+#include "scoped_env.hpp"
 #include "shade_internal.hpp"
 #include "sincos.hpp"
 
@@ -601,4 +602,31 @@ TEST(Shade, FastUnitNormalsMatchTheDoublePath) {
             }
         }
     EXPECT_LE(differ, 3);
+}
+
+TEST(Shade, StreamedOutputIsIdentical) {
+    // Outputs far beyond the caches are written with streaming stores
+    // (staged per 128 pixels); forced on and off here, on a width that is
+    // neither a multiple of 8 nor of 128, every fast method, both builds:
+    // the same bits.
+    const Image n = bumpy_normals(301);
+    for (Geometry g : {Geometry::plane, Geometry::sphere})
+        for (ShadeMethod m : fast_methods())
+            for (SimdMode simd : {SimdMode::automatic, SimdMode::off}) {
+                ShadeScene s;
+                s.geometry = g;
+                if (g != Geometry::plane) s.width = 259, s.height = 77;
+                Image plain, streamed;
+                {
+                    const test::ScopedEnv env("BUMPKIT_SHADE_STREAM", "0");
+                    plain = render(n, s, m, 2, simd);
+                }
+                {
+                    const test::ScopedEnv env("BUMPKIT_SHADE_STREAM", "1");
+                    streamed = render(n, s, m, 2, simd);
+                }
+                ASSERT_EQ(plain.sample_count(), streamed.sample_count());
+                EXPECT_EQ(std::memcmp(plain.data(), streamed.data(), plain.sample_count() * 4), 0)
+                    << to_string(m) << " " << to_string(g);
+            }
 }
