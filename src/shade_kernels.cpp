@@ -639,10 +639,10 @@ Status shade_fast(const ShadeSetup& s, const MapData& map, const GeometryBuffer*
     c.out = out.view();
     const bool avx2 = use_avx2(o.exec.simd);
     c.avx2 = avx2;
-    // Streaming stores for outputs far beyond the caches (measured at 4096^2,
+    // Streaming stores for outputs far beyond the caches (measured at 2048^2 and 4096^2,
     // see the commit that added them); BUMPKIT_SHADE_STREAM=0/1 forces it.
     const double out_bytes = 4.0 * channels * s.plan.width * static_cast<double>(s.plan.height);
-    c.stream = channels == 3 && out_bytes > 64e6;
+    c.stream = channels == 3 && out_bytes > 16e6;
     if (const char* e = std::getenv("BUMPKIT_SHADE_STREAM"))
         c.stream = channels == 3 && e[0] == '1';
     parallel_rows(s.plan.height, s.plan.width, resolve_threads(o.exec.threads),
