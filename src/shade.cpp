@@ -656,7 +656,16 @@ Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions
             if (Status s = normals_to_polar(nview, po, decoded_polar, nullptr); !s) return s;
             pm = &decoded_polar;
         }
-        if (p.method == ShadeMethod::polar) {
+        if (p.method == ShadeMethod::polar && pm->layout.bits == PolarBits::f32 &&
+            pm->angles.channels() == 2) {
+            // Float codes are the angles in radians: read in place (the
+            // converted map moves into the map data; an input outlives it).
+            if (pm == &decoded_polar) {
+                m.owned_polar = std::move(decoded_polar);
+                pm = &m.owned_polar;
+            }
+            m.angles_in = pm->angles.data();
+        } else if (p.method == ShadeMethod::polar) {
             m.a.resize(n);
             m.b.resize(n);
             polar_angles(*pm, o.exec, m.a.data(), m.b.data(), nullptr, nullptr);

@@ -69,7 +69,11 @@ struct MapData {
     /// tbn: the input map's interleaved RGB when every texel is unit length
     /// already (read in place; nx, ny, nz stay empty).
     const float* normals_in = nullptr;
-    std::vector<float, ImageAllocator<float>> a, b;          ///< polar: angles in radians
+    std::vector<float, ImageAllocator<float>> a, b;  ///< polar: angles in radians
+    /// polar: interleaved (a, b) radians of a float polar map, read in place
+    /// (a, b stay empty); owned_polar holds it when shade converted the map.
+    const float* angles_in = nullptr;
+    PolarMap owned_polar;
     std::vector<Turn, ImageAllocator<Turn>> turn_a, turn_b;  ///< polar-lut: angles as Turns
     std::vector<float> albedo_r, albedo_g, albedo_b;         ///< empty: albedo 1
     std::vector<float> gloss;                                ///< empty: gloss 1

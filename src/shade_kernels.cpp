@@ -178,6 +178,24 @@ BUMPKIT_INLINE void fetch_rgb(const float* data, const Texels& t, F& x, F& y, F&
     }
 }
 
+// Interleaved (a, b) pairs (a float polar map read in place) into planes.
+template <bool Direct>
+BUMPKIT_INLINE void fetch_pairs(const float* data, const Texels& t, F& a, F& b) {
+    if constexpr (Direct) {
+        const float* p = data + 2 * t.base;
+        float tmp[2 * kLanes] = {};
+        if (t.n < kLanes) {
+            std::memcpy(tmp, p, sizeof(float) * 2 * static_cast<std::size_t>(t.n));
+            p = tmp;
+        }
+        v8::load_pairs(p, a, b);
+    } else {
+        const I i2 = t.index * 2;
+        a = v8::gather(data, i2);
+        b = v8::gather(data + 1, i2);
+    }
+}
+
 // Per-pixel geometry of a group: the frame's sines and cosines (identity:
 // 0, 1), the geometric normal, the world position and the view vector.
 struct Frame {
@@ -363,8 +381,14 @@ BUMPKIT_INLINE void shade_row(const Ctx& c, int y) {
                 nz = fetch<Direct>(m.nz.data(), t, 1.0f);
             }
         } else if constexpr (K == Kind::polar) {
-            v8::sincos(fetch<Direct>(m.a.data(), t, 0.0f), sn, cn);
-            bn = fetch<Direct>(m.b.data(), t, 0.0f);
+            F an;
+            if (m.angles_in) {
+                fetch_pairs<Direct>(m.angles_in, t, an, bn);
+            } else {
+                an = fetch<Direct>(m.a.data(), t, 0.0f);
+                bn = fetch<Direct>(m.b.data(), t, 0.0f);
+            }
+            v8::sincos(an, sn, cn);
             if constexpr (Constant)
                 if (c.polar_expand) v8::sincos(bn, sbn, cbn);
         } else {

@@ -115,6 +115,18 @@ BUMPKIT_INLINE F gather(const float* t, U idx) {
     return r;
 }
 
+/// Reads 8 interleaved pairs (16 floats) from `in` into planes.
+BUMPKIT_INLINE void load_pairs(const float* in, F& a, F& b) {
+    const F v0 = load(in), v1 = load(in + 8);
+#if defined(__clang__)
+    a = __builtin_shufflevector(v0, v1, 0, 2, 4, 6, 8, 10, 12, 14);
+    b = __builtin_shufflevector(v0, v1, 1, 3, 5, 7, 9, 11, 13, 15);
+#else
+    a = __builtin_shuffle(v0, v1, I{0, 2, 4, 6, 8, 10, 12, 14});
+    b = __builtin_shuffle(v0, v1, I{1, 3, 5, 7, 9, 11, 13, 15});
+#endif
+}
+
 /// Reads 8 RGB pixels interleaved (24 floats) from `in` into planes.
 BUMPKIT_INLINE void load_rgb(const float* in, F& r, F& g, F& b) {
     const F v0 = load(in), v1 = load(in + 8), v2 = load(in + 16);

@@ -187,7 +187,8 @@ TEST(Shade, PolarMapInputMatchesNormalMapInput) {
     PolarOptions po;
     ASSERT_TRUE(normals_to_polar(n.view(), po, p, nullptr).ok());
     ShadeScene s;
-    for (ShadeMethod m : {ShadeMethod::reference, ShadeMethod::tbn, ShadeMethod::polar_lut}) {
+    for (ShadeMethod m :
+         {ShadeMethod::reference, ShadeMethod::tbn, ShadeMethod::polar, ShadeMethod::polar_lut}) {
         ShadeInputs in;
         in.polar = &p;
         ShadeOptions o;
@@ -528,6 +529,7 @@ TEST(Shade, GeometryBufferMatchesSurfaceAt) {
 TEST(Shade, UnitMapsAreReadInPlace) {
     // A map whose texels are unit length to float rounding is read in place
     // by tbn (no copy); the same map scaled by 2 is normalized into a copy.
+    // polar reads the float polar map it converts to in place.
     // Both renders agree to float rounding, on every geometry, with a width
     // that is not a multiple of 8 (the kernels' tail).
     Image unit = bumpy_normals(61);
@@ -556,7 +558,11 @@ TEST(Shade, UnitMapsAreReadInPlace) {
             for (std::size_t i = 0; i < a.sample_count(); ++i)
                 worst = std::max(worst, std::abs(double{a.data()[i]} - double{b.data()[i]}));
             EXPECT_LT(worst, 2e-6) << to_string(g) << " " << to_string(lt);
-            EXPECT_LT(max_levels(a, render(unit, s, ShadeMethod::reference)), 0.01);
+            const Image ref = render(unit, s, ShadeMethod::reference);
+            EXPECT_LT(max_levels(a, ref), 0.01);
+            // polar reads its float angles in place too (the converted map).
+            EXPECT_LT(max_levels(render(unit, s, ShadeMethod::polar), ref), 0.01)
+                << to_string(g) << " " << to_string(lt);
         }
 }
 
