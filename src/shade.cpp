@@ -2,14 +2,17 @@
 #include "bumpkit/shade.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "parallel.hpp"
 #include "shade_internal.hpp"
 #include "simd.hpp"
 #include "turn.hpp"
+#include "vec8.hpp"
 
 namespace bumpkit {
 namespace {
@@ -70,28 +73,35 @@ Status validate(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions& 
 
 OpCounts shade_op_counts(ShadeMethod m, const ShadePlan& p) {
     // Per pixel and light, for diffuse (+ specular when the plan has it), as
-    // the kernels in src/shade_kernels.cpp are written. atan2 counts as a
-    // trig call (polar-lut evaluates it with a polynomial, polar with libm).
+    // the kernels in src/shade_kernels.cpp are written (a sign flip or a
+    // select counts as nothing). Trig counts sin and cos separately (the
+    // polar method evaluates them with v8::sincos, polar-lut reads a table).
     const int terms = p.specular ? 2 : 1;
     const bool constant = p.identity_frame && !p.light_per_pixel && !p.view_per_pixel;
     OpCounts c;
     auto world_vectors = [&] {  // L, V per pixel as needed; H = normalize(L + V); the L . Ng gate
         if (p.light_per_pixel) c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
         if (p.view_per_pixel) c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
-        c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
+        if (p.specular && (p.light_per_pixel || p.view_per_pixel))
+            c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
         c.mul += 3, c.add += 2;
     };
     const bool polar = m == ShadeMethod::polar || m == ShadeMethod::polar_lut;
-    int& fetch = m == ShadeMethod::polar_lut ? c.lookups : c.trig;  // sin/cos: table or libm
+    int& fetch = m == ShadeMethod::polar_lut ? c.lookups : c.trig;  // sin/cos: table or v8::sincos
     if (!polar) {
         if (constant) {
             c.mul = 3 * terms;  // a dot per term (N' is unit already, L and H per image)
             c.add = 2 * terms;
         } else {
             world_vectors();
-            c.mul += 6;  // T, B, N from the frame's sines and cosines
-            c.mul += terms * (9 + 3 + 3 + 1), c.add += terms * (6 + 2 + 2);  // 3x3, normalize, dot
-            c.sqrt += terms, c.div += terms;
+            if (p.identity_frame) {
+                c.mul += 3 * terms, c.add += 2 * terms;  // tangent space = world: a dot
+            } else {
+                c.mul += 4;  // the frame's products (Ng, and B's x and z)
+                // [T; B; N] v (8 mul 5 add), normalize (4 mul 2 add), dot
+                c.mul += terms * (8 + 4 + 3), c.add += terms * (5 + 2 + 2);
+                c.sqrt += terms, c.div += terms;
+            }
         }
         if (m == ShadeMethod::reference && !p.identity_frame) c.trig += 4;
     } else if (constant) {
@@ -99,19 +109,25 @@ OpCounts shade_op_counts(ShadeMethod m, const ShadePlan& p) {
         c.mul = 3 * terms;
         c.add = 2 * terms;  // the sum and the angle difference
         fetch = 2 + terms;  // sin/cos aN, cos(bv - bN) per term
+        if (m == ShadeMethod::polar && terms * p.lights > 1) {
+            // polar with two or more terms: sin/cos bN once, cos(bV - bN)
+            // by the difference identity (2 mul, and an add for the
+            // subtraction's)
+            c.trig = 4;
+            c.mul += 2 * terms;
+        }
     } else {
         world_vectors();
         c.mul += 2;  // N' from its angles
         fetch += 4;  // sin/cos aN, sin/cos bN
-        const int varying = (p.light_per_pixel ? 1 : 0) +
-                            (p.specular && (p.light_per_pixel || p.view_per_pixel) ? 1 : 0);
-        c.trig += 2 * varying, c.sqrt += varying, c.mul += 2 * varying,
-            c.add += varying;  // polar angles
-        fetch += 2 * varying;  // sin/cos av
-        fetch += 2 * terms;    // sin/cos(bv - bG)
-        if (m == ShadeMethod::polar)
-            c.mul += 4 * terms, c.add += 2 * terms;          // difference identities
-        c.mul += terms * (6 + 3), c.add += terms * (2 + 2);  // eq. 5, dot
+        if (p.identity_frame) {
+            c.mul += 3 * terms, c.add += 2 * terms;  // a dot
+        } else {
+            // Eq. 5 with the vector's polar sines/cosines taken from its
+            // components and the difference identities for bV - bG (8 mul
+            // 4 add), then the dot; the frame's Ng (2 mul).
+            c.mul += 2 + terms * (8 + 3), c.add += terms * (4 + 2);
+        }
     }
     return c;
 }
@@ -244,34 +260,201 @@ SurfacePoint surface_at(const ShadeSetup& s, int x, int y) noexcept {
     return sp;
 }
 
+namespace {
+
+using v8::D4;
+using v8::dabs;
+using v8::dfloor;
+using v8::dselect;
+using v8::dsplat;
+using v8::dsqrt;
+using v8::L4;
+
+// atan2(y, x) for x >= 0 (Z >= 0 here) in double, with the float
+// polynomial of polar.cpp and the kernels after the usual reduction (y/x,
+// (y - x)/(y + x) or -x/y: one division): absolute error 8e-9 rad
+// (measured), taken as 1e-6 by the texel margins
+// (Shade.GeometryBufferMatchesSurfaceAt holds the result to std::atan2's
+// texels, and fails without the margins).
+BUMPKIT_INLINE D4 atan2_approx(D4 y, D4 x) {
+    const D4 ay = dabs(y);
+    const L4 big = ay > 2.41421356237309504880 * x;  // y/x > tan(3 pi / 8)
+    const L4 mid = ay > 0.41421356237309504880 * x;  // y/x > tan(pi / 8)
+    const D4 num = dselect(big, -x, dselect(mid, ay - x, ay));
+    const D4 den = dselect(big, ay, dselect(mid, ay + x, x));
+    const L4 zero = den == 0.0;  // x = y = 0
+    const D4 r = num / dselect(zero, dsplat(1.0), den);
+    const D4 base = dselect(big, dsplat(1.57079632679489661923),
+                            dselect(mid, dsplat(0.78539816339744830962), D4{}));
+    const D4 z = r * r;
+    const D4 t = base + ((((8.05374449538e-2 * z - 1.38776856032e-1) * z + 1.99777106478e-1) * z -
+                          3.33329491539e-1) *
+                             z * r +
+                         r);
+    return dselect(y < 0.0, -t, t);
+}
+constexpr double kAtanError = 1e-6;  // bound used for the texel margins (rad)
+
+// surface_at's wrap(t, n) = floor(t * n) mod n for an approximate t * n off
+// by at most `err`: the index, or -2 when t * n lies within err of a cell
+// edge (or the modulo rounded badly): the caller takes the exact path.
+BUMPKIT_INLINE D4 wrap_or_flag(D4 tn, double err, double n) {
+    const D4 lo = dfloor(tn - err), hi = dfloor(tn + err);
+    const D4 m = lo - n * dfloor(lo * (1.0 / n));
+    return dselect((lo == hi) & (m >= 0.0) & (m < n), m, dsplat(-2.0));
+}
+
+// The first n (<= 4) lanes of v to p.
+template <class T, class V>
+BUMPKIT_INLINE void store4(T* p, V v, int n) {
+    if (n == 4)
+        std::memcpy(p, &v, sizeof v);
+    else
+        std::memcpy(p, &v, sizeof(T) * static_cast<std::size_t>(n));
+}
+
+// One row of a curved geometry (sphere or cylinder), 4 pixels at a time.
+// What depends on the row alone is computed once: on the unit sphere
+// hypot(X, Z) = sqrt(1 - Y^2), so sin aG, cos aG and the texel row are the
+// row's (the texel row from std::atan2, with the margin for hypot's
+// rounding); per pixel remain Z, the longitude's polynomial and the texel
+// column.
+template <bool Sphere, bool Positions>
+BUMPKIT_INLINE void curved_row(const ShadeSetup& s, GeometryBuffer& g, int y, double err_u) {
+    const ShadePlan& p = s.plan;
+    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(g.width);
+    constexpr double margin = 1.05;  // surface_at's, with its order of operations
+    const double sx = std::max(1.0, s.aspect), sy = std::max(1.0, 1.0 / s.aspect);
+    const double mw = s.map_w, mh = s.map_h, W = p.width;
+    const double fy = (y + 0.5) / p.height;
+    const double Yd = (1 - fy * 2) * margin * sy;
+    const D4 Y = dsplat(Yd);
+    // The row's latitude (sphere) or height (cylinder) and texel row.
+    const double hrow = Sphere && std::abs(Yd) < 1 ? std::sqrt(1 - Yd * Yd) : 1.0;
+    const double lrow = 1 / std::sqrt(Yd * Yd + hrow * hrow);
+    g.sin_a[static_cast<std::size_t>(y)] = Sphere ? static_cast<float>(Yd * lrow) : 0.0f;
+    g.cos_a[static_cast<std::size_t>(y)] = Sphere ? static_cast<float>(hrow * lrow) : 1.0f;
+    const double v = Sphere ? std::atan2(Yd, hrow) / kPi + 0.5 : (Yd + 1) / 2;
+    const double tv = (1 - v) * s.scene.tile_v * mh;  // surface_at's wrap argument
+    const double ty = wrap_or_flag(dsplat(tv), 1e-9 * (std::abs(tv) + 1), mh)[0];
+    const double ihrow = 1 / hrow;
+    const L4 row_flag = ty < 0 ? L4{} - 1 : L4{};  // the texel row needs the exact path
+    L4 flagged{};
+    for (int x0 = 0; x0 < g.width; x0 += 4) {
+        const int n = std::min(4, g.width - x0);
+        const D4 xi = D4{0, 1, 2, 3} + static_cast<double>(x0);
+        const D4 fx = (xi + 0.5) / W;
+        const D4 X = (fx * 2 - 1) * margin * sx;
+        L4 covered;
+        D4 Z;
+        if constexpr (Sphere) {
+            const D4 r2 = X * X + Y * Y;
+            covered = r2 < 1.0;
+            Z = dsqrt(dselect(covered, 1.0 - r2, dsplat(1.0)));
+        } else {
+            covered = (dabs(X) < 1.0) & (std::abs(Yd) <= 1.0 ? L4{} - 1 : L4{});
+            Z = dsqrt(dselect(covered, 1.0 - X * X, dsplat(1.0)));
+        }
+        const D4 u = atan2_approx(X, Z) * (1 / (2 * kPi)) + 0.5;
+        const D4 sb = X * ihrow, cb = Z * ihrow;
+        const D4 tx = wrap_or_flag(u * s.scene.tile_u * mw, err_u, mw);
+        const D4 t = dselect((tx < 0.0) | row_flag, dsplat(-2.0), ty * mw + tx);
+        const D4 texel = dselect(covered, t, dsplat(-1.0));
+        flagged |= texel == -2.0;
+        const std::size_t o = row + static_cast<std::size_t>(x0);
+        store4(g.texel.data() + o, v8::to_i4(texel), n);
+        store4(g.sin_b.data() + o, v8::to_f4(sb), n);
+        store4(g.cos_b.data() + o, v8::to_f4(cb), n);
+        if constexpr (Positions) {
+            store4(g.px.data() + o, v8::to_f4(dselect(covered, X, D4{})), n);
+            store4(g.py.data() + o, v8::to_f4(dselect(covered, Y, D4{})), n);
+            store4(g.pz.data() + o, v8::to_f4(dselect(covered, Z, D4{})), n);
+        }
+    }
+    bool exact_needed = false;
+    for (int i = 0; i < 4; ++i)
+        exact_needed |= flagged[i] != 0;
+    if (exact_needed)  // the few pixels near a texel edge: std::atan2
+        for (int x = 0; x < g.width; ++x) {
+            std::int32_t& t = g.texel[row + static_cast<std::size_t>(x)];
+            if (t == -2) t = surface_at(s, x, y).texel;
+        }
+}
+}  // namespace
+
+// The buffer without per-pixel trig: the frame's sines and cosines are the
+// position's components (sin aG = y / |p|, cos aG = hypot(x, z) / |p|,
+// sin bG = x / hypot(x, z), cos bG = z / hypot(x, z)), and the texel comes
+// from polynomial angles, except within a margin of a texel edge, where
+// surface_at (std::atan2 in double) decides; so every texel index equals
+// surface_at's (Shade.GeometryBufferMatchesSurfaceAt).
 GeometryBuffer build_geometry(const ShadeSetup& s, int threads) {
     GeometryBuffer g;
-    g.width = s.plan.width;
-    g.height = s.plan.height;
+    const ShadePlan& p = s.plan;
+    g.width = p.width;
+    g.height = p.height;
+    const bool positions = p.light_per_pixel || p.view_per_pixel;
+    const Geometry geom = s.scene.geometry;
+    const bool plane = geom == Geometry::plane;
+    if (plane && p.width == s.map_w && p.height == s.map_h && s.scene.tile_u == 1 &&
+        s.scene.tile_v == 1) {
+        g.direct = true;  // texel = pixel
+        if (positions) {
+            g.col_px.resize(static_cast<std::size_t>(g.width));
+            g.row_py.resize(static_cast<std::size_t>(g.height));
+            for (int x = 0; x < g.width; ++x)
+                g.col_px[static_cast<std::size_t>(x)] =
+                    static_cast<float>(surface_at(s, x, 0).p[0]);
+            for (int y = 0; y < g.height; ++y)
+                g.row_py[static_cast<std::size_t>(y)] =
+                    static_cast<float>(surface_at(s, 0, y).p[1]);
+        }
+        return g;
+    }
     const std::size_t n = static_cast<std::size_t>(g.width) * static_cast<std::size_t>(g.height);
     g.texel.resize(n);
-    for (auto* v : {&g.sin_a, &g.cos_a, &g.sin_b, &g.cos_b, &g.px, &g.py, &g.pz})
-        v->resize(n);
-    g.turn_a.resize(n);
-    g.turn_b.resize(n);
-    parallel_rows(g.height, g.width, threads, [&](int y0, int y1) {
-        for (int y = y0; y < y1; ++y)
-            for (int x = 0; x < g.width; ++x) {
-                const std::size_t i =
-                    static_cast<std::size_t>(y) * static_cast<std::size_t>(g.width) +
-                    static_cast<std::size_t>(x);
-                const SurfacePoint sp = surface_at(s, x, y);
-                g.texel[i] = sp.covered ? sp.texel : -1;
-                g.sin_a[i] = static_cast<float>(std::sin(sp.a));
-                g.cos_a[i] = static_cast<float>(std::cos(sp.a));
-                g.sin_b[i] = static_cast<float>(std::sin(sp.b));
-                g.cos_b[i] = static_cast<float>(std::cos(sp.b));
-                g.turn_a[i] = turn_from_radians(sp.a);
-                g.turn_b[i] = turn_from_radians(sp.b);
-                g.px[i] = static_cast<float>(sp.p[0]);
-                g.py[i] = static_cast<float>(sp.p[1]);
-                g.pz[i] = static_cast<float>(sp.p[2]);
+    if (!plane) {
+        g.sin_a.resize(static_cast<std::size_t>(g.height));
+        g.cos_a.resize(static_cast<std::size_t>(g.height));
+        for (auto* v : {&g.sin_b, &g.cos_b})
+            v->resize(n);
+    }
+    if (positions)
+        for (auto* v : {&g.px, &g.py, &g.pz})
+            v->resize(n);
+    const double nu = s.scene.tile_u * s.map_w;
+    // Error of t * n from the approximate angles, plus rounding.
+    const double err_u = kAtanError / (2 * kPi) * nu + 1e-9 * (nu + 1);
+    const bool sphere = geom == Geometry::sphere;
+    Execution exec;  // SIMD automatic: both builds give the same bits
+    exec.threads = threads;
+    parallel_rows_simd(g.height, g.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        for (int y = y0; y < y1; ++y) {
+            if (plane) {  // no trig: surface_at itself
+                const std::size_t row =
+                    static_cast<std::size_t>(y) * static_cast<std::size_t>(g.width);
+                for (int x = 0; x < g.width; ++x) {
+                    const SurfacePoint sp = surface_at(s, x, y);
+                    const std::size_t o = row + static_cast<std::size_t>(x);
+                    g.texel[o] = sp.texel;
+                    if (positions) {
+                        g.px[o] = static_cast<float>(sp.p[0]);
+                        g.py[o] = static_cast<float>(sp.p[1]);
+                        g.pz[o] = 0.0f;
+                    }
+                }
+            } else if (sphere) {
+                if (positions)
+                    curved_row<true, true>(s, g, y, err_u);
+                else
+                    curved_row<true, false>(s, g, y, err_u);
+            } else {
+                if (positions)
+                    curved_row<false, true>(s, g, y, err_u);
+                else
+                    curved_row<false, false>(s, g, y, err_u);
             }
+        }
     });
     return g;
 }
@@ -280,16 +463,12 @@ GeometryBuffer build_geometry(const ShadeSetup& s, int threads) {
 
 namespace {
 
-// Texel data the chosen method reads, prepared once per image.
-//
-// unit_normals and polar_angles are the serial double loops they replaced,
-// rows in parallel and vectorized (AVX2 dispatch) with the same operations
-// in the same precision, so every float they store has the same bits
-// (tests/unit/test_pipeline_fast.cpp holds them to the per-texel reference
-// byte for byte).
+// Texel data the chosen method reads, prepared once per image, rows in
+// parallel and vectorized (AVX2 dispatch; both builds give the same bits).
 
 // Unit length once per texel (zero and non-finite texels: +Z), so the
-// kernels do no per-pixel normalization of N': detail::normalized in double.
+// kernels do no per-pixel normalization of N': detail::normalized's test, in
+// double (a reciprocal and three products).
 template <int Channels>
 BUMPKIT_INLINE void unit_row(const float* __restrict px, int channels, int w, float* __restrict nx,
                              float* __restrict ny, float* __restrict nz) {
@@ -300,19 +479,71 @@ BUMPKIT_INLINE void unit_row(const float* __restrict px, int channels, int w, fl
                      Z = px[static_cast<std::ptrdiff_t>(x) * ch + 2];
         const double l = std::sqrt(X * X + Y * Y + Z * Z);
         const bool ok = l > 1e-300 && l <= DBL_MAX;  // detail::normalized's test
-        nx[x] = ok ? static_cast<float>(X / l) : 0.0f;
-        ny[x] = ok ? static_cast<float>(Y / l) : 0.0f;
-        nz[x] = ok ? static_cast<float>(Z / l) : 1.0f;
+        const double inv = 1.0 / (ok ? l : 1.0);     // one division per texel, not three
+        nx[x] = ok ? static_cast<float>(X * inv) : 0.0f;
+        ny[x] = ok ? static_cast<float>(Y * inv) : 0.0f;
+        nz[x] = ok ? static_cast<float>(Z * inv) : 1.0f;
     }
 }
 
+// unit_row for 3 channels, 8 texels at a time: the reciprocal length from a
+// float estimate and one Newton step in double (relative error 1.5e-14), so
+// the three divisions and the double sqrt are gone and the result is
+// unit_row's but where X / l lies within 1.5e-14 of a float rounding edge
+// (Shade.FastUnitNormalsMatchTheDoublePath: at most 1 ulp, almost never).
+// Texels the float estimate cannot take (zero, huge, tiny, non-finite) go
+// through unit_row.
+BUMPKIT_INLINE void unit_row3_fast(const float* __restrict px, int w, float* __restrict nx,
+                                   float* __restrict ny, float* __restrict nz) {
+    using detail::v8::D4;
+    using detail::v8::F4;
+    int x = 0;
+    for (; x + 8 <= w; x += 8) {
+        detail::v8::F fx, fy, fz;
+        detail::v8::load_rgb(px + 3 * static_cast<std::ptrdiff_t>(x), fx, fy, fz);
+        bool fallback = false;
+        for (int h = 0; h < 2; ++h) {
+            F4 hx, hy, hz;
+            std::memcpy(&hx, reinterpret_cast<const float*>(&fx) + 4 * h, sizeof hx);
+            std::memcpy(&hy, reinterpret_cast<const float*>(&fy) + 4 * h, sizeof hy);
+            std::memcpy(&hz, reinterpret_cast<const float*>(&fz) + 4 * h, sizeof hz);
+            const D4 X = __builtin_convertvector(hx, D4), Y = __builtin_convertvector(hy, D4),
+                     Z = __builtin_convertvector(hz, D4);
+            const D4 l2 = X * X + Y * Y + Z * Z;
+            // The float estimate's range (and no NaN, no zero).
+            const detail::v8::L4 ok = (l2 > 1e-30) & (l2 < 1e30);
+            const F4 l2f =
+                __builtin_convertvector(detail::v8::dselect(ok, l2, detail::v8::dsplat(1.0)), F4);
+            F4 r0;
+            for (int i = 0; i < 4; ++i)
+                r0[i] = 1.0f / __builtin_sqrtf(l2f[i]);
+            D4 r = __builtin_convertvector(r0, D4);
+            r = r * (1.5 - 0.5 * l2 * r * r);  // Newton: 1/sqrt(l2) to 1.5e-14
+            const F4 ox = __builtin_convertvector(X * r, F4);
+            const F4 oy = __builtin_convertvector(Y * r, F4);
+            const F4 oz = __builtin_convertvector(Z * r, F4);
+            std::memcpy(nx + x + 4 * h, &ox, sizeof ox);
+            std::memcpy(ny + x + 4 * h, &oy, sizeof oy);
+            std::memcpy(nz + x + 4 * h, &oz, sizeof oz);
+            for (int i = 0; i < 4; ++i)
+                fallback |= ok[i] == 0;
+        }
+        if (fallback)
+            unit_row<3>(px + 3 * static_cast<std::ptrdiff_t>(x), 3, 8, nx + x, ny + x, nz + x);
+    }
+    unit_row<3>(px + 3 * static_cast<std::ptrdiff_t>(x), 3, w - x, nx + x, ny + x, nz + x);
+}
+
+}  // namespace
+
+namespace detail {
 void unit_normals(ConstImageView src, const Execution& exec, float* nx, float* ny, float* nz) {
     const int w = src.width;
     detail::parallel_rows_simd(src.height, w, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
         for (int y = y0; y < y1; ++y) {
             const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
             if (src.channels == 3)
-                unit_row<3>(src.row(y), 3, w, nx + i, ny + i, nz + i);
+                unit_row3_fast(src.row(y), w, nx + i, ny + i, nz + i);
             else if (src.channels == 4)
                 unit_row<4>(src.row(y), 4, w, nx + i, ny + i, nz + i);
             else
@@ -320,9 +551,39 @@ void unit_normals(ConstImageView src, const Execution& exec, float* nx, float* n
         }
     });
 }
+}  // namespace detail
 
-// Angles of the codes (decode_polar_angles) in radians and as Turns (exact
-// for table codes).
+namespace {
+
+// True when every texel of a tightly packed 3-channel map is finite and
+// unit length to float rounding (|n|^2 within 2^-22 of 1, about twice what
+// rounding a normalized vector to float leaves): the kernels can then read
+// the map in place, and what they compute differs from the normalized copy
+// by float rounding (Shade.UnitMapsAreReadInPlace). A read-only pass; the
+// copy costs an allocation, a read and a write.
+bool unit_already(ConstImageView v, const Execution& exec) {
+    if (v.row_stride != static_cast<std::ptrdiff_t>(v.width) * 3) return false;
+    // The kernels' gathers index it with int32 (3 * texel).
+    if (static_cast<double>(v.width) * v.height * 3 > 2147483647.0) return false;
+    std::atomic<bool> unit{true};
+    detail::parallel_rows_simd(v.height, v.width, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
+        for (int y = y0; y < y1 && unit.load(std::memory_order_relaxed); ++y) {
+            const float* __restrict p = v.row(y);
+            bool ok = true;
+            for (int x = 0; x < v.width; ++x) {  // branch-free: vectorized
+                const double X = p[3 * x], Y = p[3 * x + 1], Z = p[3 * x + 2];
+                const double l2 = X * X + Y * Y + Z * Z;  // NaN fails both tests
+                ok &= l2 >= 1 - 0x1p-22 && l2 <= 1 + 0x1p-22;
+            }
+            if (!ok) unit.store(false, std::memory_order_relaxed);
+        }
+    });
+    return unit.load();
+}
+
+// Angles of the codes (decode_polar_angles) in radians (polar: a_out,
+// b_out) or as Turns (polar-lut: ta_out, tb_out; exact for table codes);
+// the outputs a method does not read are null and not computed.
 void polar_angles(const PolarMap& pm, const Execution& exec, float* a_out, float* b_out,
                   Turn* ta_out, Turn* tb_out) {
     const int w = pm.angles.width();
@@ -333,22 +594,30 @@ void polar_angles(const PolarMap& pm, const Execution& exec, float* a_out, float
     const double step = kPi / std::ldexp(1.0, bits), half = std::ldexp(1.0, bits - 1);
     const bool full = l.b_range == BRange::full;
     const ConstImageView v = pm.angles.view();
+    const bool radians = a_out != nullptr;
     detail::parallel_rows_simd(v.height, w, exec, [&](int y0, int y1) BUMPKIT_LAMBDA_INLINE {
         for (int y = y0; y < y1; ++y) {
             const float* __restrict codes = v.row(y);
             const std::size_t o = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-            float* __restrict ar = a_out + o;
-            float* __restrict br = b_out + o;
-            Turn* __restrict tar = ta_out + o;
-            Turn* __restrict tbr = tb_out + o;
-            for (int x = 0; x < w; ++x) {
-                const double ca = codes[2 * x], cb = codes[2 * x + 1];
-                const double a = f32 ? ca : (ca - half) * step;
-                const double b = f32 ? cb : (full ? cb * 2.0 * step : (cb - half) * step);
-                ar[x] = static_cast<float>(a);
-                br[x] = static_cast<float>(b);
-                tar[x] = detail::turn_from_radians_inline(a);
-                tbr[x] = detail::turn_from_radians_inline(b);
+            if (radians) {
+                float* __restrict ar = a_out + o;
+                float* __restrict br = b_out + o;
+                for (int x = 0; x < w; ++x) {
+                    const double ca = codes[2 * x], cb = codes[2 * x + 1];
+                    ar[x] = static_cast<float>(f32 ? ca : (ca - half) * step);
+                    br[x] = static_cast<float>(f32 ? cb
+                                                   : (full ? cb * 2.0 * step : (cb - half) * step));
+                }
+            } else {
+                Turn* __restrict tar = ta_out + o;
+                Turn* __restrict tbr = tb_out + o;
+                for (int x = 0; x < w; ++x) {
+                    const double ca = codes[2 * x], cb = codes[2 * x + 1];
+                    const double a = f32 ? ca : (ca - half) * step;
+                    const double b = f32 ? cb : (full ? cb * 2.0 * step : (cb - half) * step);
+                    tar[x] = detail::turn_from_radians_inline(a);
+                    tbr[x] = detail::turn_from_radians_inline(b);
+                }
             }
         }
     });
@@ -364,6 +633,10 @@ Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     const bool polar_method = p.method == ShadeMethod::polar || p.method == ShadeMethod::polar_lut;
     if (!polar_method) {
+        if (in.normals && nview.channels == 3 && unit_already(nview, o.exec)) {
+            m.normals_in = nview.data;  // read in place: no copy
+            return {};
+        }
         Image decoded;
         ConstImageView src = nview;
         if (in.polar) {
@@ -373,7 +646,7 @@ Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions
         m.nx.resize(n);
         m.ny.resize(n);
         m.nz.resize(n);
-        unit_normals(src, o.exec, m.nx.data(), m.ny.data(), m.nz.data());
+        detail::unit_normals(src, o.exec, m.nx.data(), m.ny.data(), m.nz.data());
     } else {
         const PolarMap* pm = in.polar;
         if (!pm) {
@@ -383,11 +656,24 @@ Status prepare_map(const ShadeInputs& in, const ShadePlan& p, const ShadeOptions
             if (Status s = normals_to_polar(nview, po, decoded_polar, nullptr); !s) return s;
             pm = &decoded_polar;
         }
-        m.a.resize(n);
-        m.b.resize(n);
-        m.turn_a.resize(n);
-        m.turn_b.resize(n);
-        polar_angles(*pm, o.exec, m.a.data(), m.b.data(), m.turn_a.data(), m.turn_b.data());
+        if (p.method == ShadeMethod::polar && pm->layout.bits == PolarBits::f32 &&
+            pm->angles.channels() == 2) {
+            // Float codes are the angles in radians: read in place (the
+            // converted map moves into the map data; an input outlives it).
+            if (pm == &decoded_polar) {
+                m.owned_polar = std::move(decoded_polar);
+                pm = &m.owned_polar;
+            }
+            m.angles_in = pm->angles.data();
+        } else if (p.method == ShadeMethod::polar) {
+            m.a.resize(n);
+            m.b.resize(n);
+            polar_angles(*pm, o.exec, m.a.data(), m.b.data(), nullptr, nullptr);
+        } else {
+            m.turn_a.resize(n);
+            m.turn_b.resize(n);
+            polar_angles(*pm, o.exec, nullptr, nullptr, m.turn_a.data(), m.turn_b.data());
+        }
     }
     return {};
 }

@@ -42,12 +42,22 @@ inline Vec3 normalized(Vec3 v, Vec3 fallback) noexcept {
 
 /// Float geometry per output pixel for the fast methods (built once per
 /// image when the frame or position varies per pixel).
+///
+/// `direct`: the plane at the map's size, untiled: texel = pixel and the
+/// frame is the identity, so only the positions are kept, per column
+/// (col_px) and per row (row_py; z = 0). Otherwise every vector has one
+/// entry per output pixel, but sin_a and cos_a, one per row (the sphere's
+/// latitude and the cylinder's 0 depend on the row alone); the frame only
+/// for a curved geometry (empty for the plane), the positions only when L
+/// or V varies per pixel.
 struct GeometryBuffer {
     int width = 0, height = 0;
-    std::vector<std::int32_t> texel;                ///< -1 = background
-    std::vector<float> sin_a, cos_a, sin_b, cos_b;  ///< frame angles' sines/cosines
-    std::vector<Turn> turn_a, turn_b;               ///< frame angles as Turns
-    std::vector<float> px, py, pz;                  ///< world position
+    bool direct = false;
+    std::vector<float> col_px, row_py;                              ///< direct only
+    std::vector<std::int32_t, ImageAllocator<std::int32_t>> texel;  ///< -1 = background
+    std::vector<float> sin_a, cos_a;                                ///< frame, per row
+    std::vector<float, ImageAllocator<float>> sin_b, cos_b;         ///< frame, per pixel
+    std::vector<float, ImageAllocator<float>> px, py, pz;           ///< world position
 };
 GeometryBuffer build_geometry(const ShadeSetup& s, int threads);
 
@@ -55,12 +65,25 @@ GeometryBuffer build_geometry(const ShadeSetup& s, int threads);
 struct MapData {
     int width = 0, height = 0;
     // Default-initialized storage (first touched by the parallel preparation).
-    std::vector<float, ImageAllocator<float>> nx, ny, nz;    ///< tbn: unit normals
-    std::vector<float, ImageAllocator<float>> a, b;          ///< polar: angles in radians
+    std::vector<float, ImageAllocator<float>> nx, ny, nz;  ///< tbn: unit normals
+    /// tbn: the input map's interleaved RGB when every texel is unit length
+    /// already (read in place; nx, ny, nz stay empty).
+    const float* normals_in = nullptr;
+    std::vector<float, ImageAllocator<float>> a, b;  ///< polar: angles in radians
+    /// polar: interleaved (a, b) radians of a float polar map, read in place
+    /// (a, b stay empty); owned_polar holds it when shade converted the map.
+    const float* angles_in = nullptr;
+    PolarMap owned_polar;
     std::vector<Turn, ImageAllocator<Turn>> turn_a, turn_b;  ///< polar-lut: angles as Turns
     std::vector<float> albedo_r, albedo_g, albedo_b;         ///< empty: albedo 1
     std::vector<float> gloss;                                ///< empty: gloss 1
 };
+
+/// Unit normals of a normal map's first three channels, planar (zero and
+/// non-finite texels: +Z): detail::normalized's result rounded to float,
+/// but for 3 channels where X / l lies within 1.5e-14 of a float rounding
+/// edge (1 ulp).
+void unit_normals(ConstImageView src, const Execution& exec, float* nx, float* ny, float* nz);
 
 /// Runs the fast method the plan names into `out` (linear RGB[A]).
 Status shade_fast(const ShadeSetup& s, const MapData& map, const GeometryBuffer* geometry,
