@@ -16,6 +16,7 @@ struct BenchArgs {
     std::string corpus_dir;
     std::vector<std::string> scenes, methods, interps, bits;
     std::vector<int> lut_sizes;
+    std::vector<double> shininess;
     int size = 512;
     int repetitions = 5;
     std::string json, csv, plot, save;
@@ -65,6 +66,7 @@ Status build_options(BenchArgs& a, BenchOptions& o, std::vector<BenchScene>& sce
         if (k < 256 || k > 65536 || (k & (k - 1)) != 0)
             return Status::error(ErrorCode::usage, "--lut-sizes", "",
                                  std::to_string(k) + " is not a power of two in [256, 65536]");
+    o.shininess = a.shininess;
     o.repetitions = a.repetitions;
     o.exec = a.common.exec;
     if (bench_configs(o).empty())
@@ -140,7 +142,7 @@ int run_bench_cmd(BenchArgs& a) {
                      "lengths 0 / 0.5 / 2, "
                      "NaN, Inf, seam and table-cell neighbours, 8-bit normals; grazing, "
                      "below-horizon and L = -V "
-                     "lights; n = 1, 64, 10000; plane and sphere)\n\n"
+                     "lights; n = 1, 64, 1000, 10000; plane and sphere)\n\n"
                   << extremes_table(results);
         for (const auto& r : results)
             if (r.nonfinite)
@@ -214,6 +216,11 @@ void add_bench(Registry& r) {
         ->delimiter(',');
     sub->add_option("--bits", a->bits,
                     "Polar map angle bits: 8, 10, 12, 16, float (default 8,12,16,float)")
+        ->delimiter(',');
+    sub->add_option("--sweep-shininess", a->shininess,
+                    "Measure every scene at each of these specular exponents (default: the "
+                    "scene's own, 64 for the corpus; the auto table uses 1,64,1000,10000)")
+        ->check(Range(1.0, 100000.0))
         ->delimiter(',');
     sub->add_option("--repetitions", a->repetitions, "Timed repetitions per configuration")
         ->check(Range(1, 1000))

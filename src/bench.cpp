@@ -243,8 +243,20 @@ Result<std::vector<BenchResult>> run_bench(const std::vector<BenchMap>& maps,
     if (maps.empty()) return Status::error(ErrorCode::usage, "bench", "", "no maps to measure");
     if (o.repetitions < 1)
         return Status::error(ErrorCode::usage, "bench", "", "--repetitions must be >= 1");
-    std::vector<BenchResult> rows;
+    // Every scene at every shininess of the sweep (or at its own).
+    std::vector<BenchScene> sweep;
     for (const BenchScene& scene : scenes) {
+        if (o.shininess.empty()) sweep.push_back(scene);
+        for (double n : o.shininess) {
+            if (!(n >= 1 && n <= 100000))
+                return Status::error(ErrorCode::usage, "bench", "",
+                                     "shininess must be in [1, 100000]");
+            sweep.push_back(scene);
+            sweep.back().scene.shininess = n;
+        }
+    }
+    std::vector<BenchResult> rows;
+    for (const BenchScene& scene : sweep) {
         for (const BenchMap& map : maps) {
             ShadeInputs normal_in;
             normal_in.normals = &map.normals;
@@ -264,6 +276,13 @@ Result<std::vector<BenchResult>> run_bench(const std::vector<BenchMap>& maps,
                         !s)
                         return s;
                 }
+            // The reference of each polar map: what a polar-map input is held to.
+            std::map<PolarBits, Image> polar_reference;
+            for (auto& [bits, pm] : polar) {
+                ShadeInputs pin;
+                pin.polar = &pm;
+                if (Status s = shade(pin, scene.scene, ro, polar_reference[bits]); !s) return s;
+            }
             std::vector<PreparedShade> prepared;
             for (const BenchConfig& c : configs) {
                 ShadeInputs in;
@@ -299,6 +318,7 @@ Result<std::vector<BenchResult>> run_bench(const std::vector<BenchMap>& maps,
             for (std::size_t i = 0; i < configs.size(); ++i) {
                 BenchResult r;
                 r.scene = scene.name;
+                r.shininess = scene.scene.shininess;
                 r.map = map.name;
                 r.config = configs[i];
                 const double med = median(times[i]);
@@ -309,23 +329,29 @@ Result<std::vector<BenchResult>> run_bench(const std::vector<BenchMap>& maps,
                 const ErrorStats e = compare(outputs[i], reference);
                 r.err8_max = e.max8, r.err8_mean = e.mean8, r.err8_p999 = e.p999,
                 r.err16_max = e.max16;
+                r.err8_codes = uses_polar(configs[i].method)
+                                   ? compare(outputs[i], polar_reference[configs[i].bits]).max8
+                                   : e.max8;
                 r.nonfinite = e.nonfinite;
                 r.ops = prepared[i].plan().ops;
                 rows.push_back(r);
             }
         }
     }
-    // Aggregated rows: per (scene, config), median time over maps, worst errors.
+    // Aggregated rows: per (scene, shininess, config), median time over maps,
+    // worst errors.
     std::vector<BenchResult> all;
-    for (const BenchScene& scene : scenes)
+    for (const BenchScene& scene : sweep)
         for (const BenchConfig& c : configs) {
             BenchResult a;
             a.scene = scene.name;
+            a.shininess = scene.scene.shininess;
             a.map = "all";
             a.config = c;
             std::vector<double> ns, speed;
             for (const BenchResult& r : rows)
-                if (r.scene == scene.name && r.config.name() == c.name()) {
+                if (r.scene == scene.name && r.shininess == a.shininess &&
+                    r.config.name() == c.name()) {
                     ns.push_back(r.ns_per_pixel);
                     speed.push_back(r.speed_vs_tbn);
                     a.ns_spread = std::max(a.ns_spread, r.ns_spread);
@@ -333,6 +359,7 @@ Result<std::vector<BenchResult>> run_bench(const std::vector<BenchMap>& maps,
                     a.err8_mean = std::max(a.err8_mean, r.err8_mean);
                     a.err8_p999 = std::max(a.err8_p999, r.err8_p999);
                     a.err16_max = std::max(a.err16_max, r.err16_max);
+                    a.err8_codes = std::max(a.err8_codes, r.err8_codes);
                     a.nonfinite += r.nonfinite;
                     a.ops = r.ops;
                 }
@@ -345,8 +372,8 @@ Result<std::vector<BenchResult>> run_bench(const std::vector<BenchMap>& maps,
     for (BenchResult& a : all) {
         a.pareto = true;
         for (const BenchResult& b : all)
-            if (b.scene == a.scene && &b != &a && b.ns_per_pixel <= a.ns_per_pixel &&
-                b.err8_max <= a.err8_max &&
+            if (b.scene == a.scene && b.shininess == a.shininess && &b != &a &&
+                b.ns_per_pixel <= a.ns_per_pixel && b.err8_max <= a.err8_max &&
                 (b.ns_per_pixel < a.ns_per_pixel || b.err8_max < a.err8_max))
                 a.pareto = false;
     }

@@ -2,9 +2,10 @@
 // on the horizon (Nz = 0 and -0), below it, of length 0, 0.5, 2, NaN and
 // Inf, on both sides of the b = +-pi seam and of table cell boundaries, and
 // 8-bit quantized; lights grazing, below the horizon and opposite the view
-// (zero half vector); shininess 1, 64 and 10000; plane and sphere. Every
+// (zero half vector); shininess 1, 64, 1000 and 10000; plane and sphere. Every
 // method must give finite output everywhere; the worst error against the
 // reference is reported per method.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -68,9 +69,11 @@ std::vector<ExtremeResult> run_extremes(const Execution& exec) {
     for (const Method& m : methods) {
         ExtremeResult r;
         r.method = m.name;
+        for (double n : {1.0, 64.0, 1000.0, 10000.0})
+            r.worst_by_shininess.emplace_back(n, 0.0);
         for (Geometry g : {Geometry::plane, Geometry::sphere})
             for (const LightCase& lc : lights)
-                for (double n : {1.0, 64.0, 10000.0}) {
+                for (auto& [n, worst_at_n] : r.worst_by_shininess) {
                     ShadeScene s;
                     s.geometry = g;
                     if (g == Geometry::sphere) s.width = s.height = 64;
@@ -95,6 +98,7 @@ std::vector<ExtremeResult> run_extremes(const Execution& exec) {
                             continue;
                         }
                         const double e = 255 * std::abs(v - static_cast<double>(ref.data()[i]));
+                        worst_at_n = std::max(worst_at_n, e);
                         if (e > r.worst_levels) {
                             r.worst_levels = e;
                             char buf[128];
@@ -111,13 +115,28 @@ std::vector<ExtremeResult> run_extremes(const Execution& exec) {
 
 std::string extremes_table(const std::vector<ExtremeResult>& results) {
     std::ostringstream s;
-    s << "| method | NaN/Inf outputs | worst error vs reference (8-bit levels) | worst case "
-         "|\n|---|---:|---:|---|\n";
+    s << "| method | NaN/Inf outputs | worst error vs reference (8-bit levels) | worst case |";
+    if (!results.empty())
+        for (const auto& [n, worst] : results.front().worst_by_shininess) {
+            char buf[32];
+            std::snprintf(buf, sizeof buf, " n = %g |", n);
+            s << buf;
+        }
+    s << "\n|---|---:|---:|---|";
+    if (!results.empty())
+        for (std::size_t i = 0; i < results.front().worst_by_shininess.size(); ++i)
+            s << "---:|";
+    s << "\n";
     for (const ExtremeResult& r : results) {
         char buf[64];
         std::snprintf(buf, sizeof buf, "%.3g", r.worst_levels);
         s << "| " << r.method << " | " << r.nonfinite << " | " << buf << " | " << r.worst_case
-          << " |\n";
+          << " |";
+        for (const auto& [n, worst] : r.worst_by_shininess) {
+            std::snprintf(buf, sizeof buf, " %.3g |", worst);
+            s << buf;
+        }
+        s << "\n";
     }
     return s.str();
 }

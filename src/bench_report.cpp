@@ -68,17 +68,19 @@ std::string xml(const std::string& s) {
 
 std::string bench_table(const std::vector<BenchResult>& results, bool aggregated_only) {
     std::ostringstream s;
-    s << "| scene | map | configuration | ns/pixel | spread | vs tbn | max err (8-bit) | mean | "
-         "p99.9 | max (16-bit) "
+    s << "| scene | map | configuration | n | ns/pixel | spread | vs tbn | max err (8-bit) | "
+         "mean | p99.9 | max (16-bit) | max vs codes "
          "| L' deg | H' deg | ops/pixel/light | front |\n";
-    s << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|:-:|\n";
+    s << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|:-:|\n";
     for (const BenchResult& r : results) {
         if (aggregated_only && r.map != "all") continue;
         s << "| " << r.scene << " | " << r.map << " | " << r.config.name() << " | "
-          << fmt("%.3f", r.ns_per_pixel) << " | " << fmt("%.0f%%", 100 * r.ns_spread) << " | "
+          << fmt("%.6g", r.shininess) << " | " << fmt("%.3f", r.ns_per_pixel) << " | "
+          << fmt("%.0f%%", 100 * r.ns_spread) << " | "
           << (r.speed_vs_tbn > 0 ? fmt("%.2fx", r.speed_vs_tbn) : "-") << " | "
           << fmt("%.3g", r.err8_max) << " | " << fmt("%.2g", r.err8_mean) << " | "
           << fmt("%.3g", r.err8_p999) << " | " << fmt("%.3g", r.err16_max) << " | "
+          << fmt("%.3g", r.err8_codes) << " | "
           << (r.map == "all"
                   ? fmt("%.2g", r.transform_deg_l) + " | " + fmt("%.2g", r.transform_deg_h)
                   : "- | -")
@@ -93,7 +95,8 @@ std::string bench_json(const std::vector<BenchResult>& results, const std::strin
     s << "{\"machine\": " << json_str(machine) << ", \"results\": [\n";
     for (std::size_t i = 0; i < results.size(); ++i) {
         const BenchResult& r = results[i];
-        s << "  {\"scene\": " << json_str(r.scene) << ", \"map\": " << json_str(r.map)
+        s << "  {\"scene\": " << json_str(r.scene)
+          << ", \"shininess\": " << fmt("%.6g", r.shininess) << ", \"map\": " << json_str(r.map)
           << ", \"config\": " << json_str(r.config.name())
           << ", \"method\": " << json_str(std::string(to_string(r.config.method)))
           << ", \"lut_size\": " << r.config.lut_size
@@ -106,6 +109,7 @@ std::string bench_json(const std::vector<BenchResult>& results, const std::strin
           << ", \"err8_mean\": " << fmt("%.6g", r.err8_mean)
           << ", \"err8_p999\": " << fmt("%.6g", r.err8_p999)
           << ", \"err16_max\": " << fmt("%.6g", r.err16_max)
+          << ", \"err8_codes\": " << fmt("%.6g", r.err8_codes)
           << ", \"transform_deg_l\": " << fmt("%.6g", r.transform_deg_l)
           << ", \"transform_deg_h\": " << fmt("%.6g", r.transform_deg_h)
           << ", \"nonfinite\": " << r.nonfinite << ", \"pareto\": " << (r.pareto ? "true" : "false")
@@ -124,7 +128,7 @@ std::string bench_csv(const std::vector<BenchResult>& results) {
     s << "scene,map,method,lut_size,interp,bits,ns_per_pixel,spread,speed_vs_tbn,err8_max,err8_"
          "mean,err8_p999,"
          "err16_max,transform_deg_l,transform_deg_h,nonfinite,pareto,mul,add,lookups,sqrt,div,"
-         "trig\n";
+         "trig,shininess,err8_codes\n";
     for (const BenchResult& r : results)
         s << r.scene << "," << r.map << "," << to_string(r.config.method) << ","
           << r.config.lut_size << "," << to_string(r.config.interp) << ","
@@ -135,15 +139,23 @@ std::string bench_csv(const std::vector<BenchResult>& results) {
           << fmt("%.6g", r.err8_p999) << "," << fmt("%.6g", r.err16_max) << ","
           << fmt("%.6g", r.transform_deg_l) << "," << fmt("%.6g", r.transform_deg_h) << ","
           << r.nonfinite << "," << (r.pareto ? 1 : 0) << "," << r.ops.mul << "," << r.ops.add << ","
-          << r.ops.lookups << "," << r.ops.sqrt << "," << r.ops.div << "," << r.ops.trig << "\n";
+          << r.ops.lookups << "," << r.ops.sqrt << "," << r.ops.div << "," << r.ops.trig << ","
+          << fmt("%.6g", r.shininess) << "," << fmt("%.6g", r.err8_codes) << "\n";
     return s.str();
 }
 
 std::string bench_svg(const std::vector<BenchResult>& results) {
-    // One panel per scene: x = ns per pixel, y = log10 max error (8-bit levels).
-    std::map<std::string, std::vector<const BenchResult*>> by_scene;
-    for (const BenchResult& r : results)
-        if (r.map == "all") by_scene[r.scene].push_back(&r);
+    // One panel per scene and shininess: x = ns per pixel, y = log10 max
+    // error (8-bit levels). Panels in the order the sweep ran them.
+    std::vector<std::pair<std::string, std::vector<const BenchResult*>>> by_scene;
+    for (const BenchResult& r : results) {
+        if (r.map != "all") continue;
+        const std::string key = r.scene + " n=" + fmt("%.6g", r.shininess);
+        auto it = std::find_if(by_scene.begin(), by_scene.end(),
+                               [&](const auto& p) { return p.first == key; });
+        if (it == by_scene.end()) it = by_scene.insert(by_scene.end(), {key, {}});
+        it->second.push_back(&r);
+    }
     const int pw = 520, ph = 360, margin = 60;
     const int cols = 2, rows = static_cast<int>((by_scene.size() + 1) / 2);
     std::ostringstream s;
@@ -222,12 +234,14 @@ std::string bench_svg(const std::vector<BenchResult>& results) {
 
 std::string bench_auto_table(const std::vector<BenchResult>& results) {
     std::ostringstream s;
-    s << "# bumpkit auto table: scene,method,lut_size,interp,bits,ns_per_pixel,err8_max\n";
+    s << "# bumpkit auto table v2: "
+         "scene,shininess,method,lut_size,interp,bits,ns_per_pixel,err8_max,err8_codes\n";
     for (const BenchResult& r : results)
         if (r.map == "all")
-            s << r.scene << "," << to_string(r.config.method) << "," << r.config.lut_size << ","
-              << to_string(r.config.interp) << "," << to_string(r.config.bits) << ","
-              << fmt("%.6g", r.ns_per_pixel) << "," << fmt("%.6g", r.err8_max) << "\n";
+            s << r.scene << "," << fmt("%.6g", r.shininess) << "," << to_string(r.config.method)
+              << "," << r.config.lut_size << "," << to_string(r.config.interp) << ","
+              << to_string(r.config.bits) << "," << fmt("%.6g", r.ns_per_pixel) << ","
+              << fmt("%.6g", r.err8_max) << "," << fmt("%.6g", r.err8_codes) << "\n";
     return s.str();
 }
 

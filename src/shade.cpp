@@ -131,8 +131,23 @@ std::string ShadePlan::explain() const {
                             (specular && !view_per_pixel ? ", aH, bH" : "") + ")");
     if (!identity_frame || light_per_pixel || view_per_pixel)
         per_image.push_back("geometry buffer (texel, frame angles aG bG, position)");
-    if (!polar_input && (method == ShadeMethod::polar || method == ShadeMethod::polar_lut))
-        per_image.push_back("normal map -> polar angles (aN, bN)");
+    if (!polar_input && (method == ShadeMethod::polar || method == ShadeMethod::polar_lut)) {
+        // Half a step in a and half a double step in b (b over 360 degrees):
+        // the largest move of a normal by the storage (docs/accuracy.md).
+        const int bits = polar_bits == PolarBits::b8    ? 8
+                         : polar_bits == PolarBits::b10 ? 10
+                         : polar_bits == PolarBits::b12 ? 12
+                         : polar_bits == PolarBits::b16 ? 16
+                                                        : 0;
+        const double deg = bits ? 180.0 / std::ldexp(1.0, bits) * std::sqrt(5.0) / 2 : 8e-6;
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "normal map -> %s polar angles (aN, bN), a storage error of up to %.2g "
+                      "degrees per normal (16 bits: about 0.012 8-bit levels at n = 1, growing "
+                      "with n; auto counts it)",
+                      bits ? (std::to_string(bits) + "-bit").c_str() : "float", deg);
+        per_image.push_back(buf);
+    }
     if (polar_input && (method == ShadeMethod::reference || method == ShadeMethod::tbn))
         per_image.push_back("polar map -> normals");
     if (method == ShadeMethod::polar_lut)
@@ -160,10 +175,6 @@ std::string ShadePlan::explain() const {
     return s.str();
 }
 
-namespace detail {
-Status choose_automatic(ShadePlan& p, const ShadeOptions& o);
-}
-
 Result<ShadePlan> plan_shade(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions& o) {
     if (Status st = validate(in, s, o); !st) return st;
     ShadePlan p;
@@ -183,7 +194,7 @@ Result<ShadePlan> plan_shade(const ShadeInputs& in, const ShadeScene& s, const S
     p.polar_bits = o.method == ShadeMethod::polar ? PolarBits::f32 : PolarBits::b16;
     if (p.polar_input) p.polar_bits = in.polar->layout.bits;
     if (o.method == ShadeMethod::automatic) {
-        if (Status st = detail::choose_automatic(p, o); !st) return st;
+        if (Status st = detail::choose_automatic(p, o, s, in); !st) return st;
     } else {
         p.method = o.method;
         p.why = "requested";

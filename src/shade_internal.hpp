@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "bumpkit/shade.hpp"
@@ -70,5 +72,41 @@ Status shade_fast(const ShadeSetup& s, const MapData& map, const GeometryBuffer*
 /// exact trig) itself; takes albedo and gloss from `aux` (the same
 /// resampled values the fast methods read).
 Status shade_reference(const ShadeSetup& s, const ShadeInputs& in, const MapData& aux, Image& out);
+
+/// `--method auto` (shade_auto.cpp): one configuration of the auto table as
+/// the model sees it for a scene.
+struct AutoCandidate {
+    ShadeMethod method = ShadeMethod::tbn;
+    int lut_size = 0;                      ///< polar-lut only
+    LutInterp interp = LutInterp::linear;  ///< polar-lut only
+    PolarBits bits = PolarBits::f32;       ///< polar methods: the angles' storage
+    double ns = 0;                         ///< at the measured shininess nearest the scene's
+    double unit_error = 0;  ///< the table's error bounded at the scene's shininess (levels)
+    double predicted = 0;   ///< unit_error times the margin and the scene's weights (levels)
+    double measured_min_n = 1e300, measured_max_n = 0;  ///< shininess range of its rows
+};
+
+/// The measured errors of `points` (shininess, error) bounded at shininess n:
+/// min(running max at the first measured n_i >= n, min over n_i <= n of
+/// running max * n / n_i).
+double auto_error_at(std::vector<std::pair<double, double>> points, double n);
+
+/// The scene's weights against the bench scenes' (sum of intensity times
+/// colour over the lights, times max(kd * albedo / 0.7, ks * gloss / 0.25)).
+double auto_scene_scale(const ShadeScene& s, const ShadeInputs& in);
+
+/// Every configuration of the auto table (o.auto_table or the built-in one)
+/// that applies to the plan's scene class and input, with its prediction.
+/// `source_out`: "built-in" or the table's path.
+Result<std::vector<AutoCandidate>> auto_candidates(const ShadePlan& p, const ShadeScene& s,
+                                                   const ShadeInputs& in, const ShadeOptions& o,
+                                                   std::string* source_out = nullptr);
+
+/// "polar-lut K=4096 linear 16-bit", as BenchConfig::name() spells it.
+std::string candidate_name(const AutoCandidate& c);
+
+/// Resolves ShadeMethod::automatic in `p` (method, table, bits, why).
+Status choose_automatic(ShadePlan& p, const ShadeOptions& o, const ShadeScene& s,
+                        const ShadeInputs& in);
 
 }  // namespace bumpkit::detail

@@ -49,6 +49,10 @@ struct BenchOptions {
     std::vector<int> lut_sizes{256, 1024, 4096, 16384, 65536};
     std::vector<LutInterp> interps{LutInterp::nearest, LutInterp::linear};
     std::vector<PolarBits> bits{PolarBits::b8, PolarBits::b12, PolarBits::b16, PolarBits::f32};
+    /// Specular exponents each scene is measured at (every scene once per
+    /// value); empty: each scene's own. The auto table is measured at
+    /// 1, 64, 1000 and 10000 (scripts/auto-table-inc.sh).
+    std::vector<double> shininess;
     int repetitions = 5;
     Execution exec;
 };
@@ -59,6 +63,7 @@ std::vector<BenchConfig> bench_configs(const BenchOptions& options);
 
 struct BenchResult {
     std::string scene, map;  ///< map "all" in the aggregated rows
+    double shininess = 64;   ///< the scene's specular exponent n
     BenchConfig config;
     double ns_per_pixel = 0;  ///< median over repetitions
     double ns_spread = 0;     ///< (max - min) / median over repetitions
@@ -66,15 +71,20 @@ struct BenchResult {
     double err8_max = 0, err8_mean = 0,
            err8_p999 = 0;  ///< vs reference, 8-bit levels of linear output
     double err16_max = 0;  ///< vs reference, 16-bit levels
+    /// Max error (8-bit levels) against the reference rendered from the same
+    /// polar map the method read: the method's own error, without the
+    /// storage error of the angles (what a polar-map input sees). tbn: err8_max.
+    double err8_codes = 0;
     double transform_deg_l = 0, transform_deg_h = 0;  ///< max angle error of L' and H'
     long nonfinite = 0;                               ///< NaN/Inf samples in the output (must be 0)
     OpCounts ops;
     bool pareto = false;  ///< no other config is both faster and more accurate (per scene)
 };
 
-/// Runs the sweep. Returns per (scene, map, config) rows followed by one
-/// aggregated row per (scene, config) with map "all": median time over maps,
-/// worst errors; the Pareto front is marked on the aggregated rows.
+/// Runs the sweep. Returns per (scene, shininess, map, config) rows followed
+/// by one aggregated row per (scene, shininess, config) with map "all":
+/// median time over maps, worst errors; the Pareto front is marked on the
+/// aggregated rows (per scene and shininess).
 Result<std::vector<BenchResult>> run_bench(const std::vector<BenchMap>& maps,
                                            const std::vector<BenchScene>& scenes,
                                            const BenchOptions& options);
@@ -88,11 +98,13 @@ double transform_error_deg(const BenchConfig& config, int samples = 20000);
 std::string bench_table(const std::vector<BenchResult>& results, bool aggregated_only);
 std::string bench_json(const std::vector<BenchResult>& results, const std::string& machine);
 std::string bench_csv(const std::vector<BenchResult>& results);
-/// Error (log scale) against time per pixel per scene, the front drawn.
+/// Error (log scale) against time per pixel per scene and shininess, the front drawn.
 std::string bench_svg(const std::vector<BenchResult>& results);
 
-/// The auto table `shade --method auto` reads: aggregated rows as
-/// "scene,method,lut_size,interp,bits,ns_per_pixel,err8_max" lines.
+/// The auto table `shade --method auto` reads (version 2): aggregated rows as
+/// "scene,shininess,method,lut_size,interp,bits,ns_per_pixel,err8_max,err8_codes"
+/// lines under a "# bumpkit auto table v2" header. shade also reads version 1
+/// (7 columns, no shininess, no err8_codes: taken as measured at n = 64).
 std::string bench_auto_table(const std::vector<BenchResult>& results);
 
 /// The adversarial corpus: worst case per method (see bench_extremes.cpp).
@@ -101,6 +113,8 @@ struct ExtremeResult {
     long nonfinite = 0;       ///< NaN/Inf outputs (must be 0)
     double worst_levels = 0;  ///< max error vs reference over the finite cases, 8-bit levels
     std::string worst_case;   ///< which case gave it
+    /// (n, worst error at that shininess) for n = 1, 64, 1000, 10000.
+    std::vector<std::pair<double, double>> worst_by_shininess;
 };
 std::vector<ExtremeResult> run_extremes(const Execution& exec);
 std::string extremes_table(const std::vector<ExtremeResult>& results);

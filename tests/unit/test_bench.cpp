@@ -82,7 +82,8 @@ TEST(Bench, OutputsCarryEveryRow) {
     const std::string table = bench_table(rows, true);
     EXPECT_NE(table.find("| plane-dir | all | tbn |"), std::string::npos);
     const std::string autotab = bench_auto_table(rows);
-    EXPECT_NE(autotab.find("sphere-point,polar-lut,4096,linear,16,"), std::string::npos);
+    EXPECT_EQ(autotab.rfind("# bumpkit auto table v2: scene,shininess,", 0), 0u);
+    EXPECT_NE(autotab.find("sphere-point,64,polar-lut,4096,linear,16,"), std::string::npos);
 }
 
 TEST(Bench, AutoChoosesTheFastestConfigurationWithinTolerance) {
@@ -109,8 +110,8 @@ TEST(Bench, AutoChoosesTheFastestConfigurationWithinTolerance) {
     EXPECT_EQ(p.value().lut_size, 4096);  // the 256 table is faster but outside 0.5 levels
     o.tolerance_levels = 10;
     EXPECT_EQ(plan_shade(in, ShadeScene{}, o).value().lut_size, 256);
-    o.tolerance_levels = 0.005;
-    EXPECT_EQ(plan_shade(in, ShadeScene{}, o).value().method, ShadeMethod::tbn);
+    o.tolerance_levels = 0.001;  // tbn predicts 0.00125 (25% margin): the reference meets it
+    EXPECT_EQ(plan_shade(in, ShadeScene{}, o).value().method, ShadeMethod::reference);
     ASSERT_TRUE(write_file(path, "plane-dir,fancy,0,linear,float,1,1\n").ok());
     EXPECT_EQ(plan_shade(in, ShadeScene{}, o).status().code(), ErrorCode::input);
     o.auto_table.clear();  // the built-in table always resolves
