@@ -29,11 +29,21 @@
 //         and ks * gloss, so
 //           scale = sum_l I_l max(C_l) * max(kd A / 0.7, ks G / 0.25)
 //         (A, G the largest albedo and gloss samples, 1 without a map).
+//         A directional light's rows are measured with one light direction,
+//         so a -dir scene reads the larger of its rows and the -point rows of
+//         the same geometry (point lights sample the hemisphere).
 //   margin the corpus maximum estimates the supremum over all maps from
 //         below: maps outside the corpus (other crops and sizes, other
 //         normals against the table cells) measured up to 8% above it in
 //         tests/unit/test_shade_auto.cpp, so the prediction carries 25%.
-//   predicted = margin * scale * E(n).
+//   rounding every fast method computes its dot products in float32, with an
+//         error up to about 4 ulp (2.4e-7) that the power multiplies by n.
+//         The corpus sees that error at its largest only where a pixel sits
+//         on the highlight's peak, which at n = 10000 few do (tbn measured
+//         0.040 levels on the corpus's 384x384 spheres and 0.066 on a 512x512
+//         one), so the model adds it analytically:
+//           rounding = 255 * 2.4e-7 * sum_l I_l max(C_l) * (kd A + ks G n)
+//   predicted = margin * scale * E(n) + rounding.
 // auto takes the fastest configuration whose predicted error is within the
 // tolerance, and `reference` (no error by definition) when none is.
 #include <algorithm>
@@ -57,6 +67,8 @@ const char* const kBuiltinTable =
 constexpr double kBenchKd = 0.7, kBenchKs = 0.25;
 // From the corpus maximum to a bound for maps outside the corpus.
 constexpr double kCorpusMargin = 1.25;
+// Float32 rounding of a dot product before the power: 4 ulp of 1.
+constexpr double kRounding = 4.0 / 16777216.0;
 
 struct Row {
     std::string scene;
@@ -162,6 +174,15 @@ double auto_scene_scale(const ShadeScene& s, const ShadeInputs& in) {
     return lights * std::max(diffuse, specular);
 }
 
+double auto_rounding_levels(const ShadeScene& s, const ShadeInputs& in, double n) {
+    double lights = 0;
+    for (const Light& l : s.lights)
+        lights += l.intensity * std::max({l.color.x, l.color.y, l.color.z});
+    const double diffuse = s.kd * max_sample(in.albedo, 3);
+    const double specular = s.ks > 0 ? s.ks * max_sample(in.gloss, 1) * n : 0.0;
+    return 255 * kRounding * lights * (diffuse + specular);
+}
+
 Result<std::vector<AutoCandidate>> auto_candidates(const ShadePlan& p, const ShadeScene& s,
                                                    const ShadeInputs& in, const ShadeOptions& o,
                                                    std::string* source_out) {
@@ -184,33 +205,46 @@ Result<std::vector<AutoCandidate>> auto_candidates(const ShadePlan& p, const Sha
     // (x^1 is as exposed as the diffuse term).
     const double n = p.specular ? s.shininess : 1.0;
     const double scale = auto_scene_scale(s, in);
+    const double rounding = auto_rounding_levels(s, in, n);
+    // A directional light's rows measure one light direction; the point-light
+    // rows of the same geometry sample directions over the hemisphere. A -dir
+    // scene takes the larger error of the two (its own time).
+    const bool directional = cls.size() > 4 && cls.compare(cls.size() - 4, 4, "-dir") == 0;
+    const std::string sibling = directional ? cls.substr(0, cls.size() - 4) + "-point" : cls;
     using Key = std::tuple<ShadeMethod, int, LutInterp, PolarBits>;
-    std::map<Key, std::vector<const Row*>> configs;
+    std::map<Key, std::vector<const Row*>> configs, sibling_rows;
     for (const Row& r : rows.value()) {
-        if (r.scene != cls) continue;
+        if (r.scene != cls && r.scene != sibling) continue;
         if (r.method == ShadeMethod::reference || r.method == ShadeMethod::automatic) continue;
         // A polar map's angle bits are fixed: only its own rows apply.
         if (p.polar_input && r.method != ShadeMethod::tbn && r.bits != p.polar_bits) continue;
         const bool lut = r.method == ShadeMethod::polar_lut;
-        configs[{r.method, lut ? r.lut_size : 0, lut ? r.interp : LutInterp::linear,
-                 r.method == ShadeMethod::tbn ? PolarBits::f32 : r.bits}]
+        (r.scene == cls
+             ? configs
+             : sibling_rows)[{r.method, lut ? r.lut_size : 0, lut ? r.interp : LutInterp::linear,
+                              r.method == ShadeMethod::tbn ? PolarBits::f32 : r.bits}]
             .push_back(&r);
     }
     std::vector<AutoCandidate> out;
     for (const auto& [key, rs] : configs) {
         AutoCandidate c;
         std::tie(c.method, c.lut_size, c.interp, c.bits) = key;
-        std::vector<std::pair<double, double>> points;
+        std::map<double, double> worst;  // shininess -> error, over both classes
+        for (const Row* r : sibling_rows[key]) {
+            double& w = worst[r->shininess];
+            w = std::max(w, p.polar_input ? r->err_codes : r->err);
+        }
         double nearest = std::numeric_limits<double>::infinity();
         for (const Row* r : rs) {
-            points.emplace_back(r->shininess, p.polar_input ? r->err_codes : r->err);
+            double& w = worst[r->shininess];
+            w = std::max(w, p.polar_input ? r->err_codes : r->err);
             const double d = std::abs(std::log(r->shininess / n));
             if (d < nearest || (d == nearest && r->shininess > n)) nearest = d, c.ns = r->ns;
             c.measured_min_n = std::min(c.measured_min_n, r->shininess);
             c.measured_max_n = std::max(c.measured_max_n, r->shininess);
         }
-        c.unit_error = auto_error_at(points, n);
-        c.predicted = kCorpusMargin * scale * c.unit_error;
+        c.unit_error = auto_error_at({worst.begin(), worst.end()}, n);
+        c.predicted = kCorpusMargin * scale * c.unit_error + rounding;
         out.push_back(c);
     }
     return out;

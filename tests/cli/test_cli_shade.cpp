@@ -431,6 +431,47 @@ TEST(CliShade, ExplainPrintsThePlanOnStderr) {
     EXPECT_LE(mean_rgb(load(diffuse)), mean_rgb(load(plain)));
 }
 
+// The reproduction end to end: a sphere at --shininess 10000 with
+// --tolerance 0.02. tbn's real error there is above 0.02, so auto must not
+// take it (it did, from an error measured at n = 64); what it takes meets
+// 0.02 against the reference (float EXR: linear values, 255 = one level),
+// and --explain names the shininess. A normal-map input to polar-lut is
+// stored as 16-bit angles first, and --explain says what that costs.
+TEST(CliShade, AutoHonoursTheToleranceAtHighShininess) {
+    const std::string dir = test::temp_dir("shade_auto_truth");
+    const Args scene{"--geometry", "sphere", "--shininess", "10000", "--depth", "float"};
+    auto with = [](Args a, const Args& more) {
+        a.insert(a.end(), more.begin(), more.end());
+        return a;
+    };
+    const std::string ref = dir + "/ref.exr", tbn = dir + "/tbn.exr", autom = dir + "/auto.exr",
+                      lut = dir + "/lut.exr";
+    const auto r = run_all({
+        shade(ref, with(scene, {"--method", "reference"})),
+        shade(tbn, with(scene, {"--method", "tbn"})),
+        shade(autom, with(scene,
+                          {
+                              "--method",
+                              "auto",
+                              "--tolerance",
+                              "0.02",
+                              "--explain",
+                          })),
+        shade(lut, with(scene, {"--method", "polar-lut", "--explain"})),
+    });
+    for (const auto& x : r)
+        ASSERT_EQ(x.exit_code, 0) << x.err;
+    const LoadedImage reference = load(ref);
+    const double tbn_err = level_diff(load(tbn), reference, 255.0).max;
+    const double auto_err = level_diff(load(autom), reference, 255.0).max;
+    EXPECT_LE(auto_err, 0.02) << r[2].err;
+    EXPECT_GT(tbn_err, 0.02) << "the scene no longer separates tbn from the tolerance";
+    EXPECT_EQ(r[2].err.find("plan: method tbn"), std::string::npos) << r[2].err;
+    EXPECT_NE(r[2].err.find("n = 10000"), std::string::npos) << r[2].err;
+    EXPECT_NE(r[3].err.find("16-bit polar angles"), std::string::npos) << r[3].err;
+    EXPECT_NE(r[3].err.find("storage error"), std::string::npos) << r[3].err;
+}
+
 // A flat map (every texel +Z) shades as the bare geometry: with kd 1, ks 0
 // and no ambient, the linear output is I * max(0, Ng . L) with Ng the
 // geometric normal and L toward the light, on each geometry, for directional

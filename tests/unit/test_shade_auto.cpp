@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 
 #include "bumpkit/bumpkit.hpp"
 #include "run.hpp"
@@ -45,8 +46,10 @@ std::vector<Map> maps() {
     std::vector<Map> m;
     auto nm = read_image(test::testdata("wooden_planks_nm.png"));
     EXPECT_TRUE(nm.ok());
+    NormalDecodeOptions d;
+    d.y = YConvention::down;  // the Cube 2 maps are DirectX
     Image planks;
-    EXPECT_TRUE(decode_normals(nm.value().pixels.view(), nm.value().info.type, {}, planks).ok());
+    EXPECT_TRUE(decode_normals(nm.value().pixels.view(), nm.value().info.type, d, planks).ok());
     m.push_back({"planks_nm", crop(planks, 64)});
     for (const char* hm : {"rock_formation_hm.png"}) {
         auto h = read_image(test::testdata(hm));
@@ -138,6 +141,8 @@ std::vector<BenchScene> scenes() {
 TEST(ShadeAuto, PredictionBoundsTheRenderedErrorOnNormalMaps) {
     const auto all_maps = maps();
     int checked = 0;
+    double tightest = 0, over_corpus = 0;  // real / predicted; real / measured (for the docs)
+    std::string worst_case;
     for (const BenchScene& bs : scenes())
         for (double n : {1.0, 64.0, 1000.0, 10000.0})
             for (const Map& m : all_maps) {
@@ -157,6 +162,12 @@ TEST(ShadeAuto, PredictionBoundsTheRenderedErrorOnNormalMaps) {
                 std::vector<double> real;
                 for (const auto& c : cands.value()) {
                     real.push_back(real_error(c, in, s, reference));
+                    tightest = std::max(tightest, real.back() / c.predicted);
+                    if (c.unit_error > 1e-3 && real.back() / c.unit_error > over_corpus) {
+                        over_corpus = real.back() / c.unit_error;
+                        worst_case = bs.name + " n=" + std::to_string(n) + " " + m.name + " " +
+                                     detail::candidate_name(c);
+                    }
                     EXPECT_GE(c.predicted, real.back()) << bs.name << " n=" << n << " " << m.name
                                                         << " " << detail::candidate_name(c);
                     ++checked;
@@ -171,6 +182,9 @@ TEST(ShadeAuto, PredictionBoundsTheRenderedErrorOnNormalMaps) {
                 }
             }
     EXPECT_GT(checked, 6 * 4 * 4 * 40);
+    std::cout << "largest real / predicted error: " << tightest
+              << "; largest real / corpus-measured error (above 0.001 levels): " << over_corpus
+              << " (" << worst_case << ")\n";
 }
 
 // A polar-map input at 8, 12 and 16 bits: its own bits' rows, held to the
@@ -220,13 +234,16 @@ TEST(ShadeAuto, PredictionBoundsTheRenderedErrorOnPolarMaps) {
 // errs by more than that there, so auto must not take it from the n = 64
 // measurement (it did: 0.000638 levels); whatever it takes meets 0.02.
 TEST(ShadeAuto, SphereAtShininess10000HonoursTheTolerance) {
-    const auto all_maps = maps();
-    const Image& planks = all_maps[0].normals;
+    auto nm = read_image(test::testdata("wooden_planks_nm.png"));
+    ASSERT_TRUE(nm.ok());
+    NormalDecodeOptions d;
+    d.y = YConvention::down;
+    Image planks;  // the whole map, on the default 512x512 sphere: the scene
+    ASSERT_TRUE(decode_normals(nm.value().pixels.view(), nm.value().info.type, d, planks).ok());
     ShadeInputs in;
     in.normals = &planks;
     ShadeScene s;
     s.geometry = Geometry::sphere;
-    s.width = s.height = 160;
     s.shininess = 10000;
     ShadeOptions ro;
     ro.method = ShadeMethod::reference;
@@ -273,7 +290,8 @@ TEST(ShadeAuto, FallsBackToReferenceAndSaysSo) {
     EXPECT_EQ(p.method, ShadeMethod::reference);
     EXPECT_NE(p.why.find("reference"), std::string::npos) << p.why;
     EXPECT_NE(p.why.find("0.0005"), std::string::npos) << p.why;
-    EXPECT_NE(p.why.find("tbn, predicts 0.00125"), std::string::npos) << p.why;  // 25% margin
+    // 0.001 * 1.25 (margin) + 0.00101 (float rounding at n = 64)
+    EXPECT_NE(p.why.find("(the closest, tbn, predicts 0.00227)"), std::string::npos) << p.why;
     EXPECT_NE(p.explain().find(p.why), std::string::npos);
     ShadeOptions ro;
     ro.method = ShadeMethod::reference;
@@ -317,6 +335,10 @@ TEST(ShadeAuto, ErrorModelFollowsShininessAndWeights) {
     ShadeScene s;
     ShadeInputs in;
     EXPECT_DOUBLE_EQ(detail::auto_scene_scale(s, in), 1.0);  // the bench scenes' weights
+    // Float rounding: 4 ulp of 1 per dot product, times n for the specular term.
+    EXPECT_NEAR(detail::auto_rounding_levels(s, in, 64), 255 * 4 / 16777216.0 * (0.7 + 0.25 * 64),
+                1e-12);
+    EXPECT_GT(detail::auto_rounding_levels(s, in, 10000), 0.15);  // tbn measured 0.066 there
     s.lights.push_back(Light{{0, 0, 1}, {0.5, 2.0, 1.0}, 1.5});
     EXPECT_DOUBLE_EQ(detail::auto_scene_scale(s, in), 1.0 + 3.0);
     s.lights.resize(1);
