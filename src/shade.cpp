@@ -140,11 +140,11 @@ std::string ShadePlan::explain() const {
                          : polar_bits == PolarBits::b16 ? 16
                                                         : 0;
         const double deg = bits ? 180.0 / std::ldexp(1.0, bits) * std::sqrt(5.0) / 2 : 8e-6;
-        char buf[200];
+        char buf[320];
         std::snprintf(buf, sizeof buf,
                       "normal map -> %s polar angles (aN, bN), a storage error of up to %.2g "
-                      "degrees per normal (16 bits: about 0.012 8-bit levels at n = 1, growing "
-                      "with n; auto counts it)",
+                      "degrees per normal (16 bits, default material: up to 0.013 8-bit levels "
+                      "at n = 1, 0.04 at n = 1000; auto counts it)",
                       bits ? (std::to_string(bits) + "-bit").c_str() : "float", deg);
         per_image.push_back(buf);
     }
