@@ -230,7 +230,9 @@ void add_bench(Registry& r) {
     sub->add_option("--csv", a->csv, "Write every row as CSV");
     sub->add_option("--plot", a->plot,
                     "Write error (log) against time per pixel, front drawn (.svg)");
-    sub->add_option("--save", a->save, "Write the auto table shade --auto-table reads");
+    sub->add_option("--save", a->save,
+                    "Write the auto table shade --auto-table reads (version 2: one row per "
+                    "scene, shininess and configuration)");
     sub->add_flag("--extremes", a->extremes,
                   "Run the adversarial corpus and print the worst case per method");
     add_scene_options(sub, a->scene);

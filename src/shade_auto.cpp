@@ -37,6 +37,7 @@
 //         normals against the table cells) measured up to 8% above it in
 //         tests/unit/test_shade_auto.cpp, so the prediction carries 25%.
 //   rounding every fast method computes its dot products in float32, with an
+//         (dot_rounding(method) per method)
 //         error up to about 4 ulp (2.4e-7) that the power multiplies by n.
 //         The corpus sees that error at its largest only where a pixel sits
 //         on the highlight's peak, which at n = 10000 few do (tbn measured
@@ -69,6 +70,20 @@ constexpr double kBenchKd = 0.7, kBenchKs = 0.25;
 constexpr double kCorpusMargin = 1.25;
 // Float32 rounding of a dot product before the power: 4 ulp of 1.
 constexpr double kRounding = 4.0 / 16777216.0;
+
+// The rounding a method's per-pixel arithmetic adds to the dot products the
+// power reads. Every method auto picks today evaluates them in float32 per
+// pixel. A method that evaluates the lighting in float64 (a table of shaded
+// values per polar code pair, say) returns 0 here: its only rounding, the
+// float output, is far below a level and does not grow with n.
+double dot_rounding(ShadeMethod m) {
+    switch (m) {
+    case ShadeMethod::tbn:
+    case ShadeMethod::polar:
+    case ShadeMethod::polar_lut: return kRounding;
+    default: return 0.0;
+    }
+}
 
 struct Row {
     std::string scene;
@@ -174,13 +189,14 @@ double auto_scene_scale(const ShadeScene& s, const ShadeInputs& in) {
     return lights * std::max(diffuse, specular);
 }
 
-double auto_rounding_levels(const ShadeScene& s, const ShadeInputs& in, double n) {
+double auto_rounding_levels(const ShadeScene& s, const ShadeInputs& in, double n,
+                            ShadeMethod method) {
     double lights = 0;
     for (const Light& l : s.lights)
         lights += l.intensity * std::max({l.color.x, l.color.y, l.color.z});
     const double diffuse = s.kd * max_sample(in.albedo, 3);
     const double specular = s.ks > 0 ? s.ks * max_sample(in.gloss, 1) * n : 0.0;
-    return 255 * kRounding * lights * (diffuse + specular);
+    return 255 * dot_rounding(method) * lights * (diffuse + specular);
 }
 
 Result<std::vector<AutoCandidate>> auto_candidates(const ShadePlan& p, const ShadeScene& s,
@@ -205,7 +221,6 @@ Result<std::vector<AutoCandidate>> auto_candidates(const ShadePlan& p, const Sha
     // (x^1 is as exposed as the diffuse term).
     const double n = p.specular ? s.shininess : 1.0;
     const double scale = auto_scene_scale(s, in);
-    const double rounding = auto_rounding_levels(s, in, n);
     // A directional light's rows measure one light direction; the point-light
     // rows of the same geometry sample directions over the hemisphere. A -dir
     // scene takes the larger error of the two (its own time).
@@ -244,7 +259,8 @@ Result<std::vector<AutoCandidate>> auto_candidates(const ShadePlan& p, const Sha
             c.measured_max_n = std::max(c.measured_max_n, r->shininess);
         }
         c.unit_error = auto_error_at({worst.begin(), worst.end()}, n);
-        c.predicted = kCorpusMargin * scale * c.unit_error + rounding;
+        c.predicted =
+            kCorpusMargin * scale * c.unit_error + auto_rounding_levels(s, in, n, c.method);
         out.push_back(c);
     }
     return out;

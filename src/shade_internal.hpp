@@ -95,9 +95,11 @@ double auto_error_at(std::vector<std::pair<double, double>> points, double n);
 /// colour over the lights, times max(kd * albedo / 0.7, ks * gloss / 0.25)).
 double auto_scene_scale(const ShadeScene& s, const ShadeInputs& in);
 
-/// The float32 rounding the model adds: 255 * 2.4e-7 * sum of intensity
-/// times colour * (kd * albedo + ks * gloss * n), in 8-bit levels.
-double auto_rounding_levels(const ShadeScene& s, const ShadeInputs& in, double n);
+/// The float32 rounding the model adds for `method`: 255 * 2.4e-7 * sum of
+/// intensity times colour * (kd * albedo + ks * gloss * n), in 8-bit levels
+/// (0 for a method that shades in float64).
+double auto_rounding_levels(const ShadeScene& s, const ShadeInputs& in, double n,
+                            ShadeMethod method);
 
 /// Every configuration of the auto table (o.auto_table or the built-in one)
 /// that applies to the plan's scene class and input, with its prediction.

@@ -2,6 +2,7 @@
 // extremes table, and every bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -30,17 +31,30 @@ void expect_refused(const std::vector<std::string>& args, int code, const std::s
 
 TEST(CliBench, SmallCorpusSweepWritesEveryReport) {
     const std::string dir = bumpkit::test::temp_dir("bench_small");
-    const auto r = run_bumpkit({"bench",         "--corpus",
-                                "--corpus-size", "32",
-                                "--scenes",      "plane-dir,sphere-dir",
-                                "--lut-sizes",   "256,4096",
-                                "--bits",        "16",
-                                "--repetitions", "2",
-                                "--size",        "32x32",
-                                "--json",        dir + "/b.json",
-                                "--csv",         dir + "/b.csv",
-                                "--plot",        dir + "/b.svg",
-                                "--save",        dir + "/auto.csv"});
+    const auto r = run_bumpkit({"bench",
+                                "--corpus",
+                                "--corpus-size",
+                                "32",
+                                "--scenes",
+                                "plane-dir,sphere-dir",
+                                "--lut-sizes",
+                                "256,4096",
+                                "--bits",
+                                "16",
+                                "--repetitions",
+                                "2",
+                                "--sweep-shininess",
+                                "1,10000",
+                                "--size",
+                                "32x32",
+                                "--json",
+                                dir + "/b.json",
+                                "--csv",
+                                dir + "/b.csv",
+                                "--plot",
+                                dir + "/b.svg",
+                                "--save",
+                                dir + "/auto.csv"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("Pareto front"), std::string::npos);
     EXPECT_NE(r.out.find("| plane-dir | all | tbn |"), std::string::npos) << r.out;
@@ -48,6 +62,15 @@ TEST(CliBench, SmallCorpusSweepWritesEveryReport) {
     EXPECT_NE(slurp(dir + "/b.json").find("\"results\""), std::string::npos);
     EXPECT_EQ(slurp(dir + "/b.csv").rfind("scene,map,method", 0), 0u);
     EXPECT_EQ(slurp(dir + "/b.svg").rfind("<svg", 0), 0u);
+    // The saved table is version 2, one row per scene, shininess and
+    // configuration (1 tbn + 1 polar + 2 polar-lut sizes x 2 lookups, 16-bit).
+    const std::string table = slurp(dir + "/auto.csv");
+    EXPECT_EQ(table.rfind("# bumpkit auto table v2: scene,shininess,", 0), 0u) << table;
+    for (const char* row : {"plane-dir,1,tbn,", "plane-dir,10000,tbn,", "sphere-dir,10000,polar,",
+                            "sphere-dir,1,polar-lut,4096,linear,16,"})
+        EXPECT_NE(table.find(std::string("\n") + row), std::string::npos) << row << "\n" << table;
+    EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 1 + 2 * 2 * 6) << table;
+    EXPECT_NE(r.out.find("| plane-dir | all | tbn | 10000 |"), std::string::npos) << r.out;
     // The saved table drives shade --method auto.
     const std::string n = dir + "/n.png";
     ASSERT_EQ(run_bumpkit({"synth", "-o", dir + "/h.png", "--size", "32", "-q"}).exit_code, 0);
@@ -77,6 +100,8 @@ TEST(CliBench, BadInputs) {
     expect_refused({"bench", "--corpus", "--bits", "9"}, 2, out);
     expect_refused({"bench", "--corpus", "--scenes", "moon"}, 2, out);
     expect_refused({"bench", "--corpus", "--repetitions", "0"}, 2, out);
+    expect_refused({"bench", "--corpus", "--sweep-shininess", "0.5"}, 2, out);
+    expect_refused({"bench", "--corpus", "--sweep-shininess", "64,fancy"}, 2, out);
     expect_refused({"bench", "--corpus", "--corpus-dir", dir + "/nope"}, 3, out);
     expect_refused({"bench", "--corpus", "--json", dir + "/nope/r.json"}, 4, out);
     expect_refused({"bench", "--corpus", "--plot", out + "/plot.png"}, 2, out);

@@ -336,9 +336,12 @@ TEST(ShadeAuto, ErrorModelFollowsShininessAndWeights) {
     ShadeInputs in;
     EXPECT_DOUBLE_EQ(detail::auto_scene_scale(s, in), 1.0);  // the bench scenes' weights
     // Float rounding: 4 ulp of 1 per dot product, times n for the specular term.
-    EXPECT_NEAR(detail::auto_rounding_levels(s, in, 64), 255 * 4 / 16777216.0 * (0.7 + 0.25 * 64),
-                1e-12);
-    EXPECT_GT(detail::auto_rounding_levels(s, in, 10000), 0.15);  // tbn measured 0.066 there
+    for (ShadeMethod m : {ShadeMethod::tbn, ShadeMethod::polar, ShadeMethod::polar_lut}) {
+        EXPECT_NEAR(detail::auto_rounding_levels(s, in, 64, m),
+                    255 * 4 / 16777216.0 * (0.7 + 0.25 * 64), 1e-12);
+        EXPECT_GT(detail::auto_rounding_levels(s, in, 10000, m), 0.15);  // tbn: 0.066 there
+    }
+    EXPECT_EQ(detail::auto_rounding_levels(s, in, 10000, ShadeMethod::reference), 0.0);
     s.lights.push_back(Light{{0, 0, 1}, {0.5, 2.0, 1.0}, 1.5});
     EXPECT_DOUBLE_EQ(detail::auto_scene_scale(s, in), 1.0 + 3.0);
     s.lights.resize(1);
