@@ -30,6 +30,8 @@ public:
     bool explain = false;
     ShadePlan plan_;
     std::optional<ColorConfig> color_;
+    /// polar-table straight to display samples (no float image): the output.
+    std::optional<PixelBuffer> display_;
 
     const char* name() const override { return "shade"; }
 
@@ -51,6 +53,9 @@ public:
         if (!albedo.empty()) p += " albedo=" + albedo + ":" + albedo_colorspace;
         if (!gloss.empty()) p += " gloss=" + gloss;
         if (!output_colorspace.empty()) p += " colorspace=" + output_colorspace;
+        if (plan_.method == ShadeMethod::polar_table)
+            p += " table-bits=" + std::string(to_string(plan_.polar_bits)) +
+                 " table-size=" + std::to_string(plan_.table_axis);
         return p;
     }
 
@@ -100,11 +105,37 @@ public:
         if (Status s = check_render_size(map.width(), map.height(), 3, d.origin); !s) return s;
         ShadeOptions o = options;
         o.exec = common.exec;
+        auto prepared = prepare_shade(in, scene.scene, o);
+        if (!prepared)
+            return Status::error(prepared.status().code(), prepared.status().what(),
+                                 prepared.status().file().empty() ? d.origin
+                                                                  : prepared.status().file(),
+                                 prepared.status().cause());
+        plan_ = prepared.value().plan();
+        // polar-table with nothing per texel but the normal, to an 8 or
+        // 16-bit file at the chain's end: display samples straight from the
+        // table (each used entry converted once), no float image.
         Image rendered;
-        if (Status s = shade(in, scene.scene, o, rendered, &plan_); !s)
-            return Status::error(s.code(), s.what(), s.file().empty() ? d.origin : s.file(),
-                                 s.cause());
-        if (explain) std::cerr << plan_.explain();
+        Status rs;
+        display_.reset();
+        std::string display_note;
+        if (!downstream && !output.empty() && prepared.value().display_from_table()) {
+            auto space = output_space();
+            if (!space) return space.status();
+            const auto [type, out_space] = space.value();
+            if (type == PixelType::u8 || type == PixelType::u16) {
+                display_.emplace();
+                rs = prepared.value().render_display(*color_, out_space, type, *display_);
+                display_note = "  output: " + std::string(depth_label(type)) + " " + out_space +
+                               " samples straight from the table (each used entry converted "
+                               "once; no float image, no per-pixel colour conversion)\n";
+            }
+        }
+        if (!display_) rs = prepared.value().render(rendered);
+        if (!rs)
+            return Status::error(rs.code(), rs.what(), rs.file().empty() ? d.origin : rs.file(),
+                                 rs.cause());
+        if (explain) std::cerr << plan_.explain() << display_note;
         d.payload = Shaded{std::move(rendered)};
         return {};
     }
@@ -167,10 +198,12 @@ public:
         if (!space) return space.status();
         const auto [type, out_space] = space.value();
         PixelBuffer out;
-        if (Status s =
-                color_->convert_to_buffer(d.get<Shaded>().image.view(), color_->scene_linear(),
-                                          out_space, is_float(type) ? PixelType::f32 : type, out);
-            !s)
+        if (display_)
+            out = std::move(*display_);
+        else if (Status s = color_->convert_to_buffer(d.get<Shaded>().image.view(),
+                                                      color_->scene_linear(), out_space,
+                                                      is_float(type) ? PixelType::f32 : type, out);
+                 !s)
             return s;
         if (type == PixelType::f16)
             out.reset(PixelType::f16, out.width(), out.height(), out.channels());
@@ -214,6 +247,17 @@ void add_shade(Registry& r) {
         ->check(Range(kMinLutSize, kMaxLutSize))
         ->capture_default_str();
     add_enum(sub, "--lut-interp", a->options.lut_interp, "polar-lut: table lookup");
+    sub->add_option_function<std::string>(
+           "--table-bits",
+           [a](const std::string& s) { a->options.table_bits = *parse_enum<PolarBits>(s); },
+           "polar-table, normal-map input: polar code bits the map is stored at (8|10, default "
+           "10)")
+        ->type_name("BITS")
+        ->check(CLI::IsMember({"8", "10"}));
+    sub->add_option("--table-size", a->options.table_axis,
+                    "polar-table on 12/16-bit and float polar maps: interpolation grid nodes per "
+                    "angle (16..4096; default 0: from the shininess, 256..2048)")
+        ->check(CLI::Range(0, 4096));
     sub->add_option("--tolerance", a->options.tolerance_levels,
                     "auto: allowed error vs reference, 8-bit levels")
         ->check(Range(0.0, 255.0))

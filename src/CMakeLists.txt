@@ -36,6 +36,7 @@ add_library(bumpkit
   shade_auto.cpp
   shade_kernels.cpp
   shade_reference.cpp
+  shade_table.cpp
   status.cpp
   synth.cpp
   to_height.cpp

@@ -8,6 +8,7 @@
 
 #include "parallel.hpp"
 #include "shade_internal.hpp"
+#include "shade_table.hpp"
 #include "simd.hpp"
 #include "turn.hpp"
 
@@ -81,6 +82,16 @@ OpCounts shade_op_counts(ShadeMethod m, const ShadePlan& p) {
         c.mul += 6, c.add += 5, c.sqrt += 1, c.div += 1;
         c.mul += 3, c.add += 2;
     };
+    if (m == ShadeMethod::polar_table) {
+        // Per pixel, whatever the number of lights: one lookup (exact table)
+        // or a bilinear blend of 4 nodes of 3 + lights values, then the clamp.
+        if (p.table_interpolated)
+            c.lookups = 4, c.mul = 4 * (3 + p.lights) + 3 * p.lights + 6,
+            c.add = 3 * (3 + p.lights) + 3 * p.lights + 6;
+        else
+            c.lookups = 1;
+        return c;
+    }
     const bool polar = m == ShadeMethod::polar || m == ShadeMethod::polar_lut;
     int& fetch = m == ShadeMethod::polar_lut ? c.lookups : c.trig;  // sin/cos: table or libm
     if (!polar) {
@@ -121,6 +132,7 @@ std::string ShadePlan::explain() const {
     s << "plan: method " << to_string(method) << " (" << why << "), " << width << "x" << height
       << ", " << lights << (lights == 1 ? " light" : " lights")
       << (polar_input ? ", polar map input" : ", normal map input") << "\n";
+    if (method == ShadeMethod::polar_table) return s.str() + detail::table_explain(*this);
     std::vector<std::string> per_image;
     if (!light_per_pixel)
         per_image.push_back(std::string("light directions L") +
@@ -188,6 +200,8 @@ Result<ShadePlan> plan_shade(const ShadeInputs& in, const ShadeScene& s, const S
         p.method = o.method;
         p.why = "requested";
     }
+    if (p.method == ShadeMethod::polar_table)
+        if (Status st = detail::table_plan(in, s, o, p); !st) return st;
     p.ops = shade_op_counts(p.method, p);
     return p;
 }
@@ -437,6 +451,7 @@ struct PreparedShade::Impl {
     detail::GeometryBuffer geometry;
     bool has_geometry = false;
     std::optional<SinCosTable> table;
+    std::shared_ptr<const detail::TableMap> table_map;  ///< polar-table
 };
 
 const ShadePlan& PreparedShade::plan() const noexcept {
@@ -447,8 +462,24 @@ Status PreparedShade::render(Image& out) const {
     const Impl& m = *impl_;
     if (m.setup.plan.method == ShadeMethod::reference)
         return detail::shade_reference(m.setup, m.inputs, m.map, out);
+    if (m.table_map) return detail::table_render(m.setup, m.map, *m.table_map, m.options, out);
     return detail::shade_fast(m.setup, m.map, m.has_geometry ? &m.geometry : nullptr,
                               m.table ? &*m.table : nullptr, m.options, out);
+}
+
+bool PreparedShade::display_from_table() const noexcept {
+    return impl_->table_map && detail::table_display_direct(impl_->setup.plan, impl_->map);
+}
+
+Status PreparedShade::render_display(const ColorConfig& color, const std::string& colorspace,
+                                     PixelType type, PixelBuffer& out) const {
+    const Impl& m = *impl_;
+    if (display_from_table() && (type == PixelType::u8 || type == PixelType::u16))
+        return detail::table_render_display(m.setup, *m.table_map, m.options, color, colorspace,
+                                            type, out);
+    Image linear;
+    if (Status s = render(linear); !s) return s;
+    return color.convert_to_buffer(linear.view(), color.scene_linear(), colorspace, type, out);
 }
 
 Result<PreparedShade> prepare_shade(const ShadeInputs& in, const ShadeScene& scene,
@@ -467,7 +498,11 @@ Result<PreparedShade> prepare_shade(const ShadeInputs& in, const ShadeScene& sce
     std::vector<float>* gloss[3] = {&map.gloss, nullptr, nullptr};
     resample(in.albedo, map.width, map.height, 3, albedo);
     resample(in.gloss, map.width, map.height, 1, gloss);
-    if (p.method != ShadeMethod::reference) {
+    if (p.method == ShadeMethod::polar_table) {
+        auto tm = detail::table_prepare(in, impl->setup, o);
+        if (!tm) return tm.status();
+        impl->table_map = std::move(tm).value();
+    } else if (p.method != ShadeMethod::reference) {
         PolarMap converted;
         if (Status s = prepare_map(in, p, o, map, converted); !s) return s;
         impl->has_geometry = !p.identity_frame || p.light_per_pixel || p.view_per_pixel ||

@@ -23,12 +23,31 @@
 // exact sin/cos; `polar-lut` eq. 5 with sin/cos from a SinCosTable, angles
 // as Turns so bL - bN is an integer subtraction. `auto` picks per the plan
 // (see ShadePlan). The plan computes only what the scene needs.
+//
+// `polar-table`: when the shaded value depends on the texel's normal alone
+// (plane geometry, at the map's size or tiled; directional lights; ortho
+// view), the lighting is evaluated once per polar code pair per image with
+// the reference's float64 arithmetic, and each pixel is one table lookup:
+//   8 or 10-bit polar maps  an exact table of 2^bits x 2^bits entries (only
+//                           the code pairs the map uses are evaluated); its
+//                           result is the reference's on the same map up to
+//                           float rounding (bit-identical without albedo
+//                           and gloss, which multiply the terms afterwards)
+//   normal maps             converted to polar codes first (table_bits: 8 or
+//                           10), with the storage error that brings
+//                           (ShadePlan::storage_bound_levels)
+//   12/16-bit, float maps   a bilinear 2D table over the two angles (its
+//                           size from the shininess), error bounded by
+//                           ShadePlan::table_bound_levels
+// Other scenes (sphere, cylinder, point lights, perspective) are a usage
+// error with polar-table.
 #pragma once
 
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "bumpkit/color.hpp"
 #include "bumpkit/enum_names.hpp"
 #include "bumpkit/execution.hpp"
 #include "bumpkit/image.hpp"
@@ -38,18 +57,19 @@
 
 namespace bumpkit {
 
-enum class ShadeMethod { reference, tbn, polar, polar_lut, automatic };
+enum class ShadeMethod { reference, tbn, polar, polar_lut, automatic, polar_table };
 enum class Geometry { plane, sphere, cylinder };
 enum class LightType { directional, point };
 enum class Projection { ortho, perspective };
 
 template <>
 struct EnumNames<ShadeMethod> {
-    static constexpr std::array<std::pair<ShadeMethod, std::string_view>, 5> table{{
+    static constexpr std::array<std::pair<ShadeMethod, std::string_view>, 6> table{{
         {ShadeMethod::reference, "reference"},
         {ShadeMethod::tbn, "tbn"},
         {ShadeMethod::polar, "polar"},
         {ShadeMethod::polar_lut, "polar-lut"},
+        {ShadeMethod::polar_table, "polar-table"},
         {ShadeMethod::automatic, "auto"},
     }};
 };
@@ -109,6 +129,11 @@ struct ShadeOptions {
     /// auto: the measurements to choose from (`bumpkit bench --save`); empty
     /// uses the table measured for the built-in corpus (src/shade_auto_table.inc).
     std::string auto_table;
+    /// polar-table, normal-map input: the polar codes it is stored at (b8 or b10).
+    PolarBits table_bits = PolarBits::b10;
+    /// polar-table on 12/16-bit and float maps: grid nodes per angle axis
+    /// (16..4096); 0 chooses from the shininess (256..2048).
+    int table_axis = 0;
     Execution exec;
 };
 
@@ -144,6 +169,16 @@ struct ShadePlan {
     int lights = 1;
     OpCounts ops;  ///< per pixel and light, of the chosen method
 
+    // polar-table
+    int table_axis = 0;               ///< entries per angle axis (2^bits exact, or grid nodes)
+    bool table_interpolated = false;  ///< bilinear 2D table (12/16-bit and float maps)
+    /// Interpolated table: bound of its error against `reference` on the same
+    /// map, in levels of linear x255 (0 for the exact table: float rounding).
+    double table_bound_levels = 0;
+    /// Normal-map input: first-order bound of the error the conversion to
+    /// table_bits polar codes brings, in levels of linear x255.
+    double storage_bound_levels = 0;
+
     /// The plan as text (--explain): per image, per pixel, the op counts.
     std::string explain() const;
 };
@@ -157,6 +192,16 @@ public:
     const ShadePlan& plan() const noexcept;
     /// Renders into `out` (linear RGB, or RGBA with a transparent background).
     Status render(Image& out) const;
+    /// Renders display samples: render()'s linear result converted from the
+    /// config's scene_linear space to `colorspace` and stored as `type` (u8
+    /// or u16), the very bytes ColorConfig::convert_to_buffer gives for it.
+    /// polar-table without albedo and gloss converts each used table entry
+    /// once and writes the pixels straight from the table (no float image,
+    /// no per-pixel conversion); every other case renders, then converts.
+    Status render_display(const ColorConfig& color, const std::string& colorspace, PixelType type,
+                          PixelBuffer& out) const;
+    /// True when render_display writes straight from the table.
+    bool display_from_table() const noexcept;
 
 private:
     friend Result<PreparedShade> prepare_shade(const ShadeInputs&, const ShadeScene&,
