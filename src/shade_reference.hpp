@@ -53,10 +53,14 @@ inline FrameLight light_in_frame(const Frame& f, V L, V Vw, bool specular) {
 }
 
 /// The diffuse and specular bases of a lit light for the unit map normal n.
+/// `negligible`: H'.N at or below it gives spec = 0 without the power (the
+/// reference passes 0; the table passes a base whose power is far below the
+/// double rounding of any sum it joins).
 inline void terms(const FrameLight& fl, V n, bool specular, double shininess, double& diff,
-                  double& spec) {
+                  double& spec, double negligible = 0) {
     diff = std::max(0.0, dot(fl.Lt, n));
-    spec = specular ? std::pow(std::max(0.0, dot(fl.Ht, n)), shininess) : 0.0;
+    const double base = std::max(0.0, dot(fl.Ht, n));
+    spec = specular && base > negligible ? std::pow(base, shininess) : 0.0;
 }
 
 /// c += I C (kd albedo diff + ks gloss spec), per channel.

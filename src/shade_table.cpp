@@ -58,6 +58,7 @@ using ref::V;
 struct LitLight {
     const Light* light;
     ref::FrameLight fl;
+    double negligible = 0;  // H'.N whose power is below 1e-60 of this light's weight
 };
 std::vector<LitLight> lit_lights(const ShadeSetup& s) {
     const ref::Frame f = ref::frame_of(0, 0);  // the plane's frame (surface_at: a = b = 0)
@@ -66,7 +67,15 @@ std::vector<LitLight> lit_lights(const ShadeSetup& s) {
     for (std::size_t i = 0; i < s.scene.lights.size(); ++i) {
         const Vec3 d = s.light_dirs[i];
         const ref::FrameLight fl = ref::light_in_frame(f, {d.x, d.y, d.z}, Vw, s.scene.ks > 0);
-        if (fl.lit) out.push_back({&s.scene.lights[i], fl});
+        if (!fl.lit) continue;
+        // The power of a base below this, times the light's weight, is under
+        // 1e-60: far below the double rounding of any sum it could join (and
+        // of float's smallest denormal), so it is not evaluated.
+        const Light& L = s.scene.lights[i];
+        const double w = s.scene.ks * L.intensity * std::max({L.color.x, L.color.y, L.color.z});
+        const double negligible =
+            w > 0 ? std::exp((-138.0 - std::log(w)) / s.scene.shininess) : 2.0;
+        out.push_back({&L, fl, std::isfinite(negligible) ? std::min(negligible, 2.0) : 0.0});
     }
     return out;
 }
@@ -120,14 +129,18 @@ enum class EntryKind { final_colour, split };
 // (rows are disjoint).
 template <class Visit>
 void build_exact(const ShadeSetup& s, const TableMap& m, EntryKind kind, float* a, float* sp,
-                 int threads, Visit&& visit) {
+                 bool gloss_map, int threads, Visit&& visit) {
     const int cells = 1 << m.bits;
     const CodeTrig t = code_trig(m.layout, cells);
-    const std::vector<LitLight> lights = lit_lights(s);
+    std::vector<LitLight> lights = lit_lights(s);
+    if (gloss_map)  // a gloss map scales the specular sum per texel: evaluate every power
+        for (LitLight& l : lights)
+            l.negligible = 0;
     const ShadeScene& sc = s.scene;
     const bool specular = sc.ks > 0;
     const double one[3] = {1, 1, 1}, zero[3] = {0, 0, 0};
-    parallel_rows(cells, cells, threads, [&](int r0, int r1) {
+    // Rows in small chunks (the used pairs cluster around a few latitudes).
+    parallel_rows(cells, static_cast<int>(kGrainPixels / 8), threads, [&](int r0, int r1) {
         for (int row = r0; row < r1; ++row)
             for (int w = 0; w < cells / 64; ++w) {
                 const std::size_t word =
@@ -146,7 +159,7 @@ void build_exact(const ShadeSetup& s, const TableMap& m, EntryKind kind, float* 
                     double cs[3] = {0, 0, 0};
                     for (const LitLight& l : lights) {
                         double diff, spec;
-                        ref::terms(l.fl, n, specular, sc.shininess, diff, spec);
+                        ref::terms(l.fl, n, specular, sc.shininess, diff, spec, l.negligible);
                         if (kind == EntryKind::final_colour) {
                             ref::accumulate(*l.light, sc.kd, sc.ks, one, 1.0, diff, spec, c);
                         } else {
@@ -249,7 +262,7 @@ struct Grid {
 };
 
 Grid build_grid(const ShadeSetup& s, const TableMap& m, const std::vector<LitLight>& lights,
-                int threads) {
+                bool gloss_map, int threads) {
     Grid g;
     g.axis = m.axis;
     g.nodes_b = m.axis + 1;
@@ -276,7 +289,8 @@ Grid build_grid(const ShadeSetup& s, const TableMap& m, const std::vector<LitLig
                 double cs[3] = {0, 0, 0};
                 for (std::size_t l = 0; l < lights.size(); ++l) {
                     double diff, spec;
-                    ref::terms(lights[l].fl, n, specular, sc.shininess, diff, spec);
+                    ref::terms(lights[l].fl, n, specular, sc.shininess, diff, spec,
+                               gloss_map ? 0.0 : lights[l].negligible);
                     ref::accumulate(*lights[l].light, sc.kd, sc.ks, zero, 1.0, diff, spec, cs);
                     node[3 + l] = finite_or_zero(ref::dot(lights[l].fl.Lt, n));
                 }
@@ -570,7 +584,7 @@ Status table_render(const ShadeSetup& s, const MapData& aux, const TableMap& m,
     const int w = p.width;
     if (m.interpolated) {
         const std::vector<LitLight> lights = lit_lights(s);
-        const Grid g = build_grid(s, m, lights, threads);
+        const Grid g = build_grid(s, m, lights, !aux.gloss.empty(), threads);
         parallel_rows(p.height, w, threads, [&](int y0, int y1) {
             interpolated_rows(s, m, aux, g, lights, dst, w, channels, y0, y1);
         });
@@ -581,7 +595,7 @@ Status table_render(const ShadeSetup& s, const MapData& aux, const TableMap& m,
     // Default-initialized: only the used entries are written, and read.
     std::vector<float, ImageAllocator<float>> ta(4 * entries), ts(split ? 4 * entries : 0);
     build_exact(s, m, split ? EntryKind::split : EntryKind::final_colour, ta.data(), ts.data(),
-                threads, [](std::size_t) {});
+                !aux.gloss.empty(), threads, [](std::size_t) {});
     auto run = [&](const auto& codes) {
         using Idx = std::remove_cv_t<std::remove_pointer_t<decltype(codes.idx)>>;
         parallel_rows(p.height, w, threads, [&](int y0, int y1) {
@@ -613,7 +627,7 @@ Status table_render_display(const ShadeSetup& s, const TableMap& m, const ShadeO
     const int threads = resolve_threads(o.exec.threads);
     const std::size_t entries = std::size_t{1} << (2 * m.bits);
     std::vector<float, ImageAllocator<float>> linear(4 * entries);
-    build_exact(s, m, EntryKind::final_colour, linear.data(), nullptr, threads,
+    build_exact(s, m, EntryKind::final_colour, linear.data(), nullptr, false, threads,
                 [](std::size_t) {});
     // The used entries, packed as an image of `channels` samples (as the
     // float path's image is), converted once each.
@@ -629,16 +643,37 @@ Status table_render_display(const ShadeSetup& s, const TableMap& m, const ShadeO
         for (int k = 0; k < channels; ++k)
             packed.data()[i * static_cast<std::size_t>(channels) + static_cast<std::size_t>(k)] =
                 linear[4 * std::size_t{list[i]} + static_cast<std::size_t>(k)];
-    PixelBuffer conv;
-    if (Status st = color.convert_to_buffer(packed.view(), color.scene_linear(), colorspace, type,
-                                            conv);
-        !st)
-        return st;
+    // Converted in row chunks on the threads (OCIO's CPU processor is
+    // per-pixel: the same bytes for any chunking, see the unit test).
+    const std::size_t sample_bytes = type == PixelType::u8 ? 1 : 2;
+    std::vector<std::byte> conv((list.size() + static_cast<std::size_t>(cols)) *
+                                static_cast<std::size_t>(channels) * sample_bytes);
+    std::mutex failed_mutex;
+    Status failed;
+    // One slice per thread: each conversion builds its own OCIO processor.
+    const int slices = std::min(threads, packed.height());
+    parallel_rows(slices, static_cast<int>(kGrainPixels), slices, [&](int s0, int s1) {
+        const int y0 = s0 * packed.height() / slices, y1 = s1 * packed.height() / slices;
+        const ConstImageView all = packed.view();
+        const ConstImageView part(all.row(y0), cols, y1 - y0, channels, all.row_stride);
+        PixelBuffer chunk;
+        if (Status st =
+                color.convert_to_buffer(part, color.scene_linear(), colorspace, type, chunk);
+            !st) {
+            const std::lock_guard<std::mutex> lock(failed_mutex);
+            failed = st;
+            return;
+        }
+        const std::size_t begin = static_cast<std::size_t>(y0) * chunk.row_bytes();
+        const std::size_t bytes = std::min(chunk.size_bytes(), conv.size() - begin);
+        std::memcpy(conv.data() + begin, chunk.bytes(), bytes);
+    });
+    if (!failed) return failed;
     out.reset(type, p.width, p.height, channels);
     auto finish = [&](auto sample) {
         using S = decltype(sample);
         std::vector<S> table(4 * entries);
-        const S* c = reinterpret_cast<const S*>(conv.bytes());
+        const S* c = reinterpret_cast<const S*>(conv.data());
         for (std::size_t i = 0; i < list.size(); ++i)
             for (int k = 0; k < channels; ++k)
                 table[4 * std::size_t{list[i]} + static_cast<std::size_t>(k)] =

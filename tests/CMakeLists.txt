@@ -88,7 +88,8 @@ if(BUMPKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(bumpkit_bench bench/bench_from_height.cpp bench/bench_polar.cpp
     bench/bench_shade.cpp bench/bench_mip.cpp bench/bench_check.cpp bench/bench_convert_blend.cpp
-    bench/bench_to_height.cpp bench/bench_png.cpp bench/bench_pipeline.cpp bench/main.cpp)
+    bench/bench_to_height.cpp bench/bench_png.cpp bench/bench_pipeline.cpp bench/bench_shade_table.cpp
+    bench/main.cpp)
   target_link_libraries(bumpkit_bench PRIVATE bumpkit::bumpkit benchmark::benchmark bumpkit_warnings)
   # bench_png.cpp: the internal PNG codec (src/) against OpenImageIO's PNG.
   target_include_directories(bumpkit_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
