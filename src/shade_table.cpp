@@ -440,26 +440,29 @@ std::string table_explain(const ShadePlan& p) {
     if (!p.polar_input)
         s << "normal map -> " << bits_text(p.polar_bits)
           << " polar codes (storage error vs reference on the normal map: at most "
-          << p.storage_bound_levels << " levels, a Lipschitz bound; 8 B of floats -> "
+          << p.storage_bound_levels << " levels, a Lipschitz bound; 12 B of float normal -> "
           << (p.polar_bits == PolarBits::b8 ? 2 : 4) << " B of code index per texel); ";
     if (!p.table_interpolated) {
-        s << "lighting table of " << axis * axis << " entries (" << axis << " x " << axis
-          << " code pairs of " << bits_text(p.polar_bits)
-          << "), only the pairs the map uses evaluated, each in float64 with the reference's "
-             "arithmetic: per used pair "
-          << p.lights << (p.lights == 1 ? " light" : " lights")
+        const long long entries = axis * axis;
+        s << "lighting table of " << entries << " entries (" << axis << " x " << axis
+          << " code pairs of " << bits_text(p.polar_bits) << ", 16 B each: "
+          << entries * 16 / 1024 << " KiB), only the pairs the map uses evaluated: at most "
+          << entries << " x " << p.lights << (p.lights == 1 ? " light" : " lights")
           << (p.specular ? " (diffuse + specular pow)" : " (diffuse)")
-          << ", threaded; 16 B per entry (final colour, or ambient + diffuse and specular "
-             "sums when albedo or gloss multiply them)\n";
+          << " in float64 with the reference's arithmetic, threaded; an entry holds the final "
+             "colour, or ambient + diffuse and specular sums when albedo or gloss multiply "
+             "them\n";
         s << "  per pixel: one table lookup (any number of lights); albedo and gloss, when "
              "given, multiply the table's sums\n";
         s << "  error vs reference on the same polar map: float rounding\n";
     } else {
-        s << "bilinear lighting table of " << (axis + 1) * (axis + 1) << " nodes (" << axis + 1
-          << " per angle, for the " << bits_text(p.polar_bits)
-          << " map), each in float64 with the reference's arithmetic (" << p.lights
-          << (p.lights == 1 ? " light" : " lights")
-          << "), threaded: specular sum per channel and signed L'.N per light\n";
+        const long long nodes = (axis + 1) * (axis + 1);
+        s << "bilinear lighting table of " << nodes << " nodes (" << axis + 1
+          << " per angle, for the " << bits_text(p.polar_bits) << " map; " << 3 + p.lights
+          << " floats each: " << nodes * 4 * (3 + p.lights) / 1024 / 1024 << " MiB): " << nodes
+          << " x " << p.lights << (p.lights == 1 ? " light" : " lights")
+          << " in float64 with the reference's arithmetic, threaded: specular sum per channel "
+             "and signed L'.N per light\n";
         s << "  per pixel: 4 table lookups and a bilinear blend; the diffuse clamp after "
              "interpolation\n";
         s << "  error vs reference on the same map: at most " << p.table_bound_levels

@@ -53,7 +53,7 @@ gtest_discover_tests(bumpkit_golden_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS
 
 # Tier 3: the CLI end to end, including every bad input.
 add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_input.cpp
-  cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp cli/test_cli_bench.cpp
+  cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp cli/test_cli_shade_table.cpp cli/test_cli_bench.cpp
   cli/test_cli_chain.cpp cli/test_cli_batch.cpp
   cli/test_cli_hostile.cpp cli/test_cli_compare.cpp
   cli/test_cli_convert.cpp cli/test_cli_mip.cpp
