@@ -107,10 +107,10 @@ public:
         o.exec = common.exec;
         auto prepared = prepare_shade(in, scene.scene, o);
         if (!prepared)
-            return Status::error(prepared.status().code(), prepared.status().what(),
-                                 prepared.status().file().empty() ? d.origin
-                                                                  : prepared.status().file(),
-                                 prepared.status().cause());
+            return Status::error(
+                prepared.status().code(), prepared.status().what(),
+                prepared.status().file().empty() ? d.origin : prepared.status().file(),
+                prepared.status().cause());
         plan_ = prepared.value().plan();
         // polar-table with nothing per texel but the normal, to an 8 or
         // 16-bit file at the chain's end: display samples straight from the

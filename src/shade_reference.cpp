@@ -16,8 +16,8 @@ using ref::V;
 V texel_normal(const ShadeInputs& in, int texel, int map_w) {
     const int x = texel % map_w, y = texel / map_w;
     if (in.normals)
-        return ref::unit({in.normals->at(x, y, 0), in.normals->at(x, y, 1), in.normals->at(x, y, 2)},
-                         {0, 0, 1});
+        return ref::unit(
+            {in.normals->at(x, y, 0), in.normals->at(x, y, 1), in.normals->at(x, y, 2)}, {0, 0, 1});
     double a, b;
     decode_polar_angles(in.polar->layout, in.polar->angles.at(x, y, 0),
                         in.polar->angles.at(x, y, 1), a, b);

@@ -46,8 +46,8 @@ inline FrameLight light_in_frame(const Frame& f, V L, V Vw, bool specular) {
     if (specular) {
         const V Hw{L.x + Vw.x, L.y + Vw.y, L.z + Vw.z};
         const double hl = std::sqrt(dot(Hw, Hw));
-        fl.Ht = hl > 1e-6 ? unit({dot(f.T, Hw), dot(f.B, Hw), dot(f.N, Hw)}, {0, 0, 1})
-                          : V{0, 0, 1};
+        fl.Ht =
+            hl > 1e-6 ? unit({dot(f.T, Hw), dot(f.B, Hw), dot(f.N, Hw)}, {0, 0, 1}) : V{0, 0, 1};
     }
     return fl;
 }
@@ -64,8 +64,8 @@ inline void terms(const FrameLight& fl, V n, bool specular, double shininess, do
 }
 
 /// c += I C (kd albedo diff + ks gloss spec), per channel.
-inline void accumulate(const Light& light, double kd, double ks, const double alb[3],
-                       double gloss, double diff, double spec, double c[3]) {
+inline void accumulate(const Light& light, double kd, double ks, const double alb[3], double gloss,
+                       double diff, double spec, double c[3]) {
     const double col[3] = {light.color.x, light.color.y, light.color.z};
     for (int k = 0; k < 3; ++k)
         c[k] += light.intensity * col[k] * (kd * alb[k] * diff + ks * gloss * spec);

@@ -35,15 +35,17 @@ namespace bumpkit::detail {
 struct TableMap {
     PolarLayout layout;  // of the codes the table is indexed by
     bool interpolated = false;
-    int bits = 0;  // exact: code bits per angle
+    int bits = 0;                                                     // exact: code bits per angle
     std::vector<std::uint16_t, ImageAllocator<std::uint16_t>> idx16;  // bits <= 8
     std::vector<std::uint32_t, ImageAllocator<std::uint32_t>> idx32;  // bits 9..10
     std::vector<std::uint64_t> used;                                  // exact: code pairs present
+    std::size_t used_count = 0;                                       // exact: pairs present
+    std::vector<double> sa, ca, sb, cb;                // exact: sin/cos of the angles of each code
     std::vector<float, ImageAllocator<float>> ta, tb;  // interpolated: grid coordinates
     int axis = 0;                                      // interpolated: cells per axis
     double ha = 0, hb = 0, b0 = 0;
     bool periodic_b = false;
-    bool direct = true;              // output pixel = texel
+    bool direct = true;                // output pixel = texel
     std::vector<std::int32_t> tx, ty;  // else: texel column per x, row per y
     int map_w = 0;
 };
@@ -105,20 +107,15 @@ float finite_or_zero(double v) {
 // --- the exact table ------------------------------------------------------
 
 // Per code: sin/cos of the latitude and the longitude it stands for.
-struct CodeTrig {
-    std::vector<double> sa, ca, sb, cb;
-};
-CodeTrig code_trig(const PolarLayout& l, int cells) {
-    CodeTrig t;
-    for (auto* v : {&t.sa, &t.ca, &t.sb, &t.cb})
+void code_trig(TableMap& m, int cells) {
+    for (auto* v : {&m.sa, &m.ca, &m.sb, &m.cb})
         v->resize(static_cast<std::size_t>(cells));
     for (int c = 0; c < cells; ++c) {
         double a, b;
-        decode_polar_angles(l, static_cast<float>(c), static_cast<float>(c), a, b);
+        decode_polar_angles(m.layout, static_cast<float>(c), static_cast<float>(c), a, b);
         const auto i = static_cast<std::size_t>(c);
-        t.sa[i] = std::sin(a), t.ca[i] = std::cos(a), t.sb[i] = std::sin(b), t.cb[i] = std::cos(b);
+        m.sa[i] = std::sin(a), m.ca[i] = std::cos(a), m.sb[i] = std::sin(b), m.cb[i] = std::cos(b);
     }
-    return t;
 }
 
 enum class EntryKind { final_colour, split };
@@ -131,7 +128,6 @@ template <class Visit>
 void build_exact(const ShadeSetup& s, const TableMap& m, EntryKind kind, float* a, float* sp,
                  bool gloss_map, int threads, Visit&& visit) {
     const int cells = 1 << m.bits;
-    const CodeTrig t = code_trig(m.layout, cells);
     std::vector<LitLight> lights = lit_lights(s);
     if (gloss_map)  // a gloss map scales the specular sum per texel: evaluate every power
         for (LitLight& l : lights)
@@ -139,46 +135,51 @@ void build_exact(const ShadeSetup& s, const TableMap& m, EntryKind kind, float* 
     const ShadeScene& sc = s.scene;
     const bool specular = sc.ks > 0;
     const double one[3] = {1, 1, 1}, zero[3] = {0, 0, 0};
-    // Rows in small chunks (the used pairs cluster around a few latitudes).
-    parallel_rows(cells, static_cast<int>(kGrainPixels / 8), threads, [&](int r0, int r1) {
-        for (int row = r0; row < r1; ++row)
-            for (int w = 0; w < cells / 64; ++w) {
-                const std::size_t word =
-                    (static_cast<std::size_t>(row) * static_cast<std::size_t>(cells)) / 64 +
-                    static_cast<std::size_t>(w);
-                std::uint64_t bitsleft = m.used[word];
-                while (bitsleft) {
-                    const int bit = __builtin_ctzll(bitsleft);
-                    bitsleft &= bitsleft - 1;
-                    const std::size_t e = word * 64 + static_cast<std::size_t>(bit);
-                    const auto cb = static_cast<std::size_t>(e & static_cast<std::size_t>(cells - 1));
-                    const auto ca = static_cast<std::size_t>(row);
-                    const V n = ref::normal_of(t.sa[ca], t.ca[ca], t.sb[cb], t.cb[cb]);
-                    double c[3] = {sc.ambient.x * one[0], sc.ambient.y * one[1],
-                                   sc.ambient.z * one[2]};
-                    double cs[3] = {0, 0, 0};
-                    for (const LitLight& l : lights) {
-                        double diff, spec;
-                        ref::terms(l.fl, n, specular, sc.shininess, diff, spec, l.negligible);
-                        if (kind == EntryKind::final_colour) {
-                            ref::accumulate(*l.light, sc.kd, sc.ks, one, 1.0, diff, spec, c);
-                        } else {
-                            ref::accumulate(*l.light, sc.kd, sc.ks, one, 0.0, diff, spec, c);
-                            ref::accumulate(*l.light, sc.kd, sc.ks, zero, 1.0, diff, spec, cs);
+    // Rows in small chunks (the used pairs cluster around a few latitudes);
+    // a few thousand evaluations are not worth a thread.
+    const std::size_t evaluations = m.used_count * std::max<std::size_t>(lights.size(), 1);
+    parallel_rows(
+        cells, static_cast<int>(kGrainPixels / 8), evaluations < 4096 ? 1 : threads,
+        [&](int r0, int r1) {
+            for (int row = r0; row < r1; ++row)
+                for (int w = 0; w < cells / 64; ++w) {
+                    const std::size_t word =
+                        (static_cast<std::size_t>(row) * static_cast<std::size_t>(cells)) / 64 +
+                        static_cast<std::size_t>(w);
+                    std::uint64_t bitsleft = m.used[word];
+                    while (bitsleft) {
+                        const int bit = __builtin_ctzll(bitsleft);
+                        bitsleft &= bitsleft - 1;
+                        const std::size_t e = word * 64 + static_cast<std::size_t>(bit);
+                        const auto cb =
+                            static_cast<std::size_t>(e & static_cast<std::size_t>(cells - 1));
+                        const auto ca = static_cast<std::size_t>(row);
+                        const V n = ref::normal_of(m.sa[ca], m.ca[ca], m.sb[cb], m.cb[cb]);
+                        double c[3] = {sc.ambient.x * one[0], sc.ambient.y * one[1],
+                                       sc.ambient.z * one[2]};
+                        double cs[3] = {0, 0, 0};
+                        for (const LitLight& l : lights) {
+                            double diff, spec;
+                            ref::terms(l.fl, n, specular, sc.shininess, diff, spec, l.negligible);
+                            if (kind == EntryKind::final_colour) {
+                                ref::accumulate(*l.light, sc.kd, sc.ks, one, 1.0, diff, spec, c);
+                            } else {
+                                ref::accumulate(*l.light, sc.kd, sc.ks, one, 0.0, diff, spec, c);
+                                ref::accumulate(*l.light, sc.kd, sc.ks, zero, 1.0, diff, spec, cs);
+                            }
                         }
+                        float* pa = a + 4 * e;
+                        pa[0] = finite_or_zero(c[0]), pa[1] = finite_or_zero(c[1]);
+                        pa[2] = finite_or_zero(c[2]), pa[3] = 1.0f;
+                        if (kind == EntryKind::split) {
+                            float* ps = sp + 4 * e;
+                            ps[0] = finite_or_zero(cs[0]), ps[1] = finite_or_zero(cs[1]);
+                            ps[2] = finite_or_zero(cs[2]), ps[3] = 0.0f;
+                        }
+                        visit(e);
                     }
-                    float* pa = a + 4 * e;
-                    pa[0] = finite_or_zero(c[0]), pa[1] = finite_or_zero(c[1]);
-                    pa[2] = finite_or_zero(c[2]), pa[3] = 1.0f;
-                    if (kind == EntryKind::split) {
-                        float* ps = sp + 4 * e;
-                        ps[0] = finite_or_zero(cs[0]), ps[1] = finite_or_zero(cs[1]);
-                        ps[2] = finite_or_zero(cs[2]), ps[3] = 0.0f;
-                    }
-                    visit(e);
                 }
-            }
-    });
+        });
 }
 
 // Code-pair index of output pixel x in row y.
@@ -209,9 +210,7 @@ void lookup_rows(const Codes<Idx>& codes, const S* table, S* out, int w, int cha
         S* o = out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w) *
                          static_cast<std::size_t>(channels);
         const Idx* in = codes.row(y);
-        auto code = [&](int x) -> std::size_t {
-            return in ? in[x] : codes.idx[codes.texel(x, y)];
-        };
+        auto code = [&](int x) -> std::size_t { return in ? in[x] : codes.idx[codes.texel(x, y)]; };
         if (channels == 4) {
             for (int x = 0; x < w; ++x)
                 std::memcpy(o + 4 * static_cast<std::size_t>(x), table + 4 * code(x), entry);
@@ -302,8 +301,8 @@ Grid build_grid(const ShadeSetup& s, const TableMap& m, const std::vector<LitLig
 }
 
 void interpolated_rows(const ShadeSetup& s, const TableMap& m, const MapData& aux, const Grid& g,
-                       const std::vector<LitLight>& lights, float* out, int w, int channels,
-                       int y0, int y1) {
+                       const std::vector<LitLight>& lights, float* out, int w, int channels, int y0,
+                       int y1) {
     const ShadeScene& sc = s.scene;
     const float amb[3] = {static_cast<float>(sc.ambient.x), static_cast<float>(sc.ambient.y),
                           static_cast<float>(sc.ambient.z)};
@@ -327,7 +326,8 @@ void interpolated_rows(const ShadeSetup& s, const TableMap& m, const MapData& au
             const float fa_full = m.ta[t], fb_full = m.tb[t];
             const int ia = std::min(static_cast<int>(fa_full), g.axis - 1);
             const int ib = std::min(static_cast<int>(fb_full), g.axis - 1);
-            const float fa = fa_full - static_cast<float>(ia), fb = fb_full - static_cast<float>(ib);
+            const float fa = fa_full - static_cast<float>(ia),
+                        fb = fb_full - static_cast<float>(ib);
             const float* e00 = g.v.data() + static_cast<std::size_t>(ia) * row_step +
                                static_cast<std::size_t>(ib) * stride;
             const float* e01 = e00 + stride;
@@ -397,8 +397,7 @@ double storage_bound_levels(const ShadeScene& s, const std::vector<Vec3>& dirs, 
     return 255.0 * lit_weight(s, dirs) * (s.kd * std::min(1.0, delta) + s.ks * spec);
 }
 
-Status table_plan(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions& o,
-                  ShadePlan& p) {
+Status table_plan(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions& o, ShadePlan& p) {
     std::string why;
     if (s.geometry != Geometry::plane)
         why = std::string(to_string(s.geometry)) + " geometry: the frame varies per pixel";
@@ -423,8 +422,8 @@ Status table_plan(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions
         p.table_axis = p.polar_bits == PolarBits::b8 ? 256 : 1024;
         p.table_bound_levels = 0;
     } else {
-        const bool periodic = in.polar->layout.bits == PolarBits::f32 ||
-                              in.polar->layout.b_range == BRange::full;
+        const bool periodic =
+            in.polar->layout.bits == PolarBits::f32 || in.polar->layout.b_range == BRange::full;
         p.table_axis = o.table_axis ? o.table_axis : choose_axis(s, dirs, periodic);
         p.table_bound_levels = table_bound_levels(s, dirs, p.table_axis, periodic);
     }
@@ -445,9 +444,9 @@ std::string table_explain(const ShadePlan& p) {
     if (!p.table_interpolated) {
         const long long entries = axis * axis;
         s << "lighting table of " << entries << " entries (" << axis << " x " << axis
-          << " code pairs of " << bits_text(p.polar_bits) << ", 16 B each: "
-          << entries * 16 / 1024 << " KiB), only the pairs the map uses evaluated: at most "
-          << entries << " x " << p.lights << (p.lights == 1 ? " light" : " lights")
+          << " code pairs of " << bits_text(p.polar_bits) << ", 16 B each: " << entries * 16 / 1024
+          << " KiB), only the pairs the map uses evaluated: at most " << entries << " x "
+          << p.lights << (p.lights == 1 ? " light" : " lights")
           << (p.specular ? " (diffuse + specular pow)" : " (diffuse)")
           << " in float64 with the reference's arithmetic, threaded; an entry holds the final "
              "colour, or ambient + diffuse and specular sums when albedo or gloss multiply "
@@ -520,8 +519,8 @@ Result<std::shared_ptr<const TableMap>> table_prepare(const ShadeInputs& in, con
                     // Codes are validated in range; NaN or stray values clamp.
                     const float fa = c[2 * x] >= 0 ? std::min(c[2 * x], top) : 0.0f;
                     const float fb = c[2 * x + 1] >= 0 ? std::min(c[2 * x + 1], top) : 0.0f;
-                    const std::uint32_t e = (static_cast<std::uint32_t>(fa) << bits) |
-                                            static_cast<std::uint32_t>(fb);
+                    const std::uint32_t e =
+                        (static_cast<std::uint32_t>(fa) << bits) | static_cast<std::uint32_t>(fb);
                     used[e >> 6] |= std::uint64_t{1} << (e & 63);
                     if (bits <= 8)
                         m->idx16[o0 + static_cast<std::size_t>(x)] = static_cast<std::uint16_t>(e);
@@ -533,6 +532,9 @@ Result<std::shared_ptr<const TableMap>> table_prepare(const ShadeInputs& in, con
             for (std::size_t i = 0; i < words; ++i)
                 m->used[i] |= used[i];
         });
+        for (const std::uint64_t word : m->used)
+            m->used_count += static_cast<std::size_t>(__builtin_popcountll(word));
+        code_trig(*m, 1 << bits);
     } else {
         m->interpolated = true;
         m->axis = p.table_axis;
@@ -560,8 +562,9 @@ Result<std::shared_ptr<const TableMap>> table_prepare(const ShadeInputs& in, con
                     }
                     tb = std::clamp(tb, 0.0, axis);
                     if (!(ta >= 0)) ta = axis / 2;  // NaN: the flat normal's row
-                    const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                                          static_cast<std::size_t>(x);
+                    const std::size_t i =
+                        static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                        static_cast<std::size_t>(x);
                     m->ta[i] = static_cast<float>(ta);
                     m->tb[i] = static_cast<float>(tb);
                 }
@@ -605,14 +608,14 @@ Status table_render(const ShadeSetup& s, const MapData& aux, const TableMap& m,
             if (!split)
                 lookup_rows<float, Idx>(codes, ta.data(), dst, w, channels, y0, y1);
             else if (aux.gloss.empty())
-                split_rows<Idx, true, false>(codes, aux, ta.data(), ts.data(), dst, w, channels,
-                                             y0, y1);
+                split_rows<Idx, true, false>(codes, aux, ta.data(), ts.data(), dst, w, channels, y0,
+                                             y1);
             else if (aux.albedo_r.empty())
-                split_rows<Idx, false, true>(codes, aux, ta.data(), ts.data(), dst, w, channels,
-                                             y0, y1);
+                split_rows<Idx, false, true>(codes, aux, ta.data(), ts.data(), dst, w, channels, y0,
+                                             y1);
             else
-                split_rows<Idx, true, true>(codes, aux, ta.data(), ts.data(), dst, w, channels,
-                                            y0, y1);
+                split_rows<Idx, true, true>(codes, aux, ta.data(), ts.data(), dst, w, channels, y0,
+                                            y1);
         });
     };
     if (m.bits <= 8)
@@ -623,8 +626,8 @@ Status table_render(const ShadeSetup& s, const MapData& aux, const TableMap& m,
 }
 
 Status table_render_display(const ShadeSetup& s, const TableMap& m, const ShadeOptions& o,
-                            const ColorConfig& color, const std::string& colorspace,
-                            PixelType type, PixelBuffer& out) {
+                            const ColorConfig& color, const std::string& colorspace, PixelType type,
+                            PixelBuffer& out) {
     const ShadePlan& p = s.plan;
     const int channels = s.scene.transparent_background ? 4 : 3;
     const int threads = resolve_threads(o.exec.threads);
@@ -637,8 +640,8 @@ Status table_render_display(const ShadeSetup& s, const TableMap& m, const ShadeO
     std::vector<std::uint32_t> list;
     for (std::size_t word = 0; word < m.used.size(); ++word)
         for (std::uint64_t b = m.used[word]; b; b &= b - 1)
-            list.push_back(static_cast<std::uint32_t>(word * 64 + static_cast<std::size_t>(
-                                                                      __builtin_ctzll(b))));
+            list.push_back(static_cast<std::uint32_t>(
+                word * 64 + static_cast<std::size_t>(__builtin_ctzll(b))));
     const int cols = 1024;
     const int rows = static_cast<int>((list.size() + cols - 1) / cols);
     Image packed(cols, std::max(rows, 1), channels);

@@ -36,8 +36,8 @@ bool table_display_direct(const ShadePlan& p, const MapData& aux) noexcept;
 /// Builds the table of display samples (each used entry converted once) and
 /// writes the pixels from it. Only when table_display_direct.
 Status table_render_display(const ShadeSetup& s, const TableMap& m, const ShadeOptions& o,
-                            const ColorConfig& color, const std::string& colorspace,
-                            PixelType type, PixelBuffer& out);
+                            const ColorConfig& color, const std::string& colorspace, PixelType type,
+                            PixelBuffer& out);
 
 /// Bound of the bilinear table's error (levels of linear x255) for a grid of
 /// `axis` nodes per angle axis, b over pi (half) or 2 pi (periodic).

@@ -10,23 +10,22 @@
 #include <map>
 #include <tuple>
 
+#include "bench_maps.hpp"
 #include "bumpkit/bumpkit.hpp"
 
 namespace {
 
 using namespace bumpkit;
 
+// The noise normals bench_shade.cpp shades (strength 0.2), made once per size.
 const Image& noise_normals(int size) {
     static std::map<int, Image> cache;
     auto it = cache.find(size);
     if (it != cache.end()) return it->second;
-    SynthOptions s;
-    s.pattern = HeightPattern::noise;
-    s.width = s.height = size;
     HeightToNormalOptions o;
     o.strength = 0.2;
     Image n;
-    if (!height_to_normal(synth_height(s).view(), o, n)) n = Image();
+    if (!height_to_normal(bench::noise_heights(size).view(), o, n)) n = Image();
     return cache.emplace(size, std::move(n)).first->second;
 }
 

@@ -29,7 +29,8 @@ const std::string& wood_polar(const std::string& bits) {
     auto it = made.find(bits);
     if (it != made.end()) return it->second;
     const std::string p = temp_dir("shade_table_polar_" + bits) + "/wood_polar.png";
-    const RunResult r = run_bumpkit({"polar", wood(), "-o", p, "--y", "down", "--bits", bits, "-q"});
+    const RunResult r =
+        run_bumpkit({"polar", wood(), "-o", p, "--y", "down", "--bits", bits, "-q"});
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return made.emplace(bits, p).first->second;
 }
@@ -46,7 +47,7 @@ double max_diff(const Image& a, const Image& b, double scale) {
     double worst = 0;
     for (std::size_t i = 0; i < a.sample_count(); ++i)
         worst = std::max(worst, scale * std::abs(static_cast<double>(a.data()[i]) -
-                                                         static_cast<double>(b.data()[i])));
+                                                 static_cast<double>(b.data()[i])));
     return worst;
 }
 
@@ -57,8 +58,8 @@ double max_diff(const Image& a, const Image& b, double scale) {
 TEST(CliShadeTable, PolarMapGivesTheReferencesPixels) {
     const std::string dir = temp_dir("shade_table_polar");
     const std::string p8 = wood_polar("8");
-    const Args lights{"--light", "-0.4,0.5,1", "--light", "0.6,-0.2,0.7", "--light-color", "1,0.9,0.8",
-                      "--light-color", "0.2,0.3,0.5", "--shininess", "200.5"};
+    const Args lights{"--light",   "-0.4,0.5,1",    "--light",     "0.6,-0.2,0.7", "--light-color",
+                      "1,0.9,0.8", "--light-color", "0.2,0.3,0.5", "--shininess",  "200.5"};
     auto run = [&](const std::string& method, const std::string& out, const Args& more) {
         Args a{"shade", p8, "-o", dir + "/" + out, "--method", method, "--explain"};
         a.insert(a.end(), lights.begin(), lights.end());
@@ -176,8 +177,8 @@ TEST(CliShadeTable, BadCombinationsAreUsageErrors) {
         dirs.push_back(temp_dir("shade_table_bad_" + std::to_string(i)));
         write_bytes(dirs.back() + "/preview.png", "an earlier preview\n");
         before.push_back(snapshot(dirs.back()));
-        Args a{"shade", wood(), "--y", "down", "-o", dirs.back() + "/preview.png", "--method",
-               "polar-table"};
+        Args a{"shade",    wood(),       "--y", "down", "-o", dirs.back() + "/preview.png",
+               "--method", "polar-table"};
         a.insert(a.end(), cases[i].extra.begin(), cases[i].extra.end());
         runs.push_back(a);
     }

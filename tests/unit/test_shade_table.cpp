@@ -8,20 +8,14 @@
 #include <random>
 
 #include "bumpkit/bumpkit.hpp"
+#include "shade_support.hpp"
 
 using namespace bumpkit;
 
 namespace {
 
 Image bumpy_normals(int size) {
-    SynthOptions s;
-    s.pattern = HeightPattern::bumps;
-    s.width = s.height = size;
-    HeightToNormalOptions o;
-    o.strength = 0.6;
-    Image n;
-    EXPECT_TRUE(height_to_normal(synth_height(s).view(), o, n).ok());
-    return n;
+    return test::synth_normals(HeightPattern::bumps, size, 0.6);
 }
 
 // Random unit normals (hemisphere Nz >= 0, or the whole sphere).
@@ -69,14 +63,8 @@ Image shade_with(ShadeInputs in, const ShadeScene& s, ShadeMethod m, ShadePlan* 
     return out;
 }
 
-// Largest difference in levels of linear x255.
 double max_levels(const Image& a, const Image& b) {
-    double worst = 0;
-    EXPECT_EQ(a.sample_count(), b.sample_count());
-    for (std::size_t i = 0; i < std::min(a.sample_count(), b.sample_count()); ++i)
-        worst = std::max(worst, 255.0 * std::abs(static_cast<double>(a.data()[i]) -
-                                                 static_cast<double>(b.data()[i])));
-    return worst;
+    return test::max_linear_levels(a, b);
 }
 
 bool same_bits(const Image& a, const Image& b) {
@@ -88,10 +76,11 @@ std::vector<ShadeScene> table_scenes() {
     std::vector<ShadeScene> out;
     ShadeScene s;  // the default: one light, n = 64
     out.push_back(s);
-    s.lights = {Light{{-0.4, 0.5, 1.0}, {1, 0.9, 0.8}, 1.0}, Light{{0.6, -0.2, 0.7}, {0.2, 0.3, 0.5}, 0.7},
+    s.lights = {Light{{-0.4, 0.5, 1.0}, {1, 0.9, 0.8}, 1.0},
+                Light{{0.6, -0.2, 0.7}, {0.2, 0.3, 0.5}, 0.7},
                 Light{{0.1, 0.9, 0.3}, {0.9, 0.2, 0.1}, 0.5},
                 Light{{0.3, 0.2, -1.0}, {1, 1, 1}, 2.0}};  // the last is below the plane
-    s.shininess = 10000.5;                                    // a costly non-integer power
+    s.shininess = 10000.5;                                 // a costly non-integer power
     s.view = {0.2, -0.1, 1};
     s.ambient = {0.05, 0.04, 0.03};
     out.push_back(s);
@@ -169,9 +158,9 @@ TEST(ShadeTable, DisplayBytesEqualTheFloatPath) {
                                     .convert_to_buffer(linear.view(), color.value().scene_linear(),
                                                        "sRGB texture", type, expected)
                                     .ok());
-                    ASSERT_TRUE(
-                        prepared.value().render_display(color.value(), "sRGB texture", type, direct)
-                            .ok());
+                    ASSERT_TRUE(prepared.value()
+                                    .render_display(color.value(), "sRGB texture", type, direct)
+                                    .ok());
                     ASSERT_EQ(direct.size_bytes(), expected.size_bytes());
                     EXPECT_EQ(direct.channels(), linear.channels());
                     EXPECT_EQ(std::memcmp(direct.bytes(), expected.bytes(), direct.size_bytes()), 0)
@@ -228,8 +217,8 @@ TEST(ShadeTable, InterpolatedTableStaysWithinItsBound) {
         const Image* n;
         PolarBits bits;
     };
-    for (const Case& c : {Case{&hemi, PolarBits::b16}, Case{&sphere, PolarBits::f32},
-                          Case{&hemi, PolarBits::b12}})
+    for (const Case& c :
+         {Case{&hemi, PolarBits::b16}, Case{&sphere, PolarBits::f32}, Case{&hemi, PolarBits::b12}})
         for (double shininess : {1.0, 1.5, 8.0, 64.0, 1000.0}) {
             const PolarMap p = to_polar(*c.n, c.bits);
             ShadeInputs in;
