@@ -30,6 +30,11 @@
 #include "parallel.hpp"
 #include "shade_reference.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#include <xmmintrin.h>
+#endif
+
 namespace bumpkit::detail {
 
 struct TableMap {
@@ -201,11 +206,54 @@ struct Codes {
     }
 };
 
+#if defined(__SSE2__)
+// Float RGB: 4 entries (r g b 1) -> 3 full 16-byte stores, streamed past the
+// caches when `stream` (an output far larger than them), else plain.
+template <class Idx>
+void lookup_rgb_f32(const Idx* in, const float* table, float* o, int w, bool stream) {
+    int x = 0;
+    const bool aligned = (reinterpret_cast<std::uintptr_t>(o) & 15) == 0;
+    for (; x + 4 <= w; x += 4) {
+        const __m128 e0 = _mm_loadu_ps(table + 4 * std::size_t{in[x]});
+        const __m128 e1 = _mm_loadu_ps(table + 4 * std::size_t{in[x + 1]});
+        const __m128 e2 = _mm_loadu_ps(table + 4 * std::size_t{in[x + 2]});
+        const __m128 e3 = _mm_loadu_ps(table + 4 * std::size_t{in[x + 3]});
+        const __m128 t0 = _mm_shuffle_ps(e0, e1, _MM_SHUFFLE(0, 0, 2, 2));  // b0 b0 r1 r1
+        const __m128 v0 = _mm_shuffle_ps(e0, t0, _MM_SHUFFLE(2, 0, 1, 0));  // r0 g0 b0 r1
+        const __m128 v1 = _mm_shuffle_ps(e1, e2, _MM_SHUFFLE(1, 0, 2, 1));  // g1 b1 r2 g2
+        const __m128 t2 = _mm_shuffle_ps(e2, e3, _MM_SHUFFLE(0, 0, 2, 2));  // b2 b2 r3 r3
+        const __m128 v2 = _mm_shuffle_ps(t2, e3, _MM_SHUFFLE(2, 1, 2, 0));  // b2 r3 g3 b3
+        float* p = o + 3 * static_cast<std::size_t>(x);
+        if (stream && aligned) {
+            _mm_stream_ps(p, v0), _mm_stream_ps(p + 4, v1), _mm_stream_ps(p + 8, v2);
+        } else {
+            _mm_storeu_ps(p, v0), _mm_storeu_ps(p + 4, v1), _mm_storeu_ps(p + 8, v2);
+        }
+    }
+    for (; x < w; ++x)
+        std::memcpy(o + 3 * static_cast<std::size_t>(x), table + 4 * std::size_t{in[x]},
+                    3 * sizeof(float));
+}
+#endif
+
 // Pixels straight from a table of 4-sample entries (float, u8 or u16).
 template <class S, class Idx>
 void lookup_rows(const Codes<Idx>& codes, const S* table, S* out, int w, int channels, int y0,
-                 int y1) {
+                 int y1, bool stream = false) {
     constexpr std::size_t entry = 4 * sizeof(S);
+#if defined(__SSE2__)
+    if constexpr (std::is_same_v<S, float>) {
+        if (channels == 3 && codes.m.direct) {
+            for (int y = y0; y < y1; ++y)
+                lookup_rgb_f32(codes.row(y), table,
+                               out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w) * 3,
+                               w, stream);
+            if (stream) _mm_sfence();  // streamed stores visible before the join
+            return;
+        }
+    }
+#endif
+    (void)stream;
     for (int y = y0; y < y1; ++y) {
         S* o = out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w) *
                          static_cast<std::size_t>(channels);
@@ -602,11 +650,15 @@ Status table_render(const ShadeSetup& s, const MapData& aux, const TableMap& m,
     std::vector<float, ImageAllocator<float>> ta(4 * entries), ts(split ? 4 * entries : 0);
     build_exact(s, m, split ? EntryKind::split : EntryKind::final_colour, ta.data(), ts.data(),
                 !aux.gloss.empty(), threads, [](std::size_t) {});
+    // An output far beyond the caches is streamed to memory (no read for
+    // ownership of each line): measured 1.0x memcpy at 4096^2 against 0.5x
+    // with plain stores.
+    const bool stream = out.sample_count() * sizeof(float) >= (std::size_t{8} << 20);
     auto run = [&](const auto& codes) {
         using Idx = std::remove_cv_t<std::remove_pointer_t<decltype(codes.idx)>>;
         parallel_rows(p.height, w, threads, [&](int y0, int y1) {
             if (!split)
-                lookup_rows<float, Idx>(codes, ta.data(), dst, w, channels, y0, y1);
+                lookup_rows<float, Idx>(codes, ta.data(), dst, w, channels, y0, y1, stream);
             else if (aux.gloss.empty())
                 split_rows<Idx, true, false>(codes, aux, ta.data(), ts.data(), dst, w, channels, y0,
                                              y1);
