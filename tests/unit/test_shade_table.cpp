@@ -294,3 +294,24 @@ TEST(ShadeTable, ScenesThatAreNotTableAbleAreUsageErrors) {
     EXPECT_NE(text.find("lighting table of 1048576 entries"), std::string::npos) << text;
     EXPECT_NE(text.find("one table lookup"), std::string::npos) << text;
 }
+
+TEST(ShadeTable, OddWidthsAndLargeOutputsGiveTheReferencesBits) {
+    // Rows are written 4 pixels at a time (a width not a multiple of 4 ends
+    // in single pixels), and an output of 8 MiB or more is streamed past the
+    // caches: both hold the reference's bits.
+    for (const auto& [w, h] : {std::pair{63, 17}, std::pair{1101, 700}}) {
+        Image n(w, h, 3);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                n.at(x, y, 0) = std::sin(0.37f * static_cast<float>(x)) * 0.5f;
+                n.at(x, y, 1) = std::cos(0.23f * static_cast<float>(y)) * 0.5f;
+                n.at(x, y, 2) = 1.0f;
+            }
+        const PolarMap p = to_polar(n, PolarBits::b8);
+        ShadeInputs in;
+        in.polar = &p;
+        ShadeScene s;
+        const Image table = shade_with(in, s, ShadeMethod::polar_table);
+        EXPECT_TRUE(same_bits(table, shade_with(in, s, ShadeMethod::reference))) << w << "x" << h;
+    }
+}
