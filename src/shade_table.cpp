@@ -730,12 +730,15 @@ Status table_render_display(const ShadeSetup& s, const TableMap& m, const ShadeO
     out.reset(type, p.width, p.height, channels);
     auto finish = [&](auto sample) {
         using S = decltype(sample);
-        std::vector<S> table(4 * entries);
+        // Default-initialized: only the used entries are written, and read.
+        std::vector<S, ImageAllocator<S>> table(4 * entries);
         const S* c = reinterpret_cast<const S*>(conv.data());
-        for (std::size_t i = 0; i < list.size(); ++i)
+        for (std::size_t i = 0; i < list.size(); ++i) {
+            S* e = table.data() + 4 * std::size_t{list[i]};
+            e[3] = 0;  // RGB: read with the entry, overwritten by the next pixel
             for (int k = 0; k < channels; ++k)
-                table[4 * std::size_t{list[i]} + static_cast<std::size_t>(k)] =
-                    c[i * static_cast<std::size_t>(channels) + static_cast<std::size_t>(k)];
+                e[k] = c[i * static_cast<std::size_t>(channels) + static_cast<std::size_t>(k)];
+        }
         S* dst = reinterpret_cast<S*>(out.bytes());
         auto run = [&](const auto& codes) {
             using Idx = std::remove_cv_t<std::remove_pointer_t<decltype(codes.idx)>>;
