@@ -31,6 +31,7 @@ add_executable(bumpkit_unit_tests
   unit/test_polar.cpp
   unit/test_shade.cpp
   unit/test_shade_auto.cpp
+  unit/test_shade_table.cpp
   unit/test_synth.cpp
   unit/test_to_height.cpp
   unit/test_validate.cpp
@@ -53,7 +54,7 @@ gtest_discover_tests(bumpkit_golden_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS
 
 # Tier 3: the CLI end to end, including every bad input.
 add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_input.cpp
-  cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp cli/test_cli_bench.cpp
+  cli/test_cli_polar_lut.cpp cli/test_cli_shade.cpp cli/test_cli_shade_table.cpp cli/test_cli_bench.cpp
   cli/test_cli_chain.cpp cli/test_cli_batch.cpp
   cli/test_cli_hostile.cpp cli/test_cli_compare.cpp
   cli/test_cli_convert.cpp cli/test_cli_mip.cpp
@@ -97,7 +98,8 @@ if(BUMPKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(bumpkit_bench bench/bench_from_height.cpp bench/bench_polar.cpp
     bench/bench_shade.cpp bench/bench_mip.cpp bench/bench_check.cpp bench/bench_convert_blend.cpp
-    bench/bench_to_height.cpp bench/bench_png.cpp bench/bench_pipeline.cpp bench/main.cpp)
+    bench/bench_to_height.cpp bench/bench_png.cpp bench/bench_pipeline.cpp bench/bench_shade_table.cpp
+    bench/main.cpp)
   target_link_libraries(bumpkit_bench PRIVATE bumpkit::bumpkit benchmark::benchmark bumpkit_warnings)
   # bench_png.cpp: the internal PNG codec (src/) against OpenImageIO's PNG.
   target_include_directories(bumpkit_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
