@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cfloat>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <sstream>
 
@@ -223,11 +224,36 @@ Result<ShadePlan> plan_shade(const ShadeInputs& in, const ShadeScene& s, const S
     if (p.polar_input) p.polar_bits = in.polar->layout.bits;
     if (o.method == ShadeMethod::automatic) {
         if (Status st = detail::choose_automatic(p, o, s, in); !st) return st;
+        // polar-table, where the scene allows it, is not in the measured
+        // table: its error is bounded per plan (0 on 8/10-bit polar codes,
+        // float rounding; a normal map's storage bound otherwise). It wins
+        // from the sizes measured in docs/performance.md (8-bit codes: 1.5x
+        // tbn at 512^2 float output, 7x at 1024^2; 10-bit codes, whose
+        // table is 16x larger: 1.0x at 2048^2, 2.4x at 4096^2).
+        ShadePlan table = p;
+        table.method = ShadeMethod::polar_table;
+        if (detail::table_plan(in, s, o, table)) {
+            const double predicted = table.table_bound_levels + table.storage_bound_levels + 1e-4;
+            const double pixels = static_cast<double>(p.width) * p.height;
+            const double needed = table.polar_bits == PolarBits::b8 ? 1024.0 * 1024 : 4096.0 * 2048;
+            const bool exact =
+                table.polar_bits == PolarBits::b8 || table.polar_bits == PolarBits::b10;
+            if (exact && predicted <= o.tolerance_levels && pixels >= needed) {
+                char buf[320];
+                std::snprintf(buf, sizeof buf,
+                              "auto: polar-table (one lookup per pixel from a table of the "
+                              "lighting per code pair; predicted error %.3g levels, within %g; "
+                              "%.3g Mpx, at least the %.3g Mpx where it outruns tbn)",
+                              predicted, o.tolerance_levels, pixels * 1e-6, needed * 1e-6);
+                table.why = buf;
+                p = table;
+            }
+        }
     } else {
         p.method = o.method;
         p.why = "requested";
     }
-    if (p.method == ShadeMethod::polar_table)
+    if (p.method == ShadeMethod::polar_table && o.method != ShadeMethod::automatic)
         if (Status st = detail::table_plan(in, s, o, p); !st) return st;
     p.ops = shade_op_counts(p.method, p);
     return p;

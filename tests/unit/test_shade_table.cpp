@@ -315,3 +315,33 @@ TEST(ShadeTable, OddWidthsAndLargeOutputsGiveTheReferencesBits) {
         EXPECT_TRUE(same_bits(table, shade_with(in, s, ShadeMethod::reference))) << w << "x" << h;
     }
 }
+
+// auto takes polar-table where the scene allows it, its predicted error
+// (float rounding on 8/10-bit codes) meets the tolerance and the image is
+// at least the size where it outruns tbn; else what the measured table says.
+TEST(ShadeTable, AutoTakesTheTableWhereItPays) {
+    const PolarMap big = to_polar(bumpy_normals(1024), PolarBits::b8);
+    const PolarMap small = to_polar(bumpy_normals(256), PolarBits::b8);
+    ShadeOptions o;
+    o.method = ShadeMethod::automatic;
+    ShadeInputs in;
+    in.polar = &big;
+    auto p = plan_shade(in, ShadeScene{}, o);
+    ASSERT_TRUE(p.ok()) << p.status().message();
+    EXPECT_EQ(p.value().method, ShadeMethod::polar_table) << p.value().why;
+    EXPECT_NE(p.value().why.find("polar-table"), std::string::npos);
+    ShadeScene sphere;
+    sphere.geometry = Geometry::sphere;
+    auto curved = plan_shade(in, sphere, o);
+    ASSERT_TRUE(curved.ok());
+    EXPECT_NE(curved.value().method, ShadeMethod::polar_table);
+    o.tolerance_levels = 1e-5;  // below float rounding's 1e-4 allowance
+    auto strict = plan_shade(in, ShadeScene{}, o);
+    ASSERT_TRUE(strict.ok());
+    EXPECT_NE(strict.value().method, ShadeMethod::polar_table);
+    o.tolerance_levels = 0.5;
+    in.polar = &small;
+    auto tiny = plan_shade(in, ShadeScene{}, o);
+    ASSERT_TRUE(tiny.ok());
+    EXPECT_NE(tiny.value().method, ShadeMethod::polar_table) << "256^2: the table costs more";
+}
