@@ -5,6 +5,10 @@ add_library(bumpkit
   bench.cpp
   bench_extremes.cpp
   bench_report.cpp
+  bcn.cpp
+  bcn_bc1.cpp
+  bcn_bc4.cpp
+  bcn_normal.cpp
   blend.cpp
   color_ocio.cpp
   compare.cpp

@@ -13,6 +13,7 @@ target_link_libraries(bumpkit_test_support PUBLIC bumpkit::bumpkit GTest::gtest 
 # Tier 1: analytic unit tests of the library.
 add_executable(bumpkit_unit_tests
   unit/test_atomic_file_writer.cpp
+  unit/test_bcn.cpp
   unit/test_bench.cpp
   unit/test_blend.cpp
   unit/test_compare.cpp
@@ -87,7 +88,8 @@ if(BUMPKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_executable(bumpkit_bench bench/bench_from_height.cpp bench/bench_polar.cpp
     bench/bench_shade.cpp bench/bench_mip.cpp bench/bench_check.cpp bench/bench_convert_blend.cpp
-    bench/bench_to_height.cpp bench/bench_png.cpp bench/bench_pipeline.cpp bench/main.cpp)
+    bench/bench_to_height.cpp bench/bench_png.cpp bench/bench_pipeline.cpp bench/bench_bcn.cpp
+    bench/main.cpp)
   target_link_libraries(bumpkit_bench PRIVATE bumpkit::bumpkit benchmark::benchmark bumpkit_warnings)
   # bench_png.cpp: the internal PNG codec (src/) against OpenImageIO's PNG.
   target_include_directories(bumpkit_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -97,6 +99,13 @@ endif()
 # The accuracy tables of docs/accuracy.md (deterministic).
 add_executable(bumpkit_accuracy bench/accuracy.cpp)
 target_link_libraries(bumpkit_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings)
+
+# The BCn tables (ratio to the exhaustive optimum, angular error) on testdata's
+# real maps: build/tests/bumpkit_bcn_accuracy.
+add_executable(bumpkit_bcn_accuracy bench/bcn_accuracy.cpp)
+target_link_libraries(bumpkit_bcn_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings)
+target_include_directories(bumpkit_bcn_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(bumpkit_bcn_accuracy PRIVATE BUMPKIT_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
 
 # The CMake package and add_subdirectory() use (tests/install/): label
 # "install". install_static installs this build tree into a scratch prefix and

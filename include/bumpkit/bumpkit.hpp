@@ -2,6 +2,7 @@
 #pragma once
 
 #include "bumpkit/bench.hpp"
+#include "bumpkit/bcn.hpp"
 #include "bumpkit/blend.hpp"
 #include "bumpkit/color.hpp"
 #include "bumpkit/compare.hpp"
