@@ -51,6 +51,8 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
+# KTX2 supercompression (src/texture_file.cpp).
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 if(BUMPKIT_BUILD_CLI)
   find_package(CLI11 REQUIRED)
 endif()

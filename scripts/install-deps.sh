@@ -17,6 +17,7 @@ packages=(
   libdeflate-dev       # own PNG codec: fast deflate (levels 2-9) and whole-image inflate
   libisal-dev          # own PNG codec: ISA-L igzip, the fastest deflate (level 1)
   zlib1g-dev           # own PNG codec: streaming inflate, Adler-32 combine
+  libzstd-dev          # KTX2 outputs: Zstandard supercompression
   ninja-build          # build tool; also the real ninja the --emit-ninja tests run
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks

@@ -42,6 +42,8 @@ add_library(bumpkit
   shade_reference.cpp
   status.cpp
   synth.cpp
+  texture_file.cpp
+  io_texture.cpp
   to_height.cpp
   to_height_reference.cpp
   validate.cpp
@@ -58,7 +60,7 @@ target_compile_features(bumpkit PUBLIC cxx_std_20)
 # (codec_module.cpp), so start-up loads none of its ~260 libraries.
 target_link_libraries(bumpkit
   PRIVATE PkgConfig::OCIO PkgConfig::OPENEXR PkgConfig::FFTW PkgConfig::XXHASH ${CMAKE_DL_LIBS}
-          PkgConfig::LIBDEFLATE PkgConfig::ISAL PkgConfig::ZLIB
+          PkgConfig::LIBDEFLATE PkgConfig::ISAL PkgConfig::ZLIB PkgConfig::ZSTD
   PUBLIC Threads::Threads)
 # Compile-time only, so they stay out of the exported link interface: the
 # flag sets, and glm (header-only: a consumer needs no glm package).

@@ -271,10 +271,14 @@ void color_palette(const std::uint8_t block[8], bool four_always, double palette
 
 void color_decode_block(const std::uint8_t block[8], bool four_always, std::uint8_t* out,
                         int stride) {
-    int v0[3], v1[3];
-    bool four = false;
-    endpoint_colours(block, v0, v1, four);
-    four = four || four_always;
+    // As OpenImageIO's DDS reader (bcdec): 565 fields to the nearest 8-bit
+    // value of c / 31 and c / 63, interpolation truncated.
+    const int c0 = block[0] | (block[1] << 8), c1 = block[2] | (block[3] << 8);
+    const int v0[3] = {((c0 >> 11) * 527 + 23) >> 6, (((c0 >> 5) & 63) * 259 + 33) >> 6,
+                       ((c0 & 31) * 527 + 23) >> 6};
+    const int v1[3] = {((c1 >> 11) * 527 + 23) >> 6, (((c1 >> 5) & 63) * 259 + 33) >> 6,
+                       ((c1 & 31) * 527 + 23) >> 6};
+    const bool four = c0 > c1 || four_always;
     std::uint8_t p[4][3];
     for (int ch = 0; ch < 3; ++ch) {
         p[0][ch] = static_cast<std::uint8_t>(v0[ch]);
@@ -283,7 +287,7 @@ void color_decode_block(const std::uint8_t block[8], bool four_always, std::uint
             p[2][ch] = static_cast<std::uint8_t>((2 * v0[ch] + v1[ch] + 1) / 3);
             p[3][ch] = static_cast<std::uint8_t>((v0[ch] + 2 * v1[ch] + 1) / 3);
         } else {
-            p[2][ch] = static_cast<std::uint8_t>((v0[ch] + v1[ch] + 1) / 2);
+            p[2][ch] = static_cast<std::uint8_t>((v0[ch] + v1[ch]) / 2);
             p[3][ch] = 0;
         }
     }

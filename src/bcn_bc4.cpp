@@ -477,16 +477,18 @@ void bc4_palette(const std::uint8_t block[8], double palette[8]) {
 }
 
 void bc4_decode_block(const std::uint8_t block[8], std::uint8_t out[16], int stride) {
+    // As OpenImageIO's DDS reader (bcdec): (w0 r0 + w1 r1 + 1) / 7 (or / 5).
+    const int r7 = 1, r5 = 1;
     const int r0 = block[0], r1 = block[1];
     std::uint8_t p[8];
     p[0] = block[0];
     p[1] = block[1];
     if (r0 > r1) {
         for (int i = 1; i <= 6; ++i)
-            p[i + 1] = static_cast<std::uint8_t>(((7 - i) * r0 + i * r1 + 3) / 7);
+            p[i + 1] = static_cast<std::uint8_t>(((7 - i) * r0 + i * r1 + r7) / 7);
     } else {
         for (int i = 1; i <= 4; ++i)
-            p[i + 1] = static_cast<std::uint8_t>(((5 - i) * r0 + i * r1 + 2) / 5);
+            p[i + 1] = static_cast<std::uint8_t>(((5 - i) * r0 + i * r1 + r5) / 5);
         p[6] = 0;
         p[7] = 255;
     }

@@ -40,7 +40,9 @@ std::uint32_t bc4_eval(const std::uint8_t v[16], int a, int b, bool six);
 /// Positions nearest to each value for endpoints (a, b) in a mode.
 void bc4_positions(const std::uint8_t v[16], Channel& c);
 void bc4_pack(const Channel& c, std::uint8_t out[8]);
-/// The exact decoded values of a bc4 block (float64) and the 8-bit decode.
+/// The exact decoded values of a bc4 block (float64) and the 8-bit decode
+/// as OpenImageIO's DDS reader does it: ((7 - i) r0 + i r1 + 1) / 7 (and
+/// / 5), truncated.
 void bc4_palette(const std::uint8_t block[8], double palette[8]);
 void bc4_decode_block(const std::uint8_t block[8], std::uint8_t out[16], int stride);
 /// Candidate endpoint pairs near the best (for the normal-aware search).
@@ -63,7 +65,9 @@ void bc1_encode_block(const std::uint8_t rgb[48], BcQuality quality, std::uint8_
 /// The exact palette (float64, 4 colours x RGB) of a colour block;
 /// `four_always` for BC3's colour block.
 void color_palette(const std::uint8_t block[8], bool four_always, double palette[4][3]);
-/// 8-bit decode of a colour block into RGB texels (3 channels at `stride`).
+/// 8-bit decode of a colour block into RGB texels (3 channels at `stride`),
+/// as OpenImageIO's DDS reader: 565 fields to the nearest 8-bit value of
+/// c / 31 and c / 63, thirds rounded, halves truncated.
 void color_decode_block(const std::uint8_t block[8], bool four_always, std::uint8_t* out,
                         int stride);
 /// Squared error of a colour block against 16 RGB texels (float64).

@@ -29,6 +29,7 @@
 #include "format_guard.hpp"
 #include "io_exr.hpp"
 #include "io_png.hpp"
+#include "io_texture.hpp"
 #include "io_timings.hpp"
 
 namespace bumpkit {
@@ -178,6 +179,7 @@ std::string sniff_format(const std::string& path, const std::vector<unsigned cha
     if (path == "-") return {};  // standard input: the four formats above
     if (starts({'B', 'M'})) return "bmp";
     if (starts({'D', 'D', 'S', ' '})) return "dds";
+    if (detail::is_ktx2_signature(b, n)) return "ktx2";
     if (starts({'#', '?'})) return "hdr";
     if (n >= 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') return "pnm";
     if (lower_extension(path) == ".tga") return "targa";
@@ -236,7 +238,10 @@ const Codec kCodecs[] = {
     {"targa", {".tga"}, nullptr, nullptr, false},
     {"bmp", {".bmp"}, nullptr, nullptr, false},
     {"pnm", {".ppm", ".pgm"}, nullptr, nullptr, false},
-    {"dds", {}, nullptr, nullptr, false},
+    // DDS is read by the module; DDS and KTX2 are written by
+    // io_texture.cpp (encode() below), their subimages the MIP levels.
+    {"dds", {".dds"}, nullptr, nullptr, true},
+    {"ktx2", {".ktx2"}, detail::open_ktx2, nullptr, true},
     {"hdr", {}, nullptr, nullptr, false},
 };
 
@@ -369,8 +374,10 @@ Status check_output_target(const std::string& path, const WriteOptions& o) {
         if (Status s = check_output_path(path, o.protected_paths); !s) return s;
     const auto types = storable_types(format_path(path, o));
     if (types.empty())
-        return Status::error(ErrorCode::usage, "write", path,
-                             "unsupported output format (use .png, .exr, .tif, .tga, .jpg, .bmp)");
+        return Status::error(
+            ErrorCode::usage, "write", path,
+            "unsupported output format (use .png, .exr, .tif, .tga, .jpg, .bmp, .dds, "
+            ".ktx2)");
     if (std::find(types.begin(), types.end(), o.type) == types.end())
         return Status::error(ErrorCode::usage, "write", path,
                              "this format cannot store --depth " + std::string(to_string(o.type)));
@@ -473,6 +480,8 @@ Status encode_through_scratch_file(const std::string& target, std::span<const Pi
 // libjpeg's default error handler would exit the process on a full disk.
 Status encode(const std::string& target, std::span<const PixelBuffer> images, const WriteOptions& o,
               std::vector<unsigned char>& bytes) {
+    if (texture_container(target) != TextureContainer::none)
+        return detail::encode_texture_file(target, images, o, bytes);
     const Codec* c = codec_for_extension(lower_extension(target));
     if (images.size() > 1 && (c == nullptr || !c->several_images))
         return Status::error(ErrorCode::usage, "write", target,
@@ -515,7 +524,15 @@ Result<ImageInfo> read_image_info(const std::string& path, const ReadOptions& o)
     try {
         OpenInput oi;
         if (Status s = open_input(path, o, oi); !s) return s;
-        return info_from_header(path, oi.in->header(), o);
+        auto info = info_from_header(path, oi.in->header(), o);
+        // DDS has no metadata: bumpkit keeps its key in the header's
+        // reserved words (texture.hpp).
+        if (info && info.value().format == "dds")
+            if (std::string h =
+                    detail::dds_stored_hash(oi.data->bytes.data(), oi.data->bytes.size());
+                !h.empty())
+                info.value().attributes.emplace_back("bumpkit:hash", std::move(h));
+        return info;
     } catch (const std::exception& e) {
         return input_error(path, one_line(e.what()));
     }
@@ -578,6 +595,7 @@ std::vector<PixelType> storable_types(const std::string& path) {
         return {PixelType::u8, PixelType::u16, PixelType::f16, PixelType::f32};
     if (ext == ".exr") return {PixelType::f16, PixelType::f32};
     if (ext == ".tga" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp") return {PixelType::u8};
+    if (ext == ".dds" || ext == ".ktx2") return {PixelType::u8, PixelType::u16, PixelType::f16};
     return {};
 }
 

@@ -32,6 +32,7 @@ add_executable(bumpkit_unit_tests
   unit/test_polar.cpp
   unit/test_shade.cpp
   unit/test_synth.cpp
+  unit/test_texture.cpp
   unit/test_to_height.cpp
   unit/test_validate.cpp
 )

@@ -108,8 +108,11 @@ std::size_t bc_encoded_size(BcFormat format, int width, int height) noexcept;
 Status bc_encode(ByteImageView image, const BcOptions& options, std::vector<std::uint8_t>& out);
 
 /// Decodes blocks to 8-bit samples (bc_channels(format) interleaved),
-/// each value the exact palette value rounded to nearest. Input error when
-/// `size` is not bc_encoded_size.
+/// bit for bit as OpenImageIO's DDS reader does (tested): 565 fields to the
+/// nearest 8-bit value of c / 31 and c / 63, colour thirds rounded, halves
+/// truncated, bc4 values ((7 - i) r0 + i r1 + 1) / 7 (and / 5) truncated;
+/// within one level of the exact palette. Input error when `size` is not
+/// bc_encoded_size.
 Status bc_decode(BcFormat format, const std::uint8_t* blocks, std::size_t size, int width,
                  int height, std::vector<std::uint8_t>& out);
 

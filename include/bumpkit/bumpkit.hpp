@@ -23,6 +23,7 @@
 #include "bumpkit/shade.hpp"
 #include "bumpkit/status.hpp"
 #include "bumpkit/synth.hpp"
+#include "bumpkit/texture.hpp"
 #include "bumpkit/to_height.hpp"
 #include "bumpkit/validate.hpp"
 #include "bumpkit/version.hpp"

@@ -37,6 +37,7 @@
 
 #include "bumpkit/image.hpp"
 #include "bumpkit/status.hpp"
+#include "bumpkit/texture.hpp"
 
 namespace bumpkit {
 
@@ -110,6 +111,12 @@ struct WriteOptions {
     /// Format ("png", "exr", "tif", ...) when writing to standard output
     /// (path "-"), where no extension says it.
     std::string format;
+    /// .dds and .ktx2 outputs (texture.hpp): the subimages are the MIP
+    /// levels; stored as `texture.format` when texture_format_set, else as
+    /// the buffer is (8-bit r8/rg8/rgba8, 16-bit r16/rg16/rgba16, half and
+    /// float rgba16f; 3 channels get an opaque alpha).
+    bool texture_format_set = false;
+    TextureOptions texture;
 };
 
 /// Sample types the format chosen by `path`'s extension can store, best

@@ -213,7 +213,10 @@ TEST(BcnGreen, BestIsTheExhaustiveOptimumAndDefaultIsClose) {
     EXPECT_LE(normal / opt, 1.05);
 }
 
-TEST(Bcn, DecodersAreTheExactPaletteRounded) {
+// The 8-bit decoders follow OpenImageIO's DDS reader (test_texture.cpp
+// compares them with it); each value is within one level of the exact
+// palette the encoders' errors use.
+TEST(Bcn, DecodersAreWithinOneLevelOfTheExactPalette) {
     std::mt19937 rng(5);
     std::uniform_int_distribution<int> byte(0, 255);
     for (int trial = 0; trial < 500; ++trial) {
@@ -222,13 +225,21 @@ TEST(Bcn, DecodersAreTheExactPaletteRounded) {
             b = static_cast<std::uint8_t>(byte(rng));
         double p[8];
         bc4_palette(block, p);
-        std::uint8_t out[16];
-        bc4_decode_block(block, out, 1);
         std::uint64_t bits = 0;
         for (int i = 0; i < 6; ++i)
             bits |= static_cast<std::uint64_t>(block[2 + i]) << (8 * i);
-        for (int k = 0; k < 16; ++k)
-            EXPECT_EQ(out[k], std::lround(p[(bits >> (3 * k)) & 7]));
+        std::uint8_t out[16];
+        bc4_decode_block(block, out, 1);
+        for (int k = 0; k < 16; ++k) {
+            const int i = static_cast<int>((bits >> (3 * k)) & 7);
+            const int r0 = block[0], r1 = block[1];
+            const int w = (r0 > r1 ? 7 : 5);
+            if (i >= 2 && (r0 > r1 || i <= 5)) {
+                const int t = i - 1;
+                EXPECT_EQ(out[k], ((w - t) * r0 + t * r1 + 1) / w);
+            }
+            EXPECT_LE(std::abs(out[k] - p[i]), 1.0);
+        }
         for (const bool four : {false, true}) {
             double c[4][3];
             color_palette(block, four, c);
@@ -238,7 +249,7 @@ TEST(Bcn, DecodersAreTheExactPaletteRounded) {
                                       (static_cast<std::uint32_t>(block[7]) << 24);
             for (int k = 0; k < 16; ++k)
                 for (int ch = 0; ch < 3; ++ch)
-                    EXPECT_EQ(rgb[3 * k + ch], std::lround(c[(idx >> (2 * k)) & 3][ch]));
+                    EXPECT_LE(std::abs(rgb[3 * k + ch] - c[(idx >> (2 * k)) & 3][ch]), 1.5);
         }
     }
 }
