@@ -18,6 +18,7 @@ add_library(bumpkit_cli_objects OBJECT
   cmd_from_height.cpp
   cmd_lut.cpp
   cmd_mip.cpp
+  cmd_encode.cpp
   cmd_polar.cpp
   cmd_shade.cpp
   cmd_synth.cpp

@@ -38,6 +38,7 @@ void add_from_height(Registry& r);
 void add_polar(Registry& r);
 void add_to_height(Registry& r);
 void add_mip(Registry& r);
+void add_encode(Registry& r);
 void add_shade(Registry& r);
 void add_lut(Registry& r);
 void add_compare(Registry& r);

@@ -18,6 +18,7 @@ void register_all(CLI::App& app, Registry& registry) {
     add_blend(registry);
     add_to_height(registry);
     add_mip(registry);
+    add_encode(registry);
     add_compare(registry);
     add_validate(registry);
     add_shade(registry);
