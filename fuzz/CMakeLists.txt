@@ -7,7 +7,8 @@
 # runs, then join the seeds as regression inputs).
 set(BUMPKIT_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz harness runs under ctest")
 
-set(harnesses image_read format_guard polar_metadata lut_bin options manifest chain png_decode)
+set(harnesses image_read format_guard polar_metadata lut_bin options manifest chain png_decode
+              ktx2)
 foreach(name IN LISTS harnesses)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)

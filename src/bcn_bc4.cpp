@@ -377,9 +377,10 @@ Channel bc4_search(const std::uint8_t v[16], BcQuality quality) {
     if (quality == BcQuality::best) return searched(v, x, r, {7, 8, 2, 32, true, 4}, 3, 2, 255);
     // fast: the range's ends, the six-value mode only for blocks holding 0
     // or 255 themselves.
+    if (r.lo != 0 && r.hi != 255) return finish_bc4(v, x, {r.lo, r.hi, 0}, false);
     Search eight;
     consider<Bc4Eight>(x, r.lo, r.hi, eight);
-    if ((r.lo != 0 && r.hi != 255) || eight.err == 0) return finish_bc4(v, x, eight, false);
+    if (eight.err == 0) return finish_bc4(v, x, eight, false);
     Search six;
     consider<Bc4Six>(x, r.lo_inner, r.hi_inner, six);
     return six.err < eight.err ? finish_bc4(v, x, six, true) : finish_bc4(v, x, eight, false);

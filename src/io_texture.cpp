@@ -9,13 +9,25 @@
 namespace bumpkit::detail {
 namespace {
 
+// Levels are inflated and decoded in read_pixels, after io.cpp has checked
+// the header against --max-pixels and --max-memory.
 class Ktx2Reader final : public codec::Reader {
 public:
-    explicit Ktx2Reader(Texture t) : t_(std::move(t)) { set_level(0); }
+    Ktx2Reader(const unsigned char* bytes, Ktx2Layout layout)
+        : bytes_(bytes), layout_(std::move(layout)) {
+        set_level(0);
+    }
     const codec::Header& header() const override { return h_; }
     bool read_pixels(float* data, std::string& error) override {
+        Texture one;
+        one.format = layout_.shape.format;
+        one.levels.resize(1);
         Image im;
-        if (Status s = texture_level_image(t_, level_, im); !s) {
+        if (Status s = ktx2_level(bytes_, layout_, level_, one.levels[0]); !s) {
+            error = s.cause();
+            return false;
+        }
+        if (Status s = texture_level_image(one, 0, im); !s) {
             error = s.cause();
             return false;
         }
@@ -23,7 +35,8 @@ public:
         return true;
     }
     bool seek_subimage(int index, std::string& /*error*/) override {
-        if (index < 0 || static_cast<std::size_t>(index) >= t_.levels.size()) return false;
+        if (index < 0 || static_cast<std::size_t>(index) >= layout_.shape.levels.size())
+            return false;
         set_level(index);
         return true;
     }
@@ -31,13 +44,14 @@ public:
 private:
     void set_level(int k) {
         level_ = k;
-        const TextureLevel& l = t_.levels[static_cast<std::size_t>(k)];
+        const Texture& t = layout_.shape;
+        const TextureLevel& l = t.levels[static_cast<std::size_t>(k)];
         h_ = {};
         h_.format = "ktx2";
         h_.width = l.width;
         h_.height = l.height;
-        h_.channels = texture_channels(t_.format);
-        switch (t_.format) {
+        h_.channels = texture_channels(t.format);
+        switch (t.format) {
         case TextureFormat::r16:
         case TextureFormat::rg16:
         case TextureFormat::rgba16: h_.sample = codec::Sample::u16; break;
@@ -48,10 +62,11 @@ private:
         const char* names[] = {"R", "G", "B", "A"};
         for (int c = 0; c < h_.channels; ++c)
             h_.channel_names.emplace_back(names[c]);
-        h_.attributes = t_.metadata;
-        h_.attributes.emplace_back("bumpkit:texture_format", std::string(to_string(t_.format)));
+        h_.attributes = t.metadata;
+        h_.attributes.emplace_back("bumpkit:texture_format", std::string(to_string(t.format)));
     }
-    Texture t_;
+    const unsigned char* bytes_;
+    Ktx2Layout layout_;
     int level_ = 0;
     codec::Header h_;
 };
@@ -77,12 +92,12 @@ bool is_ktx2_signature(const unsigned char* b, std::size_t n) noexcept {
 
 std::unique_ptr<codec::Reader> open_ktx2(const std::string& /*name*/, const unsigned char* bytes,
                                          std::size_t size, std::string& error) {
-    Texture t;
-    if (Status s = decode_ktx2(bytes, size, t); !s) {
+    Ktx2Layout layout;
+    if (Status s = parse_ktx2(bytes, size, layout); !s) {
         error = s.cause();
         return nullptr;
     }
-    return std::make_unique<Ktx2Reader>(std::move(t));
+    return std::make_unique<Ktx2Reader>(bytes, std::move(layout));
 }
 
 Status encode_texture_file(const std::string& target, std::span<const PixelBuffer> images,

@@ -11,9 +11,23 @@
 
 #include "bumpkit/image.hpp"
 #include "bumpkit/io.hpp"
+#include "bumpkit/texture.hpp"
 #include "codec.hpp"
 
 namespace bumpkit::detail {
+
+/// A KTX2 file checked up to its level data: the texture's levels without
+/// data, and where each level's bytes lie.
+struct Ktx2Layout {
+    Texture shape;
+    std::vector<std::uint64_t> offset, length;
+    bool zstd = false;
+};
+/// Every check of decode_ktx2 but the level data's content (input errors).
+Status parse_ktx2(const std::uint8_t* bytes, std::size_t size, Ktx2Layout& out);
+/// Level `k` of a parsed file (zstd inflated: its frame must state the
+/// level's size before anything is allocated).
+Status ktx2_level(const std::uint8_t* bytes, const Ktx2Layout& layout, int k, TextureLevel& out);
 
 /// True when `bytes` start with the KTX2 identifier.
 bool is_ktx2_signature(const unsigned char* bytes, std::size_t size) noexcept;

@@ -12,6 +12,7 @@
 #include "bumpkit/io.hpp"
 #include "bumpkit/texture.hpp"
 #include "bumpkit/version.hpp"
+#include "io_texture.hpp"
 
 namespace bumpkit {
 namespace {
@@ -511,7 +512,7 @@ Status encode_texture(const Texture& t, TextureContainer container, const Textur
     }
 }
 
-Status decode_ktx2(const std::uint8_t* b, std::size_t size, Texture& out) {
+Status detail::parse_ktx2(const std::uint8_t* b, std::size_t size, Ktx2Layout& out) {
     constexpr std::size_t kHeader = 12 + 9 * 4 + 4 * 4 + 2 * 8;  // 80
     if (size < kHeader || std::memcmp(b, kKtx2Id, 12) != 0) return bad_input("not a KTX2 file");
     const std::uint32_t vk = get32(b + 12);
@@ -574,19 +575,48 @@ Status decode_ktx2(const std::uint8_t* b, std::size_t size, Texture& out) {
         if (raw != expected)
             return bad_input("KTX2 level " + std::to_string(k) + " holds " + std::to_string(raw) +
                              " bytes, not " + std::to_string(expected));
-        l.data.assign(expected, 0);
-        if (scheme == 2) {
-            const std::size_t n = ZSTD_decompress(l.data.data(), expected, b + at, len);
-            if (ZSTD_isError(n) || n != expected)
-                return bad_input("KTX2 level " + std::to_string(k) + ": bad zstd data");
-        } else {
-            if (len != expected)
-                return bad_input("KTX2 level " + std::to_string(k) + " holds " +
-                                 std::to_string(len) + " bytes, not " + std::to_string(expected));
-            std::memcpy(l.data.data(), b + at, expected);
-        }
+        if (scheme == 0 && len != expected)
+            return bad_input("KTX2 level " + std::to_string(k) + " holds " + std::to_string(len) +
+                             " bytes, not " + std::to_string(expected));
         t.levels.push_back(std::move(l));
+        out.offset.push_back(at);
+        out.length.push_back(len);
     }
+    out.zstd = scheme == 2;
+    out.shape = std::move(t);
+    return {};
+}
+
+Status detail::ktx2_level(const std::uint8_t* b, const Ktx2Layout& layout, int k,
+                          TextureLevel& out) {
+    const TextureLevel& shape = layout.shape.levels[z(k)];
+    const std::size_t expected =
+        texture_level_bytes(layout.shape.format, shape.width, shape.height);
+    const std::uint8_t* src = b + layout.offset[z(k)];
+    const std::size_t len = static_cast<std::size_t>(layout.length[z(k)]);
+    out.width = shape.width;
+    out.height = shape.height;
+    if (layout.zstd) {
+        // The frame must say the level's size before anything is allocated.
+        if (ZSTD_getFrameContentSize(src, len) != expected)
+            return bad_input("KTX2 level " + std::to_string(k) + ": bad zstd data");
+        out.data.assign(expected, 0);
+        const std::size_t n = ZSTD_decompress(out.data.data(), expected, src, len);
+        if (ZSTD_isError(n) || n != expected)
+            return bad_input("KTX2 level " + std::to_string(k) + ": bad zstd data");
+    } else {
+        out.data.assign(src, src + expected);
+    }
+    return {};
+}
+
+Status decode_ktx2(const std::uint8_t* b, std::size_t size, Texture& out) {
+    detail::Ktx2Layout layout;
+    if (Status s = detail::parse_ktx2(b, size, layout); !s) return s;
+    Texture t = layout.shape;
+    for (std::size_t k = 0; k < t.levels.size(); ++k)
+        if (Status s = detail::ktx2_level(b, layout, static_cast<int>(k), t.levels[k]); !s)
+            return s;
     out = std::move(t);
     return {};
 }

@@ -1,8 +1,8 @@
 // bumpkit: umbrella header of the public library API.
 #pragma once
 
-#include "bumpkit/bench.hpp"
 #include "bumpkit/bcn.hpp"
+#include "bumpkit/bench.hpp"
 #include "bumpkit/blend.hpp"
 #include "bumpkit/color.hpp"
 #include "bumpkit/compare.hpp"
