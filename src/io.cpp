@@ -490,7 +490,11 @@ Status encode(const std::string& target, std::span<const PixelBuffer> images, co
     std::string error;
     if (c != nullptr && c->encode != nullptr) {
         if (!c->encode(encode_request(target, images, o), bytes, error))
-            return output_error(target, error);
+            // Out of memory is exit 3 wherever it happens (status.hpp), also
+            // inside an encoder (libdeflate's allocation under a tight limit).
+            return error.find("out of memory") != std::string::npos
+                       ? Status::error(ErrorCode::input, "write", target, error)
+                       : output_error(target, error);
         return {};
     }
     if (images.size() > 1) return encode_through_scratch_file(target, images, o, bytes);

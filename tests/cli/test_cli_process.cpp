@@ -319,7 +319,11 @@ TEST(CliProcess, TightAddressSpaceLimitNeverAborts) {
             << r.err;
         if (r.exit_code == 3) {
             EXPECT_EQ(line_count(r.err), 1) << r.err;
-            EXPECT_TRUE(contains(r.err, "memory") && contains(r.err, h)) << r.err;
+            // Out of memory while reading names the input; in the encoder
+            // (libdeflate's allocation), the output being written.
+            const std::string out = dir + "/n" + std::to_string(mb) + ".png";
+            EXPECT_TRUE(contains(r.err, "memory") && (contains(r.err, h) || contains(r.err, out)))
+                << r.err;
         }
         EXPECT_TRUE(temp_files(dir).empty());
     }
