@@ -1,6 +1,7 @@
 // bumpkit: umbrella header of the public library API.
 #pragma once
 
+#include "bumpkit/bcn.hpp"
 #include "bumpkit/bench.hpp"
 #include "bumpkit/blend.hpp"
 #include "bumpkit/color.hpp"
@@ -22,6 +23,7 @@
 #include "bumpkit/shade.hpp"
 #include "bumpkit/status.hpp"
 #include "bumpkit/synth.hpp"
+#include "bumpkit/texture.hpp"
 #include "bumpkit/to_height.hpp"
 #include "bumpkit/validate.hpp"
 #include "bumpkit/version.hpp"
