@@ -20,16 +20,17 @@ int run(int argc, char** argv) {
     // batch parses its own arguments: its chain follows "--" and may contain "then".
     if (!args.empty() && args.front() == "batch")
         return cli::run_batch(std::vector<std::string>(args.begin() + 1, args.end()));
-    cli::ParsedCommand p = cli::parse_command(cli::split_chain(args));
-    if (p.exit_code >= 0) return p.exit_code;
-    if (p.action) {
-        // Out of memory names the subcommand's first operand.
+    // Out of memory (even while the command line is parsed) names the
+    // subcommand's first operand; the parsed chain names its input later.
+    if (!args.empty()) {
         const auto operand = std::find_if(args.begin() + 1, args.end(), [](const std::string& a) {
             return a.rfind('-', 0) != 0;
         });
         if (operand != args.end()) cli::set_current_file(*operand);
-        return p.action();
     }
+    cli::ParsedCommand p = cli::parse_command(cli::split_chain(args));
+    if (p.exit_code >= 0) return p.exit_code;
+    if (p.action) return p.action();
     if (p.stages.empty()) return 0;
     // fd 1 was closed at start and is /dev/null now: image data would vanish.
     if (cli::stdout_closed_at_start())

@@ -86,9 +86,9 @@ Status decode_normals(ConstImageView in, PixelType type, const NormalDecodeOptio
     if (layout == ChannelLayout::xyz && in.channels < 3) layout = ChannelLayout::xy;
     if (o.reconstruct_z && layout == ChannelLayout::xyz) layout = ChannelLayout::xy;
     const SampleRange encoding = !is_float(type) ? SampleRange::unit_interval
-                                    : o.encoding == SampleRange::automatic
-                                        ? detect_sample_range(in, type)
-                                        : o.encoding;
+                                 : o.encoding == SampleRange::automatic
+                                     ? detect_sample_range(in, type)
+                                     : o.encoding;
     if (decoded_as) *decoded_as = {layout, encoding};
     const bool two = layout != ChannelLayout::xyz;
     const int xc = layout == ChannelLayout::dxt5nm ? 3 : 0;  // the channel holding X

@@ -260,6 +260,8 @@ std::vector<std::string> candidates(const std::string& file) {
             "perspective",
             "normalize",
             "positive",
+            "unsigned",
+            "8",
             "octahedral",
             "1:4",
             "angle",
