@@ -28,6 +28,7 @@ public:
     std::string ocio_config, output_colorspace;
     std::optional<PixelType> depth;
     bool explain = false;
+    int compression = -1;  ///< PNG/TIFF level (-1: the writer's default)
     ShadePlan plan_;
     std::optional<ColorConfig> color_;
     /// polar-table straight to display samples (no float image): the output.
@@ -213,6 +214,7 @@ public:
         WriteOptions w = stage_write_options(*this, d, type);
         w.metadata.emplace_back("oiio:ColorSpace", out_space);
         w.format = common.format.empty() ? "png" : common.format;
+        w.compression = compression;
         if (Status s = write_image(output, out, w); !s) return s;
         return "bumpkit: shade: wrote " + output + " (" + std::to_string(plan_.width) + "x" +
                std::to_string(plan_.height) + ", " + depth_label(w.type) + " " + out_space +
@@ -267,9 +269,13 @@ void add_shade(Registry& r) {
     sub->add_option("--auto-table", a->options.auto_table,
                     "auto: measurements from `bumpkit bench --save` (default: the built-in table)");
     add_enum(sub, "--y", a->decode.y, "Green convention of a normal-map input");
-    sub->add_flag("--reconstruct-z", a->decode.reconstruct_z, "Normal-map input has X and Y only");
+    sub->add_flag("--reconstruct-z", a->decode.reconstruct_z,
+                  "Rebuild Z from X and Y even for a 3-channel map");
     sub->add_flag("--explain", a->explain,
                   "Print the plan (what is computed per image and per pixel) to stderr");
+    sub->add_option("--compression", a->compression,
+                    "PNG zlib level / TIFF zip level (0-9; 1 is the fastest PNG, for previews)")
+        ->check(Range(0, 9));
     sub->callback([a, &r] { r.stage = std::make_unique<ShadeStage>(*a); });
 }
 

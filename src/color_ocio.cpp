@@ -8,6 +8,9 @@
 
 #include "bumpkit/color.hpp"
 
+#include "bumpkit/execution.hpp"
+#include "parallel.hpp"
+
 namespace OCIO = OCIO_NAMESPACE;
 
 namespace bumpkit {
@@ -184,14 +187,20 @@ Status ColorConfig::convert_to_buffer(ConstImageView image, const std::string& f
         auto cpu = p.value()->getOptimizedCPUProcessor(OCIO::BIT_DEPTH_F32, bit_depth(type),
                                                        OCIO::OPTIMIZATION_DEFAULT);
         const auto stride = static_cast<std::ptrdiff_t>(out.row_bytes());
-        for (int y = 0; y < image.height; ++y) {
-            OCIO::PackedImageDesc src(const_cast<float*>(image.row(y)), image.width, 1,
-                                      image.channels);
-            OCIO::PackedImageDesc dst(out.bytes() + y * stride, image.width, 1, image.channels,
-                                      bit_depth(type), OCIO::AutoStride, OCIO::AutoStride,
-                                      OCIO::AutoStride);
-            cpu->apply(src, dst);
-        }
+        // Rows in parallel: a CPU processor is immutable and its apply()
+        // thread-safe; each row is converted alone, so the bytes do not
+        // depend on the thread count.
+        std::byte* bytes = out.bytes();
+        detail::parallel_rows(image.height, image.width, resolve_threads(0), [&](int y0, int y1) {
+            for (int y = y0; y < y1; ++y) {
+                OCIO::PackedImageDesc src(const_cast<float*>(image.row(y)), image.width, 1,
+                                          image.channels);
+                OCIO::PackedImageDesc dst(bytes + y * stride, image.width, 1, image.channels,
+                                          bit_depth(type), OCIO::AutoStride, OCIO::AutoStride,
+                                          OCIO::AutoStride);
+                cpu->apply(src, dst);
+            }
+        });
     } catch (const OCIO::Exception& e) {
         return color_error("color", source_, e.what());
     }

@@ -1087,3 +1087,22 @@ TEST(CliShadeBad, InputAndOutputErrors) {
          &d_self},
     });
 }
+
+// --compression (issue 15, target 6: a preview written at PNG level 1):
+// smaller effort, the same pixels; out of range is a usage error.
+TEST(CliShade, CompressionChangesTheBytesNotThePixels) {
+    const std::string dir = temp_dir("shade_compression");
+    const std::string n = dir + "/n.png";
+    ASSERT_EQ(
+        run_bumpkit({"synth", "--size", "128", "then", "from-height", "-o", n, "-q"}).exit_code, 0);
+    const auto r = run_all({{"shade", n, "-o", dir + "/six.png", "-q"},
+                            {"shade", n, "-o", dir + "/one.png", "-q", "--compression", "1"},
+                            {"shade", n, "-o", dir + "/bad.png", "--compression", "12"}});
+    ASSERT_EQ(r[0].exit_code, 0) << r[0].err;
+    ASSERT_EQ(r[1].exit_code, 0) << r[1].err;
+    EXPECT_NE(read_bytes(dir + "/six.png"), read_bytes(dir + "/one.png"));
+    const auto c = run_bumpkit(
+        {"compare", dir + "/six.png", dir + "/one.png", "--as", "image", "--tolerance", "0"});
+    EXPECT_EQ(c.exit_code, 0) << c.out << c.err;
+    expect_clean_failure(r[2], {{2}, {"--compression"}, {}});
+}
