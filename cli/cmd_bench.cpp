@@ -237,7 +237,10 @@ void add_bench(Registry& r) {
                   "Run the adversarial corpus and print the worst case per method");
     add_scene_options(sub, a->scene);
     add_enum(sub, "--y", a->decode.y, "Green convention of a normal-map input");
-    sub->add_flag("--reconstruct-z", a->decode.reconstruct_z, "Normal-map input has X and Y only");
+    add_enum(sub, "--encoding", a->decode.encoding,
+             "Float input: components signed or stored 0..1 (auto: from the values)");
+    sub->add_flag("--reconstruct-z", a->decode.reconstruct_z,
+                  "Rebuild Z from X and Y even for a 3-channel map");
     add_common_options(sub, a->common);
     sub->callback([a, &r] { r.action = [a] { return run_bench_cmd(*a); }; });
 }

@@ -269,6 +269,8 @@ void add_shade(Registry& r) {
     sub->add_option("--auto-table", a->options.auto_table,
                     "auto: measurements from `bumpkit bench --save` (default: the built-in table)");
     add_enum(sub, "--y", a->decode.y, "Green convention of a normal-map input");
+    add_enum(sub, "--encoding", a->decode.encoding,
+             "Float input: components signed or stored 0..1 (auto: from the values)");
     sub->add_flag("--reconstruct-z", a->decode.reconstruct_z,
                   "Rebuild Z from X and Y even for a 3-channel map");
     sub->add_flag("--explain", a->explain,

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "parallel.hpp"
+#include "short_vectors.hpp"
 #include "simd.hpp"
 
 namespace bumpkit {
@@ -20,6 +21,7 @@ namespace {
 // float loop vectorizes.
 template <class T>
 BUMPKIT_INLINE void unit(T& x, T& y, T& z) {
+    detail::rescale_short(x, y, z);
     const T len2 = x * x + y * y + z * z;
     const bool ok = len2 > T(1e-30) && len2 <= std::numeric_limits<T>::max();
     const T inv = ok ? T(1) / std::sqrt(len2) : T(0);

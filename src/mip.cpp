@@ -8,6 +8,7 @@
 
 #include "mip_internal.hpp"
 #include "parallel.hpp"
+#include "short_vectors.hpp"
 
 namespace bumpkit {
 namespace {
@@ -172,13 +173,15 @@ long first_level(ConstImageView in, int threads, MipLevel& level) {
             float* dst = level.normals.view().row(y);
             for (int x = 0; x < in.width; ++x) {
                 const float* p = in.row(y) + static_cast<std::ptrdiff_t>(x) * in.channels;
-                const float l = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+                float vx = p[0], vy = p[1], vz = p[2];
+                detail::rescale_short(vx, vy, vz);
+                const float l = std::sqrt(vx * vx + vy * vy + vz * vz);
                 const bool ok = l > 0.0f && std::isfinite(l);
                 replaced[static_cast<std::size_t>(y)] += ok ? 0 : 1;
                 const float inv = ok ? 1.0f / l : 0.0f;
-                dst[3 * x] = ok ? p[0] * inv : 0.0f;  // NaN * 0 is NaN
-                dst[3 * x + 1] = ok ? p[1] * inv : 0.0f;
-                dst[3 * x + 2] = ok ? p[2] * inv : 1.0f;
+                dst[3 * x] = ok ? vx * inv : 0.0f;  // NaN * 0 is NaN
+                dst[3 * x + 1] = ok ? vy * inv : 0.0f;
+                dst[3 * x + 2] = ok ? vz * inv : 1.0f;
             }
         }
     });

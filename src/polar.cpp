@@ -17,6 +17,7 @@
 #include "bumpkit/polar_transform.hpp"
 #include "interleave.hpp"
 #include "parallel.hpp"
+#include "short_vectors.hpp"
 #include "simd.hpp"
 
 namespace bumpkit {
@@ -99,6 +100,7 @@ BUMPKIT_INLINE float clamp_code(float v, float max) {
 // layout choices are template parameters so the row loop has no branches.
 template <bool Quantized, bool Full>
 BUMPKIT_INLINE Codes texel_codes(float x, float y, float z, const Quantizer& q) {
+    detail::rescale_short(x, y, z);
     const float len2 = x * x + y * y + z * z;
     const bool valid = (len2 > 0.0f) & (len2 <= FLT_MAX);
     x = valid ? x : 0.0f;
@@ -182,8 +184,10 @@ bool any_below_horizon(ConstImageView n, int threads) {
             for (int x = 0; x < n.width; ++x) {
                 // Texels that store the +Z fallback (zero, NaN, Inf) do not count.
                 const float* p = n.row(y) + 3 * x;
-                const float len2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
-                count += (p[2] < 0.0f) & (len2 > 0.0f) & (len2 <= FLT_MAX);
+                float vx = p[0], vy = p[1], vz = p[2];
+                detail::rescale_short(vx, vy, vz);
+                const float len2 = vx * vx + vy * vy + vz * vz;
+                count += (vz < 0.0f) & (len2 > 0.0f) & (len2 <= FLT_MAX);
             }
         if (count) found = true;
     });

@@ -176,3 +176,37 @@ TEST(Blend, RefusesMismatchedInputs) {
     o.detail_strength = -1;
     EXPECT_EQ(blend_normals(flat(4, 4).view(), flat(4, 4).view(), o, out).code(), ErrorCode::usage);
 }
+
+// Issue 17, item 12: short non-zero normals keep their direction (scaled
+// before normalizing) in blend, polar and mip, as the float64 paths do;
+// only true zeros become +Z.
+TEST(Blend, ShortNormalsKeepTheirDirection) {
+    const float dir[3] = {0.6f, -0.48f, 0.64f};  // unit
+    for (const float scale : {1e-20f, 1e-30f, 1e-38f, 1e-42f}) {
+        SCOPED_TRACE(scale);
+        Image tiny(2, 1, 3), flat_detail = flat(2, 1);
+        for (int c = 0; c < 3; ++c)
+            tiny.at(0, 0, c) = dir[c] * scale;
+        tiny.at(1, 0, 2) = 0.0f;  // a true zero: +Z
+        const Image r = blend(tiny, flat_detail, BlendMode::rnm);
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(r.at(0, 0, c), dir[c], scale < 1e-40f ? 0.05 : 1e-5) << c;
+        EXPECT_EQ(r.at(1, 0, 2), 1.0f);
+        PolarOptions po;
+        po.bits = PolarBits::f32;
+        PolarMap pm;
+        ASSERT_TRUE(normals_to_polar(tiny.view(), po, pm, nullptr).ok());
+        Image back;
+        ASSERT_TRUE(polar_to_normals(pm, {}, back).ok());
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(back.at(0, 0, c), dir[c], scale < 1e-40f ? 0.05 : 1e-5) << "polar " << c;
+        MipChain chain;
+        MipOptions mo;
+        mo.levels = 1;
+        ASSERT_TRUE(mip_chain(tiny.view(), mo, chain).ok());
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(chain.levels[0].normals.at(0, 0, c), dir[c], scale < 1e-40f ? 0.05 : 1e-5)
+                << "mip " << c;
+        EXPECT_EQ(chain.replaced, 1) << "only the true zero is replaced";
+    }
+}
