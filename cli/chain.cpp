@@ -6,6 +6,11 @@
 #include <filesystem>
 #include <set>
 
+#include <unistd.h>
+#include <atomic>
+#include <optional>
+#include <string_view>
+#include <thread>
 #include "bumpkit/content_hash.hpp"
 #include "bumpkit/io_timings.hpp"
 #include "stage.hpp"
@@ -157,6 +162,8 @@ Status execute_chain(std::vector<std::unique_ptr<Stage>>& stages, const std::str
     // Known before the load: a stage with none after it may stream its input.
     for (std::size_t k = 0; k < stages.size(); ++k)
         stages[k]->downstream = k + 1 < stages.size();
+    set_phase(stages.front()->name(),
+              std::string_view(stages.front()->name()) == "synth" ? "generating" : "reading");
     if (Status s = stages.front()->load(d); !s) return s;
     // The key holds the hash of the bytes the input was decoded from, not of
     // the file as it is before or after: an input replaced during the run
@@ -167,8 +174,10 @@ Status execute_chain(std::vector<std::unique_ptr<Stage>>& stages, const std::str
         const std::string given = describe_given(stage);
         const std::string step = std::string(stage.name()) + (given.empty() ? "" : " " + given);
         d.history = d.history.empty() ? step : d.history + " | " + step;
+        set_phase(stage.name(), "computing");
         if (Status s = stage.run(d); !s) return s;
         if (stage.output.empty()) continue;
+        set_phase(stage.name(), "writing");
         auto summary = stage.write(d);
         if (!summary) return summary.status();
         summaries.push_back(summary.value());
@@ -236,9 +245,14 @@ int run_chain_untimed(std::vector<std::unique_ptr<Stage>>& stages) {
     }
     std::vector<std::string> summaries;
     take_notes();  // a run's own notes only
+    const bool forced =
+        std::any_of(stages.begin(), stages.end(), [](const auto& s) { return s->common.progress; });
+    std::optional<ProgressLine> progress;
+    progress.emplace(forced || (!quiet && ::isatty(2) == 1), forced);
     // Every output carries its key, so a batch or a Ninja edge with
     // --if-changed later finds it up to date.
     const Status s = execute_chain(stages, key_text, summaries);
+    progress.reset();  // the line erased before anything else is printed
     for (const std::string& line : summaries)
         inform(quiet, line);
     for (const std::string& line : take_notes())

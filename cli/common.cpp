@@ -7,12 +7,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 namespace bumpkit::cli {
 
@@ -33,6 +36,52 @@ void set_messages_to_stderr(bool on) {
 void inform(bool quiet, const std::string& line) {
     if (quiet) return;
     (g_messages_to_stderr ? std::cerr : std::cout) << line << '\n';
+}
+
+namespace {
+std::atomic<const char*> g_stage{""};
+std::atomic<const char*> g_phase{""};
+}  // namespace
+
+void set_phase(const char* stage, const char* phase) {
+    g_stage = stage;
+    g_phase = phase;
+}
+
+ProgressLine::ProgressLine(bool on, bool forced) : forced_(forced) {
+    if (on) thread_ = std::jthread([this](std::stop_token stop) { loop(stop); });
+}
+
+ProgressLine::~ProgressLine() {
+    if (!thread_.joinable()) return;
+    thread_.request_stop();
+    thread_.join();
+    if (shown_ && !forced_) std::fprintf(stderr, "\r%*s\r", width_, "");
+}
+
+void ProgressLine::loop(const std::stop_token& stop) {
+    using clock = std::chrono::steady_clock;
+    const auto start = clock::now();
+    const auto step = forced_ ? std::chrono::milliseconds(1000) : std::chrono::milliseconds(250);
+    auto next = start + std::chrono::milliseconds(1000);
+    while (!stop.stop_requested()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        const auto now = clock::now();
+        if (now < next) continue;
+        next = now + step;
+        const double s = std::chrono::duration<double>(now - start).count();
+        char line[160];
+        const int n = std::snprintf(line, sizeof line, "bumpkit: %s: %s %.1f s", g_stage.load(),
+                                    g_phase.load(), s);
+        if (forced_) {
+            std::fprintf(stderr, "%s\n", line);
+        } else {
+            std::fprintf(stderr, "\r%-*s", width_, line);
+            width_ = std::max(width_, n);
+        }
+        std::fflush(stderr);
+        shown_ = true;
+    }
 }
 
 namespace {
@@ -115,6 +164,9 @@ void add_common_options(CLI::App* app, CommonOptions& o) {
     app->add_flag("-q,--quiet", o.quiet, "Print nothing on success");
     app->add_flag("--timings", o.timings,
                   "Print on stderr the seconds spent reading files, writing files and on the rest");
+    app->add_flag("--progress", o.progress,
+                  "Show the progress line (stage, phase, seconds) even when stderr is not a "
+                  "terminal (on a terminal it shows after 1 s unless --quiet)");
 }
 
 CLI::Validator memory_mib() {

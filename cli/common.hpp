@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -56,6 +57,27 @@ int report(const Status& status);
 /// Prints a progress or result line unless --quiet: on stdout, or on
 /// stderr once set_messages_to_stderr(true) (image data goes to stdout).
 void inform(bool quiet, const std::string& line);
+
+/// What the progress line shows: the stage and its phase ("reading",
+/// "computing", "writing").
+void set_phase(const char* stage, const char* phase);
+
+/// The progress line: when on, after 1 s and every 0.25 s
+/// "\rbumpkit: STAGE: PHASE 3.2 s" on stderr, erased when it is destroyed;
+/// forced (--progress): a line per second, no carriage return (for logs).
+class ProgressLine {
+public:
+    ProgressLine(bool on, bool forced);
+    ~ProgressLine();
+    ProgressLine(const ProgressLine&) = delete;
+    ProgressLine& operator=(const ProgressLine&) = delete;
+
+private:
+    void loop(const std::stop_token& stop);
+    bool forced_ = false, shown_ = false;
+    int width_ = 0;
+    std::jthread thread_;
+};
 
 /// A remark about how an input was read ("2 channels: Z rebuilt"), printed
 /// by the chain after its summaries (not with --quiet). Per thread.
@@ -152,8 +174,9 @@ struct CommonOptions {
     Execution exec;
     ReadOptions read;
     bool quiet = false;
-    bool timings = false;  ///< --timings: print where the run's time went
-    std::string format;    ///< of '-' output
+    bool timings = false;   ///< --timings: print where the run's time went
+    bool progress = false;  ///< --progress: the progress line even when stderr is no terminal
+    std::string format;     ///< of '-' output
 };
 void add_common_options(CLI::App* app, CommonOptions& o);
 

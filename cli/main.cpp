@@ -3,6 +3,8 @@
 // one line on stderr and a documented exit code:
 //   0 ok, 1 check failed, 2 usage, 3 input (also: out of memory), 4 output,
 //   5 internal.
+#include <unistd.h>
+
 #include <algorithm>
 #include <iostream>
 
@@ -30,7 +32,15 @@ int run(int argc, char** argv) {
     }
     cli::ParsedCommand p = cli::parse_command(cli::split_chain(args));
     if (p.exit_code >= 0) return p.exit_code;
-    if (p.action) return p.action();
+    if (p.action) {
+        // bench, lut, batch's own runs: the progress line on a terminal.
+        const bool quiet = std::find(args.begin(), args.end(), "-q") != args.end() ||
+                           std::find(args.begin(), args.end(), "--quiet") != args.end();
+        const bool forced = std::find(args.begin(), args.end(), "--progress") != args.end();
+        cli::set_phase(args.front().c_str(), "running");
+        const cli::ProgressLine progress(forced || (!quiet && ::isatty(2) == 1), forced);
+        return p.action();
+    }
     if (p.stages.empty()) return 0;
     // fd 1 was closed at start and is /dev/null now: image data would vanish.
     if (cli::stdout_closed_at_start())

@@ -31,6 +31,7 @@ constexpr Neutral kNeutralOptions[] = {
     {"--simd", "AVX2 and baseline kernels run the same float operations: the same bytes"},
     {"--quiet", "messages only"},
     {"--timings", "prints where the time went"},
+    {"--progress", "prints the elapsed time on stderr"},
     {"--max-pixels", "a limit: a run within it writes what it would without it"},
     {"--max-memory", "a limit: a run within it writes what it would without it"},
     {"--json", "a report file beside the output"},

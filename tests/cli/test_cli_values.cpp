@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -314,12 +315,20 @@ TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
     // of one another for every subcommand here). The large runs two at a time (two cores).
     const Spawned start = spawn(small);
     ASSERT_EQ(start.exit_code, 0) << start.err;
+    // The estimate is of resident memory; address space also holds each
+    // worker thread's stack (8 MiB) and glibc malloc arena (up to 64 MiB
+    // reserved), and how many are alive at once depends on the machine's
+    // load (the PNG encoder's band workers overlapping the kernel's): one
+    // extra thread's worth is allowed (CI on a loaded machine, 2026-12-18:
+    // mip --gloss ran out in the encoder under start-up + estimate alone).
+    constexpr unsigned long long kThreadAllowance = 72;  // MiB
     for (std::size_t i = 0; i < subs.size(); i += 2) {
         std::vector<std::future<Spawned>> runs;
         for (std::size_t k = i; k < std::min(i + 2, subs.size()); ++k)
             runs.push_back(std::async(std::launch::async, [&, k] {
                 return spawn(command(subs[k], ""), {},
-                             (hi + static_cast<unsigned long long>(need[k])) << 20);
+                             (hi + kThreadAllowance + static_cast<unsigned long long>(need[k]))
+                                 << 20);
             }));
         for (std::size_t k = i; k < std::min(i + 2, subs.size()); ++k) {
             const Spawned big = runs[k - i].get();
@@ -575,4 +584,25 @@ TEST(CliValues, TwoChannelAndDxt5nmMapsAreReadEverywhere) {
         EXPECT_NE(v.out.find("two-channel"), std::string::npos) << v.out;
         EXPECT_NE(v.out.find(" 0 Z<0"), std::string::npos) << v.out;
     }
+}
+
+// Item 7. --progress prints "bumpkit: STAGE: PHASE N s" lines on stderr
+// once a run passes 1 s (forced: a line per second, for logs); without it,
+// and with stderr not a terminal (as here), nothing is added.
+TEST(CliValues, ProgressLineWhenForced) {
+    const std::string dir = temp_dir("values_progress");
+    const auto start = std::chrono::steady_clock::now();
+    const RunResult forced = run_bumpkit({"synth", "--pattern", "noise", "--size", "4096",
+                                          "--depth", "16", "-o", dir + "/a.png", "--progress"});
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ASSERT_EQ(forced.exit_code, 0) << forced.err;
+    if (seconds > 1.5) {
+        EXPECT_TRUE(std::regex_search(forced.err, std::regex("bumpkit: synth: [a-z]+ [0-9.]+ s")))
+            << seconds << " s: " << forced.err;
+    }
+    const RunResult plain = run_bumpkit(
+        {"synth", "--pattern", "noise", "--size", "4096", "--depth", "16", "-o", dir + "/b.png"});
+    ASSERT_EQ(plain.exit_code, 0) << plain.err;
+    EXPECT_EQ(plain.err, "") << "no progress when stderr is not a terminal";
 }
