@@ -389,17 +389,20 @@ TEST(Parse, VectorsAndSizes) {
 
 namespace {
 
-void sincos_baseline(const float* x, float* s, float* c) {
+// The body is inlined into both builds; only pointers cross into the AVX2
+// function (clang refuses 256-bit vector arguments between functions of
+// different targets).
+BUMPKIT_INLINE void sincos_body(const float* x, float* s, float* c) {
     detail::v8::F vs, vc;
     detail::v8::sincos(detail::v8::load(x), vs, vc);
     detail::v8::store(s, vs);
     detail::v8::store(c, vc);
 }
+void sincos_baseline(const float* x, float* s, float* c) {
+    sincos_body(x, s, c);
+}
 BUMPKIT_TARGET_AVX2 void sincos_avx2(const float* x, float* s, float* c) {
-    detail::v8::F vs, vc;
-    detail::v8::sincos(detail::v8::load(x), vs, vc);
-    detail::v8::store(s, vs);
-    detail::v8::store(c, vc);
+    sincos_body(x, s, c);
 }
 
 }  // namespace
