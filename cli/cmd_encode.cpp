@@ -29,7 +29,7 @@ public:
             s += " quality=" + std::string(to_string(texture.quality));
         if (texture.normal_aware) s += " normal-aware=1";
         s += " levels=" + std::to_string(levels.size());
-        if (!one_channel(texture.format)) s += " mip-filter=" + std::string(to_string(mip.filter));
+        s += " mip-filter=" + std::string(to_string(mip.filter));
         if (texture.legacy_dds) s += " legacy-dds=1";
         if (texture.supercompression != Supercompression::none)
             s += " supercompression=zstd level=" + std::to_string(texture.zstd_level);
@@ -59,11 +59,6 @@ public:
             return Status::error(ErrorCode::usage, name(), output,
                                  std::string(to_string(texture.format)) +
                                      " has no legacy DDS header (drop --legacy-dds)");
-        if (one_channel(texture.format) && mip.levels != 1)
-            return Status::error(ErrorCode::usage, name(), "",
-                                 std::string(to_string(texture.format)) +
-                                     " stores a height or data channel: MIP chains are made of "
-                                     "normal maps only, use --levels 1");
         return {};
     }
 
@@ -77,12 +72,16 @@ public:
                                      std::string("--format ") +
                                          std::string(to_string(texture.format)) +
                                          " stores a file's first channel, not " + kind_name(d));
+            // Its MIP chain is linear: heights are averaged, not renormalized.
             const Image& im = d.get<Samples>().image;
             Image one(im.width(), im.height(), 1);
             for (int y = 0; y < im.height(); ++y)
                 for (int x = 0; x < im.width(); ++x)
                     one.at(x, y, 0) = im.at(x, y, 0);
-            levels.push_back(std::move(one));
+            MipOptions o = mip;
+            o.exec = common.exec;
+            if (Status s = mip_chain_linear(one.view(), o, levels); !s)
+                return Status::error(s.code(), name(), d.origin, s.cause());
             return {};
         }
         if (Status s = to_normals(d, decode, common.exec, name()); !s) return s;

@@ -1,5 +1,6 @@
 // bumpkit mip IN -o OUT: a normal-aware MIP chain (see bumpkit/mip.hpp), as
-// one multi-subimage file (.exr parts, .tif pages) or one file per level,
+// one MIP-mapped file (tiled .exr, .tif), one multi-subimage file (.exr
+// parts, .tif pages) or one file per level,
 // optionally with a Toksvig gloss chain (--gloss). A chainable stage (last).
 #include <filesystem>
 
@@ -9,15 +10,17 @@ namespace bumpkit {
 
 /// How the levels are stored.
 enum class MipLayout {
-    automatic,  ///< subimages for .exr and .tif, files otherwise
+    automatic,  ///< mipmap for .exr (full chains; else subimages) and .tif, files otherwise
+    mipmap,     ///< one MIP-mapped file (tiled EXR, TIFF reduced-resolution pages)
     subimages,  ///< one file, one subimage per level
     files,      ///< {stem}_mip{N}{ext} per level, N from 0
 };
 
 template <>
 struct EnumNames<MipLayout> {
-    static constexpr std::array<std::pair<MipLayout, std::string_view>, 3> table{{
+    static constexpr std::array<std::pair<MipLayout, std::string_view>, 4> table{{
         {MipLayout::automatic, "auto"},
+        {MipLayout::mipmap, "mipmap"},
         {MipLayout::subimages, "subimages"},
         {MipLayout::files, "files"},
     }};
@@ -28,10 +31,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool holds_subimages(const std::string& path) {
+std::string lower_ext(const std::string& path) {
     std::string ext = fs::path(path).extension().string();
     for (char& ch : ext)
         ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return ext;
+}
+
+bool holds_subimages(const std::string& path) {
+    const std::string ext = lower_ext(path);
     return ext == ".exr" || ext == ".tif" || ext == ".tiff";
 }
 
@@ -133,9 +141,25 @@ public:
         return p;
     }
 
+    // One file holds the chain (MIP-mapped or one subimage per level).
     bool subimages(const std::string& path) const {
-        return layout == MipLayout::subimages ||
+        return layout == MipLayout::subimages || layout == MipLayout::mipmap ||
                (layout == MipLayout::automatic && holds_subimages(path));
+    }
+    // The one file is MIP-mapped: asked for, or auto where the format holds
+    // the chain (an OpenEXR MIP-mapped file holds every level to 1x1).
+    bool mip_mapped(const std::string& path) const {
+        if (layout == MipLayout::mipmap) return true;
+        if (layout != MipLayout::automatic || !holds_subimages(path)) return false;
+        if (lower_ext(path) != ".exr") return true;
+        const ConstImageView top = chain.levels.front().normals.view();
+        return chain.levels.size() ==
+               static_cast<std::size_t>(mip_level_count(top.width, top.height));
+    }
+    // How the chain is stored, for messages.
+    const char* layout_label(const std::string& path) const {
+        if (!subimages(path)) return "files";
+        return mip_mapped(path) ? "MIP-mapped" : "subimages";
     }
 
     Status check_paths(const StageData& d) const {
@@ -143,9 +167,11 @@ public:
             return Status::error(ErrorCode::usage, name(), "-",
                                  "a MIP chain cannot go to standard output");
         for (const std::string& p : {output, gloss})
-            if (!p.empty() && layout == MipLayout::subimages && !holds_subimages(p))
-                return Status::error(ErrorCode::usage, name(), p,
-                                     "--layout subimages needs .exr or .tif");
+            if (!p.empty() && (layout == MipLayout::subimages || layout == MipLayout::mipmap) &&
+                !holds_subimages(p))
+                return Status::error(
+                    ErrorCode::usage, name(), p,
+                    "--layout " + std::string(to_string(layout)) + " needs .exr or .tif");
         if (!gloss.empty() && same_file(gloss, output))
             return Status::error(ErrorCode::usage, name(), gloss, "--gloss names the output");
         std::vector<std::string> inputs{d.origin};
@@ -186,6 +212,13 @@ public:
                         : std::move(rgb));
             }
             if (subimages(path)) {
+                w.mip_levels = mip_mapped(path);
+                if (w.mip_levels && lower_ext(path) == ".exr" &&
+                    levels.size() != static_cast<std::size_t>(mip_level_count(
+                                         levels.front().width(), levels.front().height())))
+                    return Status::error(ErrorCode::usage, name(), path,
+                                         "an OpenEXR MIP-mapped file holds the full chain: "
+                                         "use --levels 0 or --layout subimages");
                 out.push_back({path, std::move(levels), w});
                 return {};
             }
@@ -247,8 +280,8 @@ public:
         const ConstImageView top = chain.levels.front().normals.view();
         std::string line = "bumpkit: mip: wrote " + std::to_string(chain.levels.size()) +
                            " levels of " + std::to_string(top.width) + "x" +
-                           std::to_string(top.height) + " to " + written_names(all.value()) +
-                           (subimages(output) ? " (subimages, " : " (files, ") +
+                           std::to_string(top.height) + " to " + written_names(all.value()) + " (" +
+                           layout_label(output) + ", " +
                            depth_label(all.value().front().options.type) + ", " + settings() + ")";
         if (!gloss.empty()) line += "\ngloss (Toksvig, s = " + number(shininess) + "): " + gloss;
         if (chain.replaced)
@@ -271,12 +304,12 @@ void add_mip(Registry& r) {
         "mip", "Normal-aware MIP chain (renormalized averages), optional Toksvig gloss chain");
     sub->add_option("input", stage->input, "Normal map ('-' for stdin)");
     add_stage_io(sub, *stage,
-                 "MIP chain: .exr/.tif (one file, a subimage per level) or {stem}_mip{N}.ext "
-                 "files",
+                 "MIP chain: .exr/.tif (one MIP-mapped file) or {stem}_mip{N}.ext files",
                  StdoutOutput::refused);
     add_enum(sub, "--filter", stage->options.filter, "Downsampling filter");
     add_enum(sub, "--edge", stage->options.edge, "Samples outside the image (Kaiser, odd sizes)");
-    add_enum(sub, "--layout", stage->layout, "One multi-subimage file or one file per level");
+    add_enum(sub, "--layout", stage->layout,
+             "One MIP-mapped file, one multi-subimage file, or one file per level");
     sub->add_option("--levels", stage->options.levels,
                     "Levels to write, the input included (default 0: down to 1x1)")
         ->check(Range(0, 32));

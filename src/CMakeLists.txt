@@ -31,6 +31,7 @@ add_library(bumpkit
   codec_module.cpp
   lut.cpp
   mip.cpp
+  mip_linear.cpp
   mip_reference.cpp
   normal_codec.cpp
   parse.cpp

@@ -20,7 +20,7 @@ namespace bumpkit::codec {
 
 /// Bumped whenever anything in this header changes shape; the loader
 /// refuses a module built against another version.
-inline constexpr int kInterfaceVersion = 2;
+inline constexpr int kInterfaceVersion = 3;
 
 /// Stored sample kinds (the decoder's native type; the encoder's buffer and
 /// stored type).
@@ -34,6 +34,9 @@ struct Header {
     Sample sample = Sample::u8;
     bool deep = false;
     int tile_width = 0;  ///< 0 when stored in scanlines or strips
+    /// MIP levels of the file's one image (1: none). In a MIP-mapped file
+    /// the "subimages" of seek_subimage are its MIP levels, level 0 first.
+    int mip_levels = 1;
     std::vector<std::string> channel_names;
     /// String attributes (name, value) under OIIO's names (DateTime,
     /// ImageDescription, ...).
@@ -48,8 +51,8 @@ public:
     /// Reads the current subimage as interleaved float (width x height x
     /// channels); false with `error` on corrupt or truncated data.
     virtual bool read_pixels(float* data, std::string& error) = 0;
-    /// Moves to subimage `index`; false when there is none (or it cannot be
-    /// read, with `error` set).
+    /// Moves to subimage `index` (in a MIP-mapped file: MIP level `index`);
+    /// false when there is none (or it cannot be read, with `error` set).
     virtual bool seek_subimage(int index, std::string& error) = 0;
 };
 
@@ -65,6 +68,10 @@ struct Plane {
 struct EncodeRequest {
     std::string name;  ///< its extension picks the format
     std::vector<Plane> images;
+    /// The images are the MIP levels of one image (level 0 first, floor
+    /// sizes max(1, n >> k)), stored as a MIP-mapped file (tiled EXR with
+    /// MIPMAP_LEVELS, TIFF reduced-resolution directories), not as parts.
+    bool mip_levels = false;
     Sample stored = Sample::u8;              ///< u8, u16, f16 or f32
     int compression = -1;                    ///< -1: the format's default
     int threads = 0;                         ///< encoder threads (0 = all cores)

@@ -363,6 +363,7 @@ Result<ImageInfo> info_from_header(const std::string& path, const codec::Header&
     info.height = h.height;
     info.channels = h.channels;
     info.alpha_channel = h.alpha_channel;
+    info.mip_levels = std::max(h.mip_levels, 1);
     info.type = pixel_type_of(h.sample);
     info.format = h.format;
     info.channel_names = h.channel_names;
@@ -431,6 +432,7 @@ codec::EncodeRequest encode_request(const std::string& name, std::span<const Pix
                             px.bytes(), px.row_bytes()});
     r.stored = sample_of(o.type);
     r.compression = o.compression;
+    r.mip_levels = o.mip_levels;
     r.threads = o.threads;
     r.channel_names = o.channel_names;
     // No wall-clock time in outputs, so reruns are byte-identical (OIIO would

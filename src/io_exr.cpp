@@ -16,6 +16,9 @@
 #include <ImfPartType.h>
 #include <ImfStringAttribute.h>
 #include <ImfThreading.h>
+#include <ImfTileDescription.h>
+#include <ImfTiledInputPart.h>
+#include <ImfTiledOutputFile.h>
 
 #include <algorithm>
 #include <cstring>
@@ -213,13 +216,23 @@ const char* compression_name(Imf::Compression c) {
 class ExrReader final : public codec::Reader {
 public:
     ExrReader(const std::string& name, const unsigned char* bytes, std::size_t size)
-        : stream_(name, bytes, size), file_(stream_) {}
+        : stream_(name, bytes, size), file_(stream_) {
+        // One tiled part with MIPMAP_LEVELS: its levels are the "subimages"
+        // (codec.hpp). Ripmaps and multi-part files are read part by part,
+        // level 0 each.
+        const Imf::Header& h = file_.header(0);
+        if (file_.parts() == 1 && h.hasTileDescription() &&
+            h.tileDescription().mode == Imf::MIPMAP_LEVELS)
+            mip_levels_ = Imf::TiledInputPart(file_, 0).numLevels();
+    }
 
-    // The header of part `index`; false with `error` when bumpkit cannot
-    // read it.
+    // The header of part `index` (MIP-mapped: of level `index`); false with
+    // `error` when bumpkit cannot read it.
     bool load_header(int index, std::string& error) {
-        const Imf::Header& h = file_.header(index);
-        const Imath::Box2i dw = h.dataWindow();
+        const bool mip = mip_levels_ > 1;
+        const Imf::Header& h = file_.header(mip ? 0 : index);
+        const Imath::Box2i dw =
+            mip ? Imf::TiledInputPart(file_, 0).dataWindowForLevel(index) : h.dataWindow();
         const std::int64_t w = std::int64_t{dw.max.x} - dw.min.x + 1,
                            ht = std::int64_t{dw.max.y} - dw.min.y + 1;
         if (w > (1 << 20) || ht > (1 << 20)) {
@@ -233,6 +246,7 @@ public:
         out.height = static_cast<int>(std::max<std::int64_t>(ht, 0));
         out.deep = h.hasType() && Imf::isDeepData(h.type());
         out.tile_width = h.hasTileDescription() ? static_cast<int>(h.tileDescription().xSize) : 0;
+        out.mip_levels = std::max(mip_levels_, 1);
         channels_ = sorted_channels(h.channels());
         out.channels = static_cast<int>(channels_.size());
         bool all_half = !channels_.empty();
@@ -262,14 +276,15 @@ public:
         out.attributes.emplace_back("compression", compression_name(h.compression()));
         if (!colour_space) out.attributes.emplace_back("oiio:ColorSpace", "Linear");
         header_ = std::move(out);
-        part_ = index;
+        part_ = mip ? 0 : index;
+        level_ = mip ? index : 0;
         return true;
     }
 
     const Header& header() const override { return header_; }
 
     bool seek_subimage(int index, std::string& error) override {
-        if (index < 0 || index >= file_.parts()) return false;
+        if (index < 0 || index >= (mip_levels_ > 1 ? mip_levels_ : file_.parts())) return false;
         try {
             return load_header(index, error);
         } catch (const std::exception& e) {
@@ -280,8 +295,9 @@ public:
 
     bool read_pixels(float* data, std::string& error) override {
         try {
-            Imf::InputPart part(file_, part_);
-            const Imath::Box2i dw = file_.header(part_).dataWindow();
+            const bool mip = mip_levels_ > 1;
+            const Imath::Box2i dw = mip ? Imf::TiledInputPart(file_, 0).dataWindowForLevel(level_)
+                                        : file_.header(part_).dataWindow();
             const auto n = static_cast<std::size_t>(header_.channels);
             const std::size_t xs = n * sizeof(float),
                               ys = xs * static_cast<std::size_t>(header_.width);
@@ -306,8 +322,16 @@ public:
                     fb.insert(ch.name, Imf::Slice::Make(Imf::FLOAT, data + c, dw, xs, ys));
                 }
             }
-            part.setFrameBuffer(fb);
-            part.readPixels(dw.min.y, dw.max.y);
+            if (mip) {
+                Imf::TiledInputPart part(file_, 0);
+                part.setFrameBuffer(fb);
+                part.readTiles(0, part.numXTiles(level_) - 1, 0, part.numYTiles(level_) - 1,
+                               level_);
+            } else {
+                Imf::InputPart part(file_, part_);
+                part.setFrameBuffer(fb);
+                part.readPixels(dw.min.y, dw.max.y);
+            }
             for (std::size_t k = 0; k < uints.size(); ++k)
                 for (std::size_t i = 0; i < pixels; ++i)
                     data[i * n + uint_channel[k]] =
@@ -326,7 +350,7 @@ private:
     Imf::MultiPartInputFile file_;
     std::vector<Channel> channels_;
     Header header_;
-    int part_ = 0;
+    int part_ = 0, level_ = 0, mip_levels_ = 1;
 };
 
 std::vector<std::string> channel_names(const codec::EncodeRequest& r, int channels) {
@@ -364,6 +388,27 @@ bool encode_exr(const codec::EncodeRequest& r, std::vector<unsigned char>& out,
         std::vector<Imf::FrameBuffer> buffers;
         std::vector<std::vector<Imath::half>> half_copies;
         std::uint64_t pixels = 0;
+        const bool mip = r.mip_levels && r.images.size() > 1;
+        if (mip) {
+            // OpenEXR's MIP-mapped files hold every level down to 1x1 (floor
+            // sizes: ROUND_DOWN), each written whole.
+            const int w = r.images[0].width, h = r.images[0].height;
+            int count = 1;
+            for (int m = std::max(w, h); m > 1; m /= 2)
+                ++count;
+            if (static_cast<int>(r.images.size()) != count) {
+                error = "an OpenEXR MIP-mapped file holds the full chain (" +
+                        std::to_string(count) + " levels), not " + std::to_string(r.images.size());
+                return false;
+            }
+            for (std::size_t i = 0; i < r.images.size(); ++i)
+                if (r.images[i].width != std::max(1, w >> i) ||
+                    r.images[i].height != std::max(1, h >> i) ||
+                    r.images[i].channels != r.images[0].channels) {
+                    error = "MIP level " + std::to_string(i) + " does not have the level's size";
+                    return false;
+                }
+        }
         for (std::size_t i = 0; i < r.images.size(); ++i) {
             const codec::Plane& px = r.images[i];
             if (px.sample != Sample::f32) {
@@ -376,8 +421,13 @@ bool encode_exr(const codec::EncodeRequest& r, std::vector<unsigned char>& out,
             const Imath::Box2i data({0, 0}, {px.width - 1, px.height - 1});
             Imf::Header h(display, data);
             h.compression() = Imf::ZIP_COMPRESSION;
-            h.setType(Imf::SCANLINEIMAGE);
-            if (r.images.size() > 1) h.setName("level" + std::to_string(i));
+            if (mip) {
+                h.setType(Imf::TILEDIMAGE);
+                h.setTileDescription(Imf::TileDescription(64, 64, Imf::MIPMAP_LEVELS));
+            } else {
+                h.setType(Imf::SCANLINEIMAGE);
+            }
+            if (r.images.size() > 1 && !mip) h.setName("level" + std::to_string(i));
             for (const auto& [name, value] : r.metadata)
                 if (const std::string n = exr_name(name); !n.empty())
                     h.insert(n, Imf::StringAttribute(value));
@@ -419,7 +469,14 @@ bool encode_exr(const codec::EncodeRequest& r, std::vector<unsigned char>& out,
         }
         const ExrThreads threads(pixels);
         MemoryOStream stream(r.name, out);
-        if (headers.size() == 1) {
+        if (mip) {
+            // One header (level 0's), one frame buffer per level.
+            Imf::TiledOutputFile file(stream, headers[0]);
+            for (int l = 0; l < file.numLevels(); ++l) {
+                file.setFrameBuffer(buffers[static_cast<std::size_t>(l)]);
+                file.writeTiles(0, file.numXTiles(l) - 1, 0, file.numYTiles(l) - 1, l);
+            }
+        } else if (headers.size() == 1) {
             Imf::OutputFile file(stream, headers[0]);
             file.setFrameBuffer(buffers[0]);
             file.writePixels(r.images[0].height);

@@ -72,6 +72,21 @@ public:
             error = "not a readable image: " + one_line(in_->geterror());
             return false;
         }
+        // One image with MIP levels (a MIP-mapped TIFF): the levels are the
+        // "subimages" (codec.hpp).
+        while (in_->seek_subimage(0, mip_levels_))
+            ++mip_levels_;
+        (void)in_->geterror();  // the failed seek's message
+        if (!in_->seek_subimage(0, 0)) {
+            error = "not a readable image: " + one_line(in_->geterror());
+            return false;
+        }
+        if (mip_levels_ > 1 && in_->seek_subimage(1, 0)) mip_levels_ = 1;  // several subimages
+        (void)in_->geterror();
+        if (!in_->seek_subimage(0, 0)) {
+            error = "not a readable image: " + one_line(in_->geterror());
+            return false;
+        }
         fill_header();
         return true;
     }
@@ -79,11 +94,14 @@ public:
     const Header& header() const override { return header_; }
 
     bool seek_subimage(int index, std::string& error) override {
-        if (!in_->seek_subimage(index, 0)) {
+        const bool mip = mip_levels_ > 1;
+        if (mip && index >= mip_levels_) return false;
+        if (!(mip ? in_->seek_subimage(0, index) : in_->seek_subimage(index, 0))) {
             error = one_line(in_->geterror());
             return false;
         }
-        subimage_ = index;
+        subimage_ = mip ? 0 : index;
+        miplevel_ = mip ? index : 0;
         fill_header();
         return true;
     }
@@ -107,7 +125,7 @@ private:
     bool read_all(float* data) {
         const int channels = header_.channels, width = header_.width, height = header_.height;
         if (header_.format != "tiff")
-            return in_->read_image(subimage_, 0, 0, channels, TypeDesc::FLOAT, data) &&
+            return in_->read_image(subimage_, miplevel_, 0, channels, TypeDesc::FLOAT, data) &&
                    !in_->has_error() && in_->geterror(false).empty();
         const ImageSpec& spec = in_->spec();
         const auto row = static_cast<std::size_t>(width) * static_cast<std::size_t>(channels);
@@ -115,7 +133,8 @@ private:
         // values from the whole-image read, then the checking pass into a
         // scratch buffer.
         const bool values_whole = spec.format.basetype == TypeDesc::DOUBLE;
-        if (values_whole && !in_->read_image(subimage_, 0, 0, channels, TypeDesc::FLOAT, data))
+        if (values_whole &&
+            !in_->read_image(subimage_, miplevel_, 0, channels, TypeDesc::FLOAT, data))
             return false;
         bool ok = true;
         if (spec.tile_width > 0) {
@@ -159,6 +178,7 @@ private:
         header_.sample = sample_of(spec.format);
         header_.deep = spec.deep;
         header_.tile_width = spec.tile_width;
+        header_.mip_levels = mip_levels_;
         for (int c = 0; c < spec.nchannels; ++c)
             header_.channel_names.push_back(c < static_cast<int>(spec.channelnames.size())
                                                 ? spec.channelnames[static_cast<std::size_t>(c)]
@@ -172,7 +192,7 @@ private:
     OIIO::Filesystem::IOMemReader proxy_;
     ImageInput::unique_ptr in_;
     Header header_;
-    int subimage_ = 0;
+    int subimage_ = 0, miplevel_ = 0, mip_levels_ = 1;
 };
 
 void set_compression(ImageSpec& spec, const std::string& ext, int level) {
@@ -204,9 +224,22 @@ TypeDesc buffer_type(const Plane& px) {
 // Writes every subimage through `out` (opened on `name`). Parts share their
 // display window (OpenEXR requires it): level 0's size.
 bool write_subimages(ImageOutput& out, const EncodeRequest& r, const std::string& ext) {
+    // MIP levels in TIFF (OIIO 2.4's TIFF writer has no AppendMIPLevel): one
+    // tiled page per level marked as a texture, as maketx writes them, which
+    // OIIO reads as the MIP levels of one image.
+    const bool mip = r.mip_levels && r.images.size() > 1;
+    if (mip && ext != ".tif" && ext != ".tiff") {
+        out.errorfmt("this format cannot store MIP levels through OpenImageIO");
+        return false;
+    }
     std::vector<ImageSpec> specs;
     for (std::size_t i = 0; i < r.images.size(); ++i) {
         specs.push_back(make_spec(r.images[i], r, ext));
+        if (mip) {
+            specs.back().tile_width = specs.back().tile_height = 64;
+            specs.back().attribute("textureformat", "Plain Texture");
+            continue;
+        }
         if (r.images.size() == 1) continue;
         specs.back().attribute("oiio:subimagename", "level" + std::to_string(i));
         specs.back().full_width = r.images[0].width;

@@ -54,6 +54,9 @@ struct ImageInfo {
     PixelType type = PixelType::u8;  ///< closest PixelType of the stored samples
     std::string format;              ///< OIIO format name: "png", "openexr", ...
     std::vector<std::string> channel_names;
+    /// MIP levels of a MIP-mapped file (tiled EXR, TIFF, DDS; 1: none).
+    /// read_image reads level 0, read_image_subimages every level.
+    int mip_levels = 1;
     /// String-valued metadata of the file (name, value), e.g. provenance.
     std::vector<std::pair<std::string, std::string>> attributes;
     /// XXH3-64 of the exact bytes the image was decoded from (file or
@@ -111,6 +114,13 @@ struct WriteOptions {
     /// Format ("png", "exr", "tif", ...) when writing to standard output
     /// (path "-"), where no extension says it.
     std::string format;
+    /// Several images in one .exr or .tif are the MIP levels of one image
+    /// (level 0 first, sizes max(1, n >> k)): a MIP-mapped file (tiled EXR
+    /// with MIPMAP_LEVELS, which holds the full chain to 1x1; TIFF
+    /// reduced-resolution pages) that texture tools and renderers read as
+    /// levels. false: one subimage each (EXR parts level0, level1, ...; TIFF
+    /// pages).
+    bool mip_levels = false;
     /// .dds and .ktx2 outputs (texture.hpp): the subimages are the MIP
     /// levels; stored as `texture.format` when texture_format_set, else as
     /// the buffer is (8-bit r8/rg8/rgba8, 16-bit r16/rg16/rgba16, half and
@@ -153,8 +163,9 @@ struct ImageFile {
 /// read_image_subimages all.
 Status write_images(const std::vector<ImageFile>& files);
 
-/// Every subimage of a file (levels of a MIP file written by write_images),
-/// each as read_image reads the first. The limits apply to each.
+/// Every subimage of a file (levels of a MIP file written by write_images;
+/// in a MIP-mapped file its MIP levels), each as read_image reads the first. The limits apply to
+/// each.
 Result<std::vector<LoadedImage>> read_image_subimages(const std::string& path,
                                                       const ReadOptions& options = {});
 

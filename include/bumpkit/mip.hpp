@@ -116,6 +116,13 @@ Status mip_chain(ConstImageView normals, const MipOptions& options, MipChain& ou
 /// The same in float64, one texel at a time (the reference of the tests).
 Status mip_chain_reference(ConstImageView normals, const MipOptions& options, MipChain& out);
 
+/// The MIP chain of any image, channel by channel, with the same filters,
+/// edges and level sizes and without normalization (height maps of BC4 and
+/// r8/r16 textures). Level 0 is a copy of `image`; non-finite samples are an
+/// input error. Sums in float64, stored as float; any thread count gives the
+/// same result.
+Status mip_chain_linear(ConstImageView image, const MipOptions& options, std::vector<Image>& out);
+
 /// The Toksvig factor ft = len / (len + s (1 - len)) (see above); len is
 /// clamped to [0, 1]; 0 where len = 0.
 double toksvig_factor(double length, double shininess) noexcept;

@@ -49,12 +49,15 @@ TEST(CliEncode, ChainsWriteFullMipChainsInBothContainers) {
         {"encode", in.normals, "-o", dir + "/e.ktx2", "--format", "rgba16f"},
         {"encode", in.heights, "-o", dir + "/f.ktx2", "--format", "bc4", "--levels", "1"},
         {"encode", in.normals, "-o", dir + "/g.ktx2", "--format", "rg8", "--levels", "3"},
+        {"encode", in.heights, "-o", dir + "/h.ktx2", "--format", "bc4"},
+        {"encode", in.heights, "-o", dir + "/i.ktx2", "--format", "r16", "--mip-filter", "kaiser"},
     });
     for (const auto& x : r)
         ASSERT_EQ(x.exit_code, 0) << x.err;
     EXPECT_NE(r[0].out.find("wrote 7 levels of 64x32"), std::string::npos) << r[0].out;
     const std::pair<const char*, std::size_t> ktx[] = {
-        {"/a.ktx2", 7}, {"/b.ktx2", 7}, {"/e.ktx2", 7}, {"/f.ktx2", 1}, {"/g.ktx2", 3}};
+        {"/a.ktx2", 7}, {"/b.ktx2", 7}, {"/e.ktx2", 7}, {"/f.ktx2", 1},
+        {"/g.ktx2", 3}, {"/h.ktx2", 7}, {"/c.dds", 7},  {"/i.ktx2", 7}};
     for (const auto& [name, count] : ktx) {
         auto levels = bumpkit::read_image_subimages(dir + name);
         ASSERT_TRUE(levels.ok()) << name << ": " << levels.status().message();
@@ -71,6 +74,25 @@ TEST(CliEncode, ChainsWriteFullMipChainsInBothContainers) {
         EXPECT_EQ(info.value().width, 64);
         EXPECT_FALSE(info.value().attribute("bumpkit:hash").empty()) << name;
     }
+    // A height map's chain is linear: every box level keeps the mean height
+    // (64x32 halves evenly), within BC4's and 16-bit storage's rounding.
+    auto heights = bumpkit::read_image(in.heights);
+    ASSERT_TRUE(heights.ok());
+    const auto mean = [](const bumpkit::Image& im) {
+        double sum = 0;
+        for (int y = 0; y < im.height(); ++y)
+            for (int x = 0; x < im.width(); ++x)
+                sum += static_cast<double>(im.at(x, y, 0));
+        return sum / (static_cast<double>(im.width()) * im.height());
+    };
+    const double source_mean = mean(heights.value().pixels);
+    auto bc4 = bumpkit::read_image_subimages(dir + "/h.ktx2");
+    ASSERT_TRUE(bc4.ok());
+    for (std::size_t k = 0; k < 7; ++k)
+        EXPECT_NEAR(mean(bc4.value()[k].pixels), source_mean, 1.5 / 255) << "bc4 level " << k;
+    auto r16 = bumpkit::read_image_subimages(dir + "/i.ktx2");
+    ASSERT_TRUE(r16.ok());
+    EXPECT_NEAR(mean(r16.value()[6].pixels), source_mean, 0.02);  // Kaiser: wrap, sum 1
     // The BC5 map compares with its source within BC5's error (bumpkit reads
     // the KTX2 back; the normal map's X and Y, Z rebuilt).
     auto a = bumpkit::read_image(dir + "/a.ktx2");
@@ -131,7 +153,7 @@ TEST(CliEncode, BadInputsFailCleanly) {
         {"encode", in.normals, "-o", dir + "/o.ktx2", "--legacy-dds"},
         {"encode", in.normals, "-o", out, "--format", "rg16", "--legacy-dds"},
         {"encode", in.normals, "-o", out, "--format", "bc1", "--normal-aware"},
-        {"encode", in.heights, "-o", out, "--format", "bc4"},
+        {"encode", in.heights, "-o", out, "--format", "bc4", "--levels", "30"},
         {"encode", in.normals, "-o", dir + "/nofolder/o.dds"},
         {"encode", in.normals, "-o", "-"},
         {"encode", in.normals, "-o", out, "--quality", "ultra"},
@@ -145,7 +167,7 @@ TEST(CliEncode, BadInputsFailCleanly) {
     expect_clean_failure(r[5], {{2}, {"o.ktx2", ".dds"}, {}});
     expect_clean_failure(r[6], {{2}, {"rg16", "legacy"}, {}});
     expect_clean_failure(r[7], {{2}, {"--normal-aware"}, {}});
-    expect_clean_failure(r[8], {{2}, {"bc4", "--levels 1"}, {}});
+    expect_clean_failure(r[8], {{2}, {"30"}, {}});
     expect_clean_failure(r[9], {{4}, {"nofolder"}, {"folder does not exist"}});
     expect_clean_failure(r[10], {{2}, {"standard output"}, {}});
     expect_clean_failure(r[11], {{2}, {"--quality", "ultra"}, {}});

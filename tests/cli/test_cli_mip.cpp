@@ -59,6 +59,46 @@ TEST(CliMip, SubimageFileHoldsEveryLevel) {
     EXPECT_NE(json.find("\"mean_length\""), std::string::npos) << json;
 }
 
+// .exr and .tif outputs are MIP-mapped files (levels of one image, as
+// texture tools read them) unless asked for subimages; an OpenEXR MIP file
+// holds the full chain, so a partial chain in auto layout becomes parts.
+TEST(CliMip, ExrAndTiffOutputsAreMipMapped) {
+    const Input& in = input();
+    const std::string dir = temp_dir("mip_mapped");
+    const auto r = run_all({
+        {"mip", in.normals16, "-o", dir + "/a.exr"},
+        {"mip", in.normals16, "-o", dir + "/b.tif", "--levels", "3"},
+        {"mip", in.normals16, "-o", dir + "/c.exr", "--levels", "3"},
+        {"mip", in.normals16, "-o", dir + "/d.exr", "--layout", "subimages"},
+        {"mip", in.normals16, "-o", dir + "/e.exr", "--layout", "mipmap", "--levels", "3"},
+        {"mip", in.normals16, "-o", dir + "/f.png", "--layout", "mipmap"},
+    });
+    for (int i = 0; i < 4; ++i)
+        ASSERT_EQ(r[static_cast<std::size_t>(i)].exit_code, 0)
+            << i << r[static_cast<std::size_t>(i)].err;
+    EXPECT_NE(r[0].out.find("(MIP-mapped,"), std::string::npos) << r[0].out;
+    EXPECT_NE(r[2].out.find("(subimages,"), std::string::npos) << r[2].out;
+    const std::pair<const char*, int> mips[] = {
+        {"/a.exr", 7}, {"/b.tif", 3}, {"/c.exr", 1}, {"/d.exr", 1}};
+    for (const auto& [name, count] : mips) {
+        auto info = bumpkit::read_image_info(dir + name);
+        ASSERT_TRUE(info.ok()) << name;
+        EXPECT_EQ(info.value().mip_levels, count) << name;
+    }
+    // Every layout holds the same levels.
+    auto a = bumpkit::read_image_subimages(dir + "/a.exr");
+    auto d = bumpkit::read_image_subimages(dir + "/d.exr");
+    ASSERT_TRUE(a.ok() && d.ok());
+    ASSERT_EQ(a.value().size(), 7u);
+    ASSERT_EQ(d.value().size(), 7u);
+    for (std::size_t k = 0; k < 7; ++k) {
+        ASSERT_EQ(a.value()[k].pixels.width(), d.value()[k].pixels.width());
+        EXPECT_EQ(a.value()[k].pixels.at(0, 0, 0), d.value()[k].pixels.at(0, 0, 0)) << k;
+    }
+    expect_clean_failure(r[4], {{2}, {"e.exr", "full chain"}, {}});
+    expect_clean_failure(r[5], {{2}, {"f.png", "mipmap"}, {}});
+}
+
 TEST(CliMip, FilesLayoutWritesOneFilePerLevel) {
     const Input& in = input();
     const std::string dir = temp_dir("mip_files");

@@ -266,3 +266,88 @@ TEST(IoExr, MipLevelsAreOnePartEachAsOpenImageIOWroteThem) {
         left.push_back(e.path().filename().string());
     EXPECT_EQ(left, std::vector<std::string>{"m.exr"});
 }
+
+// MIP-mapped outputs (WriteOptions::mip_levels): a tiled OpenEXR with
+// MIPMAP_LEVELS and TIFF pages marked as a texture, which OpenImageIO reads
+// as the MIP levels of one image, with bumpkit's values; bumpkit reads them
+// back level by level. An OpenEXR MIP file must hold the full chain.
+TEST(ExrCodec, MipMappedFilesHoldEveryLevelForOpenImageIO) {
+    const std::string dir = test::temp_dir("exr_mipmap");
+    std::vector<Image> images;
+    for (int k = 0; k < 7; ++k) {  // 64x32 .. 1x1
+        const int w = std::max(1, 64 >> k), h = std::max(1, 32 >> k);
+        Image im(w, h, 3);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < 3; ++c)
+                    im.at(x, y, c) =
+                        static_cast<float>((x * 7 + y * 3 + c * 11 + k * 5) % 64) / 63.0F;
+        images.push_back(std::move(im));
+    }
+    std::vector<PixelBuffer> levels;
+    for (const char* ext : {".exr", ".tif"}) {
+        const PixelType type = std::string(ext) == ".exr" ? PixelType::f32 : PixelType::u16;
+        levels.clear();
+        for (const Image& im : images)
+            levels.push_back(quantize(im.view(), type));
+        ImageFile f;
+        f.path = dir + "/m" + ext;
+        f.subimages = levels;
+        f.options.type = type;
+        f.options.mip_levels = true;
+        ASSERT_TRUE(write_images({f}).ok()) << ext;
+        auto in = OIIO::ImageInput::open(f.path);
+        ASSERT_TRUE(in) << OIIO::geterror();
+        EXPECT_FALSE(in->seek_subimage(1, 0)) << ext << ": one image, not subimages";
+        for (int k = 0; k < 7; ++k) {
+            ASSERT_TRUE(in->seek_subimage(0, k)) << ext << " level " << k;
+            const OIIO::ImageSpec spec = in->spec();
+            EXPECT_EQ(spec.width, levels[static_cast<std::size_t>(k)].width()) << ext << k;
+            EXPECT_EQ(spec.height, levels[static_cast<std::size_t>(k)].height()) << ext << k;
+            std::vector<float> px(static_cast<std::size_t>(spec.width * spec.height * 3));
+            ASSERT_TRUE(in->read_image(0, k, 0, 3, OIIO::TypeDesc::FLOAT, px.data()));
+            const Image want = stored_samples(levels[static_cast<std::size_t>(k)]);
+            float worst = 0;
+            for (int y = 0; y < spec.height; ++y)
+                for (int x = 0; x < spec.width; ++x)
+                    for (int c = 0; c < 3; ++c)
+                        worst = std::max(
+                            worst,
+                            std::abs(px[static_cast<std::size_t>((y * spec.width + x) * 3 + c)] -
+                                     want.at(x, y, c)));
+            EXPECT_LE(worst, 1e-6F) << ext << " level " << k;
+        }
+        EXPECT_FALSE(in->seek_subimage(0, 7)) << ext;
+        auto info = read_image_info(f.path);
+        ASSERT_TRUE(info.ok());
+        EXPECT_EQ(info.value().mip_levels, 7) << ext;
+        auto ours = read_image_subimages(f.path);
+        ASSERT_TRUE(ours.ok()) << ours.status().message();
+        ASSERT_EQ(ours.value().size(), 7u) << ext;
+        for (std::size_t k = 0; k < 7; ++k) {
+            EXPECT_EQ(ours.value()[k].info.width, levels[k].width()) << ext << k;
+            EXPECT_EQ(ours.value()[k].pixels.at(0, 0, 1), stored_samples(levels[k]).at(0, 0, 1))
+                << ext << k;
+        }
+    }
+    // Three levels of a 64x32 image are not an OpenEXR MIP file; TIFF takes them.
+    ImageFile partial;
+    partial.path = dir + "/p.exr";
+    partial.subimages.clear();
+    for (int k = 0; k < 3; ++k)
+        partial.subimages.push_back(
+            quantize(images[static_cast<std::size_t>(k)].view(), PixelType::f32));
+    partial.options.type = PixelType::f16;
+    partial.options.mip_levels = true;
+    const Status s = write_images({partial});
+    EXPECT_FALSE(s.ok());
+    EXPECT_NE(s.message().find("full chain"), std::string::npos) << s.message();
+    EXPECT_FALSE(fs::exists(partial.path));
+    partial.path = dir + "/p.tif";
+    partial.subimages.assign(levels.begin(), levels.begin() + 3);  // the TIFF's u16 levels
+    partial.options.type = PixelType::u16;
+    ASSERT_TRUE(write_images({partial}).ok());
+    auto info = read_image_info(partial.path);
+    ASSERT_TRUE(info.ok());
+    EXPECT_EQ(info.value().mip_levels, 3);
+}

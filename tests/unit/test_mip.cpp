@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "bumpkit/bumpkit.hpp"
 
@@ -285,4 +286,69 @@ TEST(Mip, ReusedChainGivesTheSameResultAsAFreshOne) {
         EXPECT_EQ(reused.levels[k].mean_length, fresh.levels[k].mean_length);
     }
     EXPECT_NEAR(reused.levels.back().mean_length, 1.0, 1e-6);
+}
+
+// The linear chain (heights of BC4/r8/r16 textures): box levels are exact
+// 2x2 means (float64 sums); every filter keeps a constant; non-finite
+// samples are an input error; the thread count changes nothing.
+TEST(MipLinear, BoxIsTheExactMeanAndFiltersKeepConstants) {
+    Image h(16, 8, 1);
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 16; ++x)
+            h.at(x, y, 0) = static_cast<float>((x * 37 + y * 11) % 17) / 16.0F;
+    MipOptions o;
+    std::vector<Image> levels;
+    ASSERT_TRUE(mip_chain_linear(h.view(), o, levels).ok());
+    ASSERT_EQ(levels.size(), 5u);  // 16x8 .. 1x1
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 8; ++x) {
+            const double want =
+                (static_cast<double>(h.at(2 * x, 2 * y, 0)) +
+                 static_cast<double>(h.at(2 * x + 1, 2 * y, 0)) +
+                 static_cast<double>(h.at(2 * x, 2 * y + 1, 0)) +
+                 static_cast<double>(h.at(2 * x + 1, 2 * y + 1, 0))) /
+                4;
+            EXPECT_NEAR(levels[1].at(x, y, 0), want, 1e-7) << x << "," << y;
+        }
+    double sum = 0;
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 16; ++x)
+            sum += static_cast<double>(h.at(x, y, 0));
+    EXPECT_NEAR(levels[4].at(0, 0, 0), sum / 128, 1e-6);
+    // Constants stay constant through Kaiser (odd sizes, every edge).
+    Image c(13, 7, 2);
+    for (int y = 0; y < 7; ++y)
+        for (int x = 0; x < 13; ++x) {
+            c.at(x, y, 0) = 0.25F;
+            c.at(x, y, 1) = 0.75F;
+        }
+    for (EdgeMode e : {EdgeMode::wrap, EdgeMode::clamp, EdgeMode::mirror}) {
+        o.filter = MipFilter::kaiser;
+        o.edge = e;
+        ASSERT_TRUE(mip_chain_linear(c.view(), o, levels).ok());
+        for (const Image& l : levels)
+            for (int y = 0; y < l.height(); ++y)
+                for (int x = 0; x < l.width(); ++x) {
+                    EXPECT_NEAR(l.at(x, y, 0), 0.25, 1e-6);
+                    EXPECT_NEAR(l.at(x, y, 1), 0.75, 1e-6);
+                }
+    }
+    // Threads: identical levels.
+    Image big(300, 200, 1);
+    for (int y = 0; y < 200; ++y)
+        for (int x = 0; x < 300; ++x)
+            big.at(x, y, 0) = static_cast<float>((x * x + 3 * y) % 101) / 100.0F;
+    std::vector<Image> one, two;
+    o.exec.threads = 1;
+    ASSERT_TRUE(mip_chain_linear(big.view(), o, one).ok());
+    o.exec.threads = 2;
+    ASSERT_TRUE(mip_chain_linear(big.view(), o, two).ok());
+    ASSERT_EQ(one.size(), two.size());
+    for (std::size_t k = 0; k < one.size(); ++k)
+        EXPECT_EQ(std::memcmp(one[k].data(), two[k].data(), one[k].sample_count() * sizeof(float)),
+                  0)
+            << k;
+    big.at(5, 5, 0) = std::numeric_limits<float>::quiet_NaN();
+    const Status s = mip_chain_linear(big.view(), o, one);
+    EXPECT_EQ(s.code(), ErrorCode::input);
 }
