@@ -67,6 +67,38 @@ if(BUMPKIT_BUILD_CLI)
   add_subdirectory(cli)
 endif()
 
+# Python bindings (python/): on when pybind11 (pybind11-dev) and Debian's
+# python3 with its development files and numpy are found; never in the
+# sanitizer and fuzz builds (an ASan module loads into python only with
+# LD_PRELOAD, and they would cost CI time for nothing).
+set(bumpkit_python_default OFF)
+if(NOT BUMPKIT_SANITIZE AND NOT BUMPKIT_FUZZ)
+  # Debian's interpreter (the one python3-numpy and pybind11-dev are for),
+  # not one earlier on PATH (pyenv); -DPython3_EXECUTABLE=... picks another.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module NumPy QUIET)
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(bumpkit_python_default ON)
+  else()
+    message(STATUS "bumpkit: no Python bindings (needs pybind11-dev, python3-dev and "
+                   "python3-numpy): BUMPKIT_PYTHON is OFF")
+  endif()
+endif()
+option(BUMPKIT_PYTHON "Build the Python module bumpkit (pybind11)" ${bumpkit_python_default})
+if(BUMPKIT_PYTHON)
+  if(BUMPKIT_SANITIZE OR BUMPKIT_FUZZ)
+    message(FATAL_ERROR "BUMPKIT_PYTHON is not built with BUMPKIT_SANITIZE or BUMPKIT_FUZZ")
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
+  find_package(pybind11 CONFIG REQUIRED)
+  add_subdirectory(python)
+endif()
+
 if(BUMPKIT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
