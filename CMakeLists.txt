@@ -70,9 +70,10 @@ endif()
 # Python bindings (python/): on when pybind11 (pybind11-dev) and Debian's
 # python3 with its development files and numpy are found; never in the
 # sanitizer and fuzz builds (an ASan module loads into python only with
-# LD_PRELOAD, and they would cost CI time for nothing).
+# LD_PRELOAD, and they would cost CI time for nothing); nor by default in a
+# parent project that add_subdirectory()s bumpkit.
 set(bumpkit_python_default OFF)
-if(NOT BUMPKIT_SANITIZE AND NOT BUMPKIT_FUZZ)
+if(PROJECT_IS_TOP_LEVEL AND NOT BUMPKIT_SANITIZE AND NOT BUMPKIT_FUZZ)
   # Debian's interpreter (the one python3-numpy and pybind11-dev are for),
   # not one earlier on PATH (pyenv); -DPython3_EXECUTABLE=... picks another.
   if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -96,7 +97,6 @@ if(BUMPKIT_PYTHON)
   endif()
   find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
   find_package(pybind11 CONFIG REQUIRED)
-  add_subdirectory(python)
 endif()
 
 if(BUMPKIT_BUILD_TESTS)
@@ -106,6 +106,9 @@ endif()
 if(BUMPKIT_FUZZ)
   enable_testing()
   add_subdirectory(fuzz)
+endif()
+if(BUMPKIT_PYTHON)  # after enable_testing(): it registers the pytest suites
+  add_subdirectory(python)
 endif()
 
 # --- install + package config ------------------------------------------------

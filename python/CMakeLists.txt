@@ -32,3 +32,18 @@ set(BUMPKIT_PYTHON_INSTALL_DIR ${bumpkit_python_dir_default} CACHE STRING
 install(TARGETS bumpkit_python LIBRARY DESTINATION ${BUMPKIT_PYTHON_INSTALL_DIR}/bumpkit)
 list(TRANSFORM bumpkit_python_files PREPEND bumpkit/)
 install(FILES ${bumpkit_python_files} DESTINATION ${BUMPKIT_PYTHON_INSTALL_DIR}/bumpkit)
+
+# pytest suites of tests/python/ (label python), one ctest test per file,
+# against this build tree: PYTHONPATH is this folder, BUMPKIT_CLI the built
+# tool the equivalence tests compare with.
+if(BUMPKIT_BUILD_TESTS)
+  file(GLOB bumpkit_python_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/python/test_*.py)
+  foreach(test_file IN LISTS bumpkit_python_tests)
+    get_filename_component(test_name ${test_file} NAME_WE)
+    add_test(NAME python_${test_name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
+    set_tests_properties(python_${test_name} PROPERTIES LABELS python TIMEOUT 120
+      ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};BUMPKIT_CLI=$<TARGET_FILE:bumpkit_cli>;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

@@ -23,6 +23,8 @@ packages=(
   libbenchmark-dev     # benchmarks
   clang-format         # formatting check run by the test suite
   clang-14 libclang-rt-14-dev  # sanitizer + libFuzzer stage of scripts/test.sh
+  # Python bindings (python/, BUMPKIT_PYTHON) and their pytest suites (tests/python/)
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 if [[ "${1:-}" == "--bench" ]]; then
   # Baselines for docs/performance.md: oiiotool (decode+encode cost),

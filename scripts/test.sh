@@ -7,10 +7,10 @@
 #
 #   scripts/test.sh --quick   the inner loop (a few minutes): build/ (Release,
 #                             -Werror, no benchmarks), then the ctest labels
-#                             unit, golden and format and the CLI tests but
+#                             unit, golden, format and python and the CLI tests but
 #                             the hostile corpus, the determinism matrices,
 #                             the bench sweeps and the install tests.
-# Labels: unit, golden, cli, format, install, fuzz (ctest -L NAME).
+# Labels: unit, golden, cli, format, python, install, fuzz (ctest -L NAME).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,7 +19,7 @@ if [[ "${1:-}" == "--quick" ]]; then
   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUMPKIT_WERROR=ON \
     -DBUMPKIT_BUILD_BENCH=OFF
   cmake --build build
-  ctest --test-dir build --output-on-failure --timeout 900 -j "$(nproc)" -L 'unit|golden|format'
+  ctest --test-dir build --output-on-failure --timeout 900 -j "$(nproc)" -L 'unit|golden|format|python'
   ctest --test-dir build --output-on-failure --timeout 900 -j "$(nproc)" -L cli \
     -E 'CliHostileCorpus|ByteIdentical|DepthFollowsTheInputUnlessAsked|^CliBench\.|KilledWhileWriting'
   exit 0
@@ -58,5 +58,7 @@ skip+='|ReadsTgaTiffJpegExrAndDds|^CliBench\.|KilledWhileWriting|CliHostileCorpu
 # The build-step matrices rerun the same chain code per option and per
 # neutral option; their batch, Ninja and shard cases still run here.
 skip+='|CliBuildSteps\.(EveryChangedOptionRebuilds|OutputNeutralOptionsLeaveTheBytesAlone)'
-ctest --test-dir build-sanitize --output-on-failure --timeout 900 -j "$(nproc)" -LE 'fuzz|install' -E "$skip"
+# Label python: the bindings are not built here (a module built with ASan
+# loads into python only with LD_PRELOAD of the runtime); stage 1 ran them.
+ctest --test-dir build-sanitize --output-on-failure --timeout 900 -j "$(nproc)" -LE 'fuzz|install|python' -E "$skip"
 ctest --test-dir build-sanitize --output-on-failure -j "$(nproc)" -L fuzz
