@@ -47,3 +47,10 @@ if(BUMPKIT_BUILD_TESTS)
       ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};BUMPKIT_CLI=$<TARGET_FILE:bumpkit_cli>;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()
+
+# The C++ baseline of the binding benchmark (tests/python/bench_from_height.py):
+# build/python/bumpkit_py_baseline.
+if(BUMPKIT_BUILD_TESTS)
+  add_executable(bumpkit_py_baseline ${PROJECT_SOURCE_DIR}/tests/bench/python_from_height_baseline.cpp)
+  target_link_libraries(bumpkit_py_baseline PRIVATE bumpkit::bumpkit bumpkit_warnings)
+endif()
