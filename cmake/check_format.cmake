@@ -5,7 +5,8 @@ file(GLOB_RECURSE files
   ${SOURCE_DIR}/src/*.cpp ${SOURCE_DIR}/src/*.hpp
   ${SOURCE_DIR}/include/*.hpp ${SOURCE_DIR}/cli/*.cpp ${SOURCE_DIR}/cli/*.hpp
   ${SOURCE_DIR}/tests/*.cpp ${SOURCE_DIR}/tests/*.hpp
-  ${SOURCE_DIR}/fuzz/*.cpp ${SOURCE_DIR}/fuzz/*.hpp)
+  ${SOURCE_DIR}/fuzz/*.cpp ${SOURCE_DIR}/fuzz/*.hpp
+  ${SOURCE_DIR}/python/*.cpp ${SOURCE_DIR}/python/*.hpp)
 set(bad "")
 foreach(f IN LISTS files)
   execute_process(COMMAND ${CLANG_FORMAT} --style=file --dry-run --Werror ${f}

@@ -263,10 +263,10 @@ py::dict mip(py::handle normals, const std::string& filter, const std::string& e
                 py::make_tuple(a, stored_array(std::move(len))), 2);
         }
         out_levels.append(a);
-        lengths.append(image_array(Image(level.length)));
-        if (shininess)
+        if (shininess)  // the CLI's --gloss maps
             gloss.append(stored_array(
                 quantize(toksvig_map(level.length.view(), *shininess).view(), type, o.exec)));
+        lengths.append(image_array(std::move(level.length)));  // no copy
         mean.append(level.mean_length);
         minimum.append(level.min_length);
     }
