@@ -77,15 +77,15 @@ void write(const std::string& path, py::handle pixels, const std::optional<std::
            int compression, std::optional<py::dict> metadata,
            std::optional<std::vector<std::string>> channel_names, int threads) {
     if (compression < -1 || compression > 9) raise_usage("compression", "needs -1 or 0 .. 9");
-    const Samples in = samples_arg(pixels, "pixels");
+    // Integer codes are copied once, straight into the buffer written.
+    const Samples in = samples_arg(pixels, "pixels", true, true);
     const std::optional<PixelType> asked = optional_enum_arg<PixelType>("depth", depth);
     PixelType type = asked.value_or(in.type == PixelType::f16 ? PixelType::f16 : in.type);
     const bool integer_array = in.type == PixelType::u8 || in.type == PixelType::u16;
     if (integer_array && type != in.type)
         raise_usage("depth", "a " + name_of(in.type) + "-bit array is written as it is (depth \"" +
                                  name_of(in.type) + "\"), not as " + name_of(type));
-    const py::array a =
-        py::isinstance<py::array>(pixels) ? py::reinterpret_borrow<py::array>(pixels) : in.keep;
+    const py::array& a = in.keep;
     PixelBuffer buffer;
     if (integer_array) {
         buffer.reset(type, in.view.width, in.view.height, in.view.channels);

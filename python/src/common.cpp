@@ -64,7 +64,7 @@ Execution exec_arg(int threads, const std::string& simd) {
     return e;
 }
 
-Samples samples_arg(py::handle obj, const char* keyword, bool copy) {
+Samples samples_arg(py::handle obj, const char* keyword, bool copy, bool codes_as_they_are) {
     if (obj.is_none()) raise_usage(keyword, "is None, not an array");
     py::array a;
     if (py::isinstance<py::array>(obj)) {
@@ -105,6 +105,11 @@ Samples samples_arg(py::handle obj, const char* keyword, bool copy) {
         raise_usage(keyword, "has dtype " + dtype_text(a) +
                                  ": bumpkit reads float32 (in place), float16 or float64 "
                                  "(converted) or uint8 / uint16 (converted to code / max)");
+    }
+    if (codes_as_they_are && scale != 0) {
+        out.keep = a;
+        out.view = ConstImageView(nullptr, w, h, c, static_cast<std::ptrdiff_t>(w) * c);
+        return out;
     }
     const std::string refusal = in_place_refusal(a, h, w, c);
     if (refusal.empty()) {

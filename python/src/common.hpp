@@ -56,13 +56,16 @@ Execution exec_arg(int threads, const std::string& simd);
 /// anything else is converted once into a new float32 array (uint8/uint16 as
 /// code / max, as read_image reads files). copy=False makes that conversion
 /// a usage error instead. `keep` holds the array the view points into.
+/// With codes_as_they_are, a uint8/uint16 array is only checked: `keep` is
+/// the array itself and view.data is null (its sizes are set).
 struct Samples {
     py::array keep;
     ConstImageView view;
     PixelType type = PixelType::f32;
     bool converted = false;
 };
-Samples samples_arg(py::handle obj, const char* keyword, bool copy = true);
+Samples samples_arg(py::handle obj, const char* keyword, bool copy = true,
+                    bool codes_as_they_are = false);
 
 /// The samples copied into an owning Image (for library calls that take one).
 Image to_image(const ConstImageView& v);

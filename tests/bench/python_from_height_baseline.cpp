@@ -2,7 +2,7 @@
 // the library call bumpkit.from_height makes (height_to_normal_encoded, float
 // output, default options) on a synthetic float32 height map, timed here
 // without Python. Prints one line: "cpp_ms_median <ms> runs <n> size <n>".
-//   bumpkit_py_baseline [size=4096] [runs=9]
+//   bumpkit_py_baseline [size=4096] [runs=9] [threads=0 (all)]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,14 +14,17 @@
 int main(int argc, char** argv) {
     const int size = argc > 1 ? std::atoi(argv[1]) : 4096;
     const int runs = argc > 2 ? std::atoi(argv[2]) : 9;
-    if (size < 16 || size > 65536 || runs < 1 || runs > 1000) {
-        std::fprintf(stderr, "usage: bumpkit_py_baseline [size 16..65536] [runs 1..1000]\n");
+    const int threads = argc > 3 ? std::atoi(argv[3]) : 0;
+    if (size < 16 || size > 65536 || runs < 1 || runs > 1000 || threads < 0 || threads > 1024) {
+        std::fprintf(stderr,
+                     "usage: bumpkit_py_baseline [size 16..65536] [runs 1..1000] [threads]\n");
         return 2;
     }
     bumpkit::SynthOptions s;
     s.width = s.height = size;
     const bumpkit::Image heights = bumpkit::synth_height(s);
-    const bumpkit::HeightToNormalOptions options;
+    bumpkit::HeightToNormalOptions options;
+    options.exec.threads = threads;
     std::vector<double> ms;
     for (int i = 0; i < runs + 1; ++i) {  // the first run warms up (page faults, module)
         bumpkit::PixelBuffer out;
