@@ -35,13 +35,16 @@ install(FILES ${bumpkit_python_files} DESTINATION ${BUMPKIT_PYTHON_INSTALL_DIR}/
 
 # pytest suites of tests/python/ (label python), one ctest test per file,
 # against this build tree: PYTHONPATH is this folder, BUMPKIT_CLI the built
-# tool the equivalence tests compare with.
+# tool the equivalence tests compare with; each file has its own scratch
+# folder (--basetemp), so parallel ctest runs never share one.
 if(BUMPKIT_BUILD_TESTS)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/pytest)  # pytest makes no parents
   file(GLOB bumpkit_python_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/python/test_*.py)
   foreach(test_file IN LISTS bumpkit_python_tests)
     get_filename_component(test_name ${test_file} NAME_WE)
     add_test(NAME python_${test_name}
-             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest/${test_name} ${test_file}
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/python)
     set_tests_properties(python_${test_name} PROPERTIES LABELS python TIMEOUT 120
       ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};BUMPKIT_CLI=$<TARGET_FILE:bumpkit_cli>;PYTHONDONTWRITEBYTECODE=1")

@@ -65,9 +65,9 @@ def test_blender_example_makes_the_normal_map_in_blender_row_order():
     assert (got[..., 3] == 1).all()
 
 
-def test_numpy_example(tmp_path):
+def test_numpy_example(tmp_path, monkeypatch):
     # The README's numpy example, as written there (paths in tmp_path).
-    os.chdir(tmp_path)
+    monkeypatch.chdir(tmp_path)
     heights = bumpkit.synth(pattern="bumps", size=256)           # float32 (256, 256, 1)
     bumpkit.write_image("height.png", heights, depth="16")
     h, info = bumpkit.read_image("height.png")                    # uint16 codes, info dict
