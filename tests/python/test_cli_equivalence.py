@@ -58,11 +58,18 @@ def test_from_height_texel_strength_invert_channel_alpha(cli, height16):
 
 def test_to_height_matches_cli(cli, normals16):
     normals, path = normals16
-    cli("to-height", path, "-o", cli.path("t.exr"), "--depth", "float", "--edge", "mirror")
+    cli("to-height", path, "-o", cli.path("t.exr"), "--depth", "float", "--edge", "mirror",
+        "--json", cli.path("t.json"))
     heights, report = bumpkit.to_height(normals, edge="mirror")
     assert heights.shape == (48, 64, 1)
     np.testing.assert_array_equal(heights, read(cli.path("t.exr")))
-    assert report["solver"] == "dct-neumann"
+    rep = cli.json("t.json")
+    assert report["solver"] == rep["solver"] == "dct-neumann"
+    for key in ("residual_rms", "raw_range", "clamped_nz"):
+        assert report[key] == printed(rep[key]), key
+    cli("to-height", path, "-o", cli.path("t16.png"), "--range", "raw", "--strength", "0.1")
+    raw16, _ = bumpkit.to_height(normals, range="raw", strength=0.1, depth="16")
+    np.testing.assert_array_equal(raw16, read(cli.path("t16.png")))
 
 
 def test_polar_forward_and_inverse_match_cli(cli, normals16):
@@ -132,6 +139,11 @@ def test_mip_matches_cli(cli, normals16):
         cli.path("g.png"), "--shininess", "16")
     m = bumpkit.mip(normals, filter="kaiser", levels=3, depth="16", shininess=16)
     assert len(m["levels"]) == 3
+    cli("mip", path, "-o", cli.path("a.png"), "--levels", 2, "--length-in-alpha", "--edge",
+        "clamp")
+    a = bumpkit.mip(normals, levels=2, length_in_alpha=True, edge="clamp", depth="16")
+    for k in range(2):
+        np.testing.assert_array_equal(a["levels"][k], read(cli.path(f"a_mip{k}.png")))
     for k in range(3):
         np.testing.assert_array_equal(m["levels"][k], read(cli.path(f"m_mip{k}.png")))
         np.testing.assert_array_equal(m["gloss"][k], read(cli.path(f"g_mip{k}.png")))
@@ -180,6 +192,11 @@ def test_validate_report_matches_cli(cli, normals16):
     bumpkit.write_image(cli.path("bad.png"), bad)
     cli("validate", cli.path("bad.png"), "--strict", check_exit=1)
     assert not bumpkit.validate(bad)["passed"]
+    # --expect-y: the map was made Y up, so expecting down fails like --strict --expect-y down
+    cli("validate", path, "--strict", "--expect-y", "up")
+    cli("validate", path, "--strict", "--expect-y", "down", check_exit=1)
+    assert bumpkit.validate(normals, expect_y="up")["passed"]
+    assert not bumpkit.validate(normals, expect_y="down")["passed"]
 
 
 def test_compare_report_matches_cli(cli, normals16, height16):
@@ -220,6 +237,7 @@ def test_read_write_round_trip_of_every_depth(tmp_path):
         bumpkit.write_image(p, h, depth=depth, metadata={"note": "hi"})
         back, info = bumpkit.read_image(p)
         assert back.dtype == dtype and info["depth"] == depth
+        assert bumpkit.read_image_info(p)["depth"] == depth and info["width"] == 32
         assert info["attributes"].get("note") == "hi"
         tol = {"8": 0.5 / 255, "16": 0.5 / 65535, "half": 1e-3, "float": 0}[depth]
         scale = {"8": 255.0, "16": 65535.0}.get(depth, 1.0)
