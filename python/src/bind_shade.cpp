@@ -90,17 +90,18 @@ py::object plan_dict(const ShadePlan& p) {
     return d;
 }
 
-py::object shade(py::handle normals, const std::optional<py::dict>& polar_metadata,
-                 const std::string& geometry, const py::object& tile, const py::object& size,
-                 const py::object& background, const py::object& light,
-                 const std::string& light_type, const py::object& light_color,
-                 const py::object& intensity, const py::object& ambient, const py::object& view,
-                 const std::string& projection, double distance, double kd, double ks,
-                 double shininess, const std::string& method, int lut_size,
-                 const std::string& lut_interp, const std::string& table_bits, int table_size,
-                 double tolerance, const std::string& auto_table, const std::string& y,
-                 const std::string& encoding, bool reconstruct_z, py::handle albedo,
-                 py::handle gloss, bool explain, int threads, const std::string& simd, bool copy) {
+py::object shade(
+    py::handle normals, const std::optional<py::dict>& polar_metadata, const std::string& geometry,
+    const py::object& tile, const py::object& size, const py::object& background,
+    const py::object& light, const std::string& light_type, const py::object& light_color,
+    const py::object& intensity, const py::object& ambient, const py::object& view,
+    const std::string& projection, double distance, double kd, double ks, double shininess,
+    const std::string& method, int lut_size, const std::string& lut_interp,
+    const std::string& table_bits, int table_size, double tolerance, const std::string& auto_table,
+    const std::string& y, const std::string& encoding, bool reconstruct_z, py::handle albedo,
+    const std::string& albedo_colorspace, py::handle gloss, const std::optional<std::string>& depth,
+    const std::optional<std::string>& output_colorspace, const std::string& ocio_config,
+    bool explain, int threads, const std::string& simd, bool copy) {
     const ShadeScene scene =
         scene_arg(geometry, tile, size, background, light, light_type, light_color, intensity,
                   ambient, view, projection, distance, kd, ks, shininess);
@@ -137,12 +138,42 @@ py::object shade(py::handle normals, const std::optional<py::dict>& polar_metada
         map = decode(s, decode_arg(y, encoding, reconstruct_z), o.exec);
         in.normals = &map;
     }
+    const std::optional<PixelType> type = optional_enum_arg<PixelType>("depth", depth);
+    // The colour config, as the CLI's --ocio-config ($OCIO, else built in),
+    // for the albedo and for display outputs only.
+    std::optional<ColorConfig> color;
+    if (!albedo.is_none() || type) {
+        auto c = ColorConfig::resolve(ocio_config);
+        if (!c) raise_status(c.status());
+        color = std::move(c).value();
+    }
     Image albedo_img, gloss_img;
     if (!albedo.is_none()) {
         const Samples a = samples_arg(albedo, "albedo", copy);
         if (a.view.channels < 3) raise_usage("albedo", "needs RGB (3+ channels)");
+        if (!color->has_colorspace(albedo_colorspace))
+            raise_status(
+                Status::error(ErrorCode::usage, "albedo_colorspace", color->source(),
+                              "no colour space named '" + albedo_colorspace + "' in this config"));
         albedo_img = to_image(a.view);
+        Status cs;
+        {
+            py::gil_scoped_release release;
+            cs = color->convert(albedo_img.view(), albedo_colorspace, color->scene_linear());
+        }
+        check(cs);
         in.albedo = &albedo_img;
+    }
+    std::string out_space;
+    if (type) {
+        out_space = output_colorspace ? *output_colorspace
+                    : is_float(*type) ? color->scene_linear()
+                                      : std::string("sRGB texture");
+        if (!color->has_colorspace(out_space))
+            raise_status(Status::error(ErrorCode::usage, "output_colorspace", color->source(),
+                                       "no colour space named '" + out_space + "' in this config"));
+    } else if (output_colorspace) {
+        raise_usage("output_colorspace", "needs depth (the linear float result has none)");
     }
     if (!gloss.is_none()) {
         gloss_img = to_image(samples_arg(gloss, "gloss", copy).view);
@@ -156,7 +187,19 @@ py::object shade(py::handle normals, const std::optional<py::dict>& polar_metada
         s = bumpkit::shade(in, scene, o, out, &plan);
     }
     check(s);
-    py::array image = image_array(std::move(out));
+    py::array image;
+    if (type) {  // display samples, as the CLI writes them (ShadeStage::write)
+        PixelBuffer display;
+        {
+            py::gil_scoped_release release;
+            s = color->convert_to_buffer(out.view(), color->scene_linear(), out_space,
+                                         is_float(*type) ? PixelType::f32 : *type, display);
+        }
+        check(s);
+        image = stored_array(std::move(display));
+    } else {
+        image = image_array(std::move(out));
+    }
     if (explain) return py::make_tuple(image, plan_dict(plan));
     return image;
 }
@@ -195,8 +238,9 @@ void bind_shade(py::module_& m) {
           "ks"_a = 0.25, "shininess"_a = 64.0, "method"_a = "auto", "lut_size"_a = 4096,
           "lut_interp"_a = "linear", "table_bits"_a = "10", "table_size"_a = 0, "tolerance"_a = 0.5,
           "auto_table"_a = "", "y"_a = "up", "encoding"_a = "auto", "reconstruct_z"_a = false,
-          "albedo"_a = py::none(), "gloss"_a = py::none(), "explain"_a = false, "threads"_a = 0,
-          "simd"_a = "auto", "copy"_a = true,
+          "albedo"_a = py::none(), "albedo_colorspace"_a = "sRGB texture", "gloss"_a = py::none(),
+          "depth"_a = py::none(), "output_colorspace"_a = py::none(), "ocio_config"_a = "",
+          "explain"_a = false, "threads"_a = 0, "simd"_a = "auto", "copy"_a = true,
           R"(A lit preview of a normal map or polar map (bumpkit shade).
 
 normals: a stored normal map (decoded with y, encoding, reconstruct_z as the
@@ -210,10 +254,16 @@ Scene keywords as the CLI's options: geometry plane|sphere|cylinder, tile
 method: reference|tbn|polar|polar-lut|polar-table|auto; lut_size,
   lut_interp nearest|linear, table_bits 8|10, table_size, tolerance,
   auto_table as the CLI.
-albedo: linear RGB array (already linear: no colour conversion here, unlike
-  the CLI's --albedo-colorspace); gloss: first channel scales ks.
-Returns linear RGB (RGBA with a transparent background) float32 (H, W, C),
-what the CLI writes to a float EXR; with explain=True (image, plan dict).)");
+albedo: a colour texture (3+ channels; uint8/uint16 codes or float),
+  converted from albedo_colorspace (default "sRGB texture", as the CLI's
+  --albedo-colorspace; name the config's linear space for linear data) to
+  scene linear with OpenColorIO (ocio_config: a config file, default $OCIO,
+  else the built-in one). gloss: first channel scales ks (data).
+depth None: linear RGB (RGBA with a transparent background) float32
+  (H, W, C), no colour conversion. depth "8"/"16": the display samples the
+  CLI writes to a PNG (uint8/uint16, output_colorspace default "sRGB
+  texture"); "half"/"float": float32 in output_colorspace (default scene
+  linear). With explain=True: (image, plan dict).)");
     m.def("sincos_table", &sincos, "size"_a = 4096,
           R"(The sin/cos table of `size` entries (a power of two, 4 .. 2^20) the polar
 shading reads: (sin, cos) float32 arrays of size + 1 (entry size repeats 0).)");

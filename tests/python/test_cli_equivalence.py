@@ -242,3 +242,25 @@ def test_read_write_round_trip_of_every_depth(tmp_path):
         tol = {"8": 0.5 / 255, "16": 0.5 / 65535, "half": 1e-3, "float": 0}[depth]
         scale = {"8": 255.0, "16": 65535.0}.get(depth, 1.0)
         assert np.abs(back.astype(np.float64) / scale - h).max() <= tol + 1e-7
+
+
+def test_shade_display_samples_albedo_gloss_match_cli(cli, normals16, height16):
+    normals, path = normals16
+    albedo = np.zeros((48, 64, 3), np.uint8)
+    albedo[..., 0] = np.arange(64, dtype=np.uint8)[None, :] * 4
+    albedo[..., 1] = 200
+    albedo[..., 2] = np.arange(48, dtype=np.uint8)[:, None] * 5
+    bumpkit.write_image(cli.path("albedo.png"), albedo)
+    # the CLI's default output: 8-bit sRGB texture, with an sRGB albedo and a gloss map
+    cli("shade", path, "-o", cli.path("s.png"), "--albedo", cli.path("albedo.png"),
+        "--gloss", height16[1], "--method", "polar")
+    mine = bumpkit.shade(normals, albedo=albedo, gloss=height16[0], method="polar", depth="8")
+    assert mine.dtype == np.uint8
+    np.testing.assert_array_equal(mine, read(cli.path("s.png")))
+    # polar-table straight to 16-bit display samples (the CLI's table path)
+    cli("shade", path, "-o", cli.path("t.png"), "--method", "polar-table", "--depth", "16",
+        "--table-bits", "8")
+    mine = bumpkit.shade(normals, method="polar-table", depth="16", table_bits="8")
+    np.testing.assert_array_equal(mine, read(cli.path("t.png")))
+    with pytest.raises(bumpkit.UsageError, match="no colour space"):
+        bumpkit.shade(normals, depth="8", output_colorspace="nope")
