@@ -65,24 +65,30 @@ def test_blender_example_makes_the_normal_map_in_blender_row_order():
     assert (got[..., 3] == 1).all()
 
 
-def test_numpy_example(tmp_path, monkeypatch):
-    # The README's numpy example, as written there (paths in tmp_path).
+def test_numpy_example(tmp_path, monkeypatch, capsys):
+    # The README's numpy example, as written there (run in tmp_path).
     monkeypatch.chdir(tmp_path)
-    heights = bumpkit.synth(pattern="bumps", size=256)           # float32 (256, 256, 1)
+    import numpy as np
+    import bumpkit
+
+    heights = bumpkit.synth(pattern="bumps", size=256)        # float32 (256, 256, 1) in [0, 1]
     bumpkit.write_image("height.png", heights, depth="16")
-    h, info = bumpkit.read_image("height.png")                    # uint16 codes, info dict
-    normals = bumpkit.from_height(h, strength=0.05, y="down", depth="16")
-    bumpkit.write_image("normal.png", normals)                    # 16-bit PNG, DirectX
-    report = bumpkit.validate(normals)
-    assert report["kind"] == "unit-normals" and report["passed"]
-    preview = bumpkit.shade(normals, y="down", light=(0.3, 0.5, 1))
-    bumpkit.write_image("preview.exr", preview)                   # linear RGB
+    h, info = bumpkit.read_image("height.png")                 # uint16 codes, info["depth"] == "16"
+    normals = bumpkit.from_height(h, strength=0.05, y="down", depth="16")  # uint16 (256, 256, 3)
+    bumpkit.write_image("normal.png", normals)                 # what `bumpkit from-height` writes
+    report = bumpkit.validate(normals)                         # {"kind": "unit-normals", ...}
+    preview = bumpkit.shade(normals, y="down", light=(0.3, 0.5, 1), depth="8")  # sRGB uint8
+    bumpkit.write_image("preview.png", preview)
     polar = bumpkit.normals_to_polar(normals, y="down", bits="10")
     bumpkit.write_image("polar.png", polar["samples"], metadata=polar["metadata"],
                         channel_names=polar["channel_names"])
     try:
         bumpkit.from_height(np.full((8, 8), np.nan, np.float32))
-    except bumpkit.InputError as e:
-        assert e.code == 3 and "nan-as" in str(e)
-    assert info["depth"] == "16" and preview.shape == (256, 256, 3)
+    except bumpkit.InputError as e:                            # e.code: the CLI's exit code
+        print(e.code, e)                                       # 3 from-height: NaN/Inf height ...
+
+    assert info["depth"] == "16" and normals.dtype == np.uint16
+    assert report["kind"] == "unit-normals" and report["passed"]
+    assert preview.shape == (256, 256, 3) and preview.dtype == np.uint8
     assert bumpkit.read_image("polar.png")[1]["attributes"]["bumpkit:polar:version"]
+    assert capsys.readouterr().out.startswith("3 from-height: NaN/Inf height texels")
