@@ -29,6 +29,10 @@ else()
 endif()
 set(BUMPKIT_PYTHON_INSTALL_DIR ${bumpkit_python_dir_default} CACHE STRING
     "Install folder of the bumpkit Python package (relative to the prefix)")
+# A shared libbumpkit (BUILD_SHARED_LIBS) is found from the module's folder.
+file(RELATIVE_PATH bumpkit_python_to_libdir
+     /prefix/${BUMPKIT_PYTHON_INSTALL_DIR}/bumpkit /prefix/${CMAKE_INSTALL_LIBDIR})
+set_target_properties(bumpkit_python PROPERTIES INSTALL_RPATH "$ORIGIN/${bumpkit_python_to_libdir}")
 install(TARGETS bumpkit_python LIBRARY DESTINATION ${BUMPKIT_PYTHON_INSTALL_DIR}/bumpkit)
 list(TRANSFORM bumpkit_python_files PREPEND bumpkit/)
 install(FILES ${bumpkit_python_files} DESTINATION ${BUMPKIT_PYTHON_INSTALL_DIR}/bumpkit)
