@@ -38,3 +38,14 @@ def test_one_input_array_shared_by_threads_is_read_only():
     for r in results:
         np.testing.assert_array_equal(r, want)
     np.testing.assert_array_equal(h, before)
+
+
+def test_threads_and_simd_keywords_change_nothing_but_speed():
+    h = bumpkit.synth(pattern="noise", size=80, seed=9)
+    want = bumpkit.from_height(h, kernel="sobel5")
+    for threads, simd in ((1, "off"), (3, "auto"), (2, "off")):
+        np.testing.assert_array_equal(bumpkit.from_height(h, kernel="sobel5", threads=threads,
+                                                          simd=simd), want)
+    s = bumpkit.shade(want, method="polar", encoding="signed")
+    np.testing.assert_array_equal(
+        bumpkit.shade(want, method="polar", encoding="signed", threads=1, simd="off"), s)
