@@ -32,6 +32,8 @@ def test_integer_and_other_float_dtypes_are_converted_as_files_read():
     half = h.astype(np.float16)
     np.testing.assert_array_equal(bumpkit.from_height(half),
                                   bumpkit.from_height(half.astype(np.float32)))
+    swapped = h.astype(">f4")  # big-endian float32: converted (byte-swapped), not misread
+    np.testing.assert_array_equal(bumpkit.from_height(swapped), bumpkit.from_height(h))
     # 2-D arrays are one channel; lists are converted
     np.testing.assert_array_equal(bumpkit.from_height(h[:, :, 0]), bumpkit.from_height(h))
     np.testing.assert_array_equal(bumpkit.from_height(h.tolist()), bumpkit.from_height(h))
