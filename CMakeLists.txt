@@ -53,6 +53,9 @@ pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 # KTX2 supercompression (src/texture_file.cpp).
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+# ASTC encoding and decoding (src/astc.cpp): libastcenc's CMake package
+# (Debian's libastcenc-dev 4.2) exports the shared library astcenc::astcenc.
+find_package(astcenc 4.2 REQUIRED CONFIG)
 if(BUMPKIT_BUILD_CLI)
   find_package(CLI11 REQUIRED)
 endif()

@@ -1,6 +1,7 @@
 // bumpkit encode IN -o OUT.dds|OUT.ktx2: a GPU texture file (texture.hpp)
 // with a full MIP chain from mip.hpp (renormalized averages), block-
-// compressed (bcn.hpp: bc5, bc3n, bc1, bc4) or uncompressed. A chainable
+// compressed (bcn.hpp: bc5, bc3n, bc1, bc4; astc.hpp: astc4x4, astc5x5,
+// astc6x6, KTX2 only) or uncompressed. A chainable
 // stage (last): `from-height h.png then encode -o n.dds --format bc5`.
 #include <filesystem>
 
@@ -47,7 +48,14 @@ public:
         if (texture.normal_aware && texture.format != TextureFormat::bc5 &&
             texture.format != TextureFormat::bc3n)
             return Status::error(ErrorCode::usage, name(), "",
-                                 "--normal-aware needs --format bc5 or bc3n");
+                                 is_astc(texture.format)
+                                     ? "--normal-aware is for bc5 and bc3n (ASTC formats always "
+                                       "weigh the rebuilt normal's angle)"
+                                     : "--normal-aware needs --format bc5 or bc3n");
+        if (c == TextureContainer::dds && is_astc(texture.format))
+            return Status::error(ErrorCode::usage, name(), output,
+                                 std::string(to_string(texture.format)) +
+                                     " needs a .ktx2 output (DDS has no ASTC format)");
         if (c == TextureContainer::dds && texture.supercompression != Supercompression::none)
             return Status::error(ErrorCode::usage, name(), output,
                                  "--supercompression zstd needs a .ktx2 output");
@@ -123,8 +131,8 @@ void add_encode(Registry& r) {
     auto stage = std::make_shared<EncodeStage>();
     CLI::App* sub = r.app.add_subcommand(
         "encode",
-        "GPU texture (.dds, .ktx2) with a full MIP chain: BC5, BC3n (DXT5nm), BC1, BC4 or "
-        "uncompressed");
+        "GPU texture (.dds, .ktx2) with a full MIP chain: BC5, BC3n (DXT5nm), BC1, BC4, ASTC "
+        "4x4/5x5/6x6 (.ktx2) or uncompressed");
     sub->add_option("input", stage->input,
                     "Normal map, or a height map for bc4/r8/r16 ('-' for stdin)");
     // add_stage_io without its --format (of standard output, which a
@@ -135,11 +143,11 @@ void add_encode(Registry& r) {
                   "and build (content hashes; what batch and --emit-ninja edges use)");
     add_common_options(sub, stage->common);
     add_enum(sub, "--format", stage->texture.format,
-             "Stored format (bc5: X and Y; bc3n: X in alpha, Y in green; bc4/r8/r16: the first "
-             "channel)");
+             "Stored format (bc5: X and Y; bc3n: X in alpha, Y in green; astc4x4/astc5x5/astc6x6: "
+             "X in luminance, Y in alpha, .ktx2 only; bc4/r8/r16: the first channel)");
     add_enum(sub, "--quality", stage->texture.quality,
              "Block-compression search: fast, default (within 5% of the optimum), best (within "
-             "1%)");
+             "1%); ASTC: astcenc's fast, medium and thorough presets");
     sub->add_flag("--normal-aware", stage->texture.normal_aware,
                   "bc5/bc3n: choose X and Y together for the rebuilt normal's angle");
     sub->add_flag("--legacy-dds", stage->texture.legacy_dds,

@@ -18,6 +18,7 @@ packages=(
   libisal-dev          # own PNG codec: ISA-L igzip, the fastest deflate (level 1)
   zlib1g-dev           # own PNG codec: streaming inflate, Adler-32 combine
   libzstd-dev          # KTX2 outputs: Zstandard supercompression
+  libastcenc-dev       # ASTC 4x4/5x5/6x6 KTX2 outputs and reading them (Arm's astcenc 4.2)
   ninja-build          # build tool; also the real ninja the --emit-ninja tests run
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks

@@ -2,6 +2,7 @@
 # visibility: the CLI and the tests also call internal functions).
 add_library(bumpkit
   allocator.cpp
+  astc.cpp
   bench.cpp
   bench_extremes.cpp
   bench_report.cpp
@@ -61,7 +62,7 @@ target_compile_features(bumpkit PUBLIC cxx_std_20)
 # (codec_module.cpp), so start-up loads none of its ~260 libraries.
 target_link_libraries(bumpkit
   PRIVATE PkgConfig::OCIO PkgConfig::OPENEXR PkgConfig::FFTW PkgConfig::XXHASH ${CMAKE_DL_LIBS}
-          PkgConfig::LIBDEFLATE PkgConfig::ISAL PkgConfig::ZLIB PkgConfig::ZSTD
+          PkgConfig::LIBDEFLATE PkgConfig::ISAL PkgConfig::ZLIB PkgConfig::ZSTD astcenc::astcenc
   PUBLIC Threads::Threads)
 # Compile-time only, so they stay out of the exported link interface: the
 # flag sets, and glm (header-only: a consumer needs no glm package).

@@ -41,6 +41,11 @@ int texel_bytes(TextureFormat f) noexcept {
     }
 }
 
+// Bytes of one block of a block-compressed format.
+int block_bytes(TextureFormat f) noexcept {
+    return is_astc(f) ? 16 : bc_block_bytes(bc_format(f));
+}
+
 int component_bytes(TextureFormat f) noexcept {
     switch (f) {
     case TextureFormat::r16:
@@ -113,12 +118,18 @@ std::uint32_t dxgi_format(TextureFormat f) noexcept {
     case TextureFormat::rg16: return 35;
     case TextureFormat::rgba16: return 11;
     case TextureFormat::rgba16f: return 10;
+    case TextureFormat::astc4x4:
+    case TextureFormat::astc5x5:
+    case TextureFormat::astc6x6: break;  // (no DXGI format: KTX2 only)
     }
     return 0;
 }
 
 Status encode_dds(const Texture& t, bool legacy, std::vector<std::uint8_t>& bytes) {
     const TextureLevel& top = t.levels.front();
+    if (is_astc(t.format))
+        return usage(std::string(to_string(t.format)) +
+                     " goes in .ktx2 files (DDS has no ASTC format)");
     const char* fourcc = nullptr;
     if (legacy) {
         switch (t.format) {
@@ -211,6 +222,9 @@ std::uint32_t vk_format(TextureFormat f) noexcept {
     case TextureFormat::rg16: return 77;
     case TextureFormat::rgba16: return 91;
     case TextureFormat::rgba16f: return 97;
+    case TextureFormat::astc4x4: return 157;  // ASTC_4x4_UNORM_BLOCK
+    case TextureFormat::astc5x5: return 161;  // ASTC_5x5_UNORM_BLOCK
+    case TextureFormat::astc6x6: return 165;  // ASTC_6x6_UNORM_BLOCK
     }
     return 0;
 }
@@ -252,6 +266,12 @@ void write_dfd(Out& o, TextureFormat f, bool supercompressed) {
         model = 132;
         samples = {{0, 64, 0, 0, 0xffffffffu}, {64, 64, 1, 0, 0xffffffffu}};
         break;
+    case TextureFormat::astc4x4:
+    case TextureFormat::astc5x5:
+    case TextureFormat::astc6x6:
+        model = 162;                                // KHR_DF_MODEL_ASTC
+        samples = {{0, 128, 0, 0, 0xffffffffu}};  // KHR_DF_CHANNEL_ASTC_DATA
+        break;
     default: {
         const int n = texture_channels(f), bits = 8 * component_bytes(f);
         const unsigned channel_ids[4] = {0, 1, 2, 15};
@@ -276,11 +296,15 @@ void write_dfd(Out& o, TextureFormat f, bool supercompressed) {
     o.u8(1);  // primaries BT.709
     o.u8(1);  // transfer linear
     o.u8(0);  // straight alpha
-    o.u8(bc ? 3 : 0);
-    o.u8(bc ? 3 : 0);
+    // texelBlockDimension: the block's width and height minus one.
+    const unsigned dim = is_astc(f) ? static_cast<unsigned>(astc_block_dim(astc_block(f))) - 1
+                         : bc       ? 3u
+                                    : 0u;
+    o.u8(dim);
+    o.u8(dim);
     o.u8(0);
     o.u8(0);
-    const int plane = bc ? bc_block_bytes(bc_format(f)) : texel_bytes(f);
+    const int plane = bc ? block_bytes(f) : texel_bytes(f);
     o.u8(supercompressed ? 0u : static_cast<unsigned>(plane));
     for (int i = 0; i < 7; ++i)
         o.u8(0);
@@ -346,8 +370,7 @@ Status encode_ktx2(const Texture& t, const TextureOptions& opt, std::vector<std:
     o.put32(index_at + 12, static_cast<std::uint32_t>(kvd_end - kvd_at));
     // Level data, smallest first; aligned to lcm(block or texel size, 4)
     // unless supercompressed.
-    const int unit =
-        is_block_compressed(t.format) ? bc_block_bytes(bc_format(t.format)) : texel_bytes(t.format);
+    const int unit = is_block_compressed(t.format) ? block_bytes(t.format) : texel_bytes(t.format);
     const std::size_t align = zstd ? 1 : z(std::lcm(unit, 4));
     for (std::size_t k = levels; k-- > 0;) {
         const TextureLevel& l = t.levels[k];
@@ -409,7 +432,20 @@ TextureContainer texture_container(const std::string& path) {
 
 bool is_block_compressed(TextureFormat f) noexcept {
     return f == TextureFormat::bc1 || f == TextureFormat::bc3n || f == TextureFormat::bc4 ||
-           f == TextureFormat::bc5;
+           f == TextureFormat::bc5 || is_astc(f);
+}
+
+bool is_astc(TextureFormat f) noexcept {
+    return f == TextureFormat::astc4x4 || f == TextureFormat::astc5x5 ||
+           f == TextureFormat::astc6x6;
+}
+
+AstcBlock astc_block(TextureFormat f) noexcept {
+    switch (f) {
+    case TextureFormat::astc5x5: return AstcBlock::b5x5;
+    case TextureFormat::astc6x6: return AstcBlock::b6x6;
+    default: return AstcBlock::b4x4;
+    }
 }
 
 int texture_channels(TextureFormat f) noexcept {
@@ -419,6 +455,9 @@ int texture_channels(TextureFormat f) noexcept {
     case TextureFormat::r16: return 1;
     case TextureFormat::bc5:
     case TextureFormat::bc3n:
+    case TextureFormat::astc4x4:
+    case TextureFormat::astc5x5:
+    case TextureFormat::astc6x6:
     case TextureFormat::rg8:
     case TextureFormat::rg16: return 2;
     case TextureFormat::bc1: return 3;
@@ -436,6 +475,7 @@ BcFormat bc_format(TextureFormat f) noexcept {
 }
 
 std::size_t texture_level_bytes(TextureFormat f, int width, int height) noexcept {
+    if (is_astc(f)) return astc_encoded_size(astc_block(f), width, height);
     if (is_block_compressed(f)) return bc_encoded_size(bc_format(f), width, height);
     return z(width) * z(height) * z(texel_bytes(f));
 }
@@ -458,7 +498,14 @@ Status make_texture(const std::vector<ConstImageView>& levels, const TextureOpti
         TextureLevel l;
         l.width = v.width;
         l.height = v.height;
-        if (is_block_compressed(opt.format)) {
+        if (is_astc(opt.format)) {
+            if (v.channels < 2) return usage("ASTC stores a normal map's X and Y: two channels");
+            AstcOptions ao;
+            ao.block = astc_block(opt.format);
+            ao.quality = opt.quality;
+            ao.exec = opt.exec;
+            if (Status s = astc_encode_normals(v, ao, l.data); !s) return s;
+        } else if (is_block_compressed(opt.format)) {
             const int bn = bc_channels(bc_format(opt.format));
             std::vector<std::uint8_t> codes(z(v.width) * z(v.height) * z(bn));
             for (int y = 0; y < v.height; ++y)
@@ -626,6 +673,9 @@ Status texture_level_image(const Texture& t, int level, Image& out) {
         return bad_input("no level " + std::to_string(level));
     const TextureLevel& l = t.levels[z(level)];
     const int n = texture_channels(t.format);
+    if (is_astc(t.format))
+        return astc_decode_normals(astc_block(t.format), l.data.data(), l.data.size(), l.width,
+                                   l.height, out);
     out = Image(l.width, l.height, n);
     if (is_block_compressed(t.format)) {
         std::vector<std::uint8_t> codes;
