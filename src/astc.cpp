@@ -77,9 +77,9 @@ astcenc_error run_threads(unsigned threads, Fn fn) {
 
 unsigned thread_count(const Execution& exec, std::size_t blocks) noexcept {
     const auto t = static_cast<std::size_t>(resolve_threads(exec.threads));
-    // Below a few hundred blocks (small MIP levels) threads cost more than
-    // they save; the result is the same either way.
-    return static_cast<unsigned>(std::clamp<std::size_t>(blocks / 256, 1, t));
+    // A thread per 128 blocks at most: below that (small MIP levels) a
+    // thread costs more than it saves; the result is the same either way.
+    return static_cast<unsigned>(std::clamp<std::size_t>(blocks / 128, 1, t));
 }
 
 }  // namespace

@@ -12,6 +12,7 @@ target_link_libraries(bumpkit_test_support PUBLIC bumpkit::bumpkit GTest::gtest 
 
 # Tier 1: analytic unit tests of the library.
 add_executable(bumpkit_unit_tests
+  unit/test_astc.cpp
   unit/test_atomic_file_writer.cpp
   unit/test_bcn.cpp
   unit/test_bench.cpp
