@@ -98,8 +98,7 @@ std::size_t astc_encoded_size(AstcBlock block, int width, int height) noexcept {
 }
 
 Status astc_encode_normals(ConstImageView v, const AstcOptions& o, std::vector<std::uint8_t>& out) {
-    if (v.empty())
-        return Status::error(ErrorCode::usage, "astc", "", "no image to compress");
+    if (v.empty()) return Status::error(ErrorCode::usage, "astc", "", "no image to compress");
     if (v.channels < 2)
         return Status::error(ErrorCode::usage, "astc", "",
                              "a normal map needs X and Y (at least two channels)");
@@ -145,9 +144,9 @@ Status astc_decode_normals(AstcBlock block, const std::uint8_t* data, std::size_
         return Status::error(ErrorCode::input, "read", "", "ASTC image of no texels");
     const std::size_t expected = astc_encoded_size(block, width, height);
     if (data == nullptr || size != expected)
-        return Status::error(ErrorCode::input, "read", "",
-                             "ASTC data of " + std::to_string(size) + " bytes, not " +
-                                 std::to_string(expected));
+        return Status::error(
+            ErrorCode::input, "read", "",
+            "ASTC data of " + std::to_string(size) + " bytes, not " + std::to_string(expected));
     const unsigned threads = thread_count(exec, size / 16);
     Context ctx;
     if (Status s = make_context(block, ASTCENC_PRE_FAST, ASTCENC_FLG_DECOMPRESS_ONLY, threads, ctx);
@@ -171,9 +170,8 @@ Status astc_decode_normals(AstcBlock block, const std::uint8_t* data, std::size_
         // Invalid blocks decode to NaN (astcenc's error colour in float).
         if (!std::isfinite(sx) || !std::isfinite(sy))
             return Status::error(ErrorCode::input, "read", "",
-                                 "invalid ASTC block at texel (" +
-                                     std::to_string(i % z(width)) + ", " +
-                                     std::to_string(i / z(width)) + ")");
+                                 "invalid ASTC block at texel (" + std::to_string(i % z(width)) +
+                                     ", " + std::to_string(i / z(width)) + ")");
         o[n * i] = std::clamp(sx, 0.0f, 1.0f);
         o[n * i + 1] = std::clamp(sy, 0.0f, 1.0f);
         if (rebuild_z) {

@@ -269,7 +269,7 @@ void write_dfd(Out& o, TextureFormat f, bool supercompressed) {
     case TextureFormat::astc4x4:
     case TextureFormat::astc5x5:
     case TextureFormat::astc6x6:
-        model = 162;                                // KHR_DF_MODEL_ASTC
+        model = 162;                              // KHR_DF_MODEL_ASTC
         samples = {{0, 128, 0, 0, 0xffffffffu}};  // KHR_DF_CHANNEL_ASTC_DATA
         break;
     default: {

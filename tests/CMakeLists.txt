@@ -63,7 +63,7 @@ add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_i
   cli/test_cli_convert.cpp cli/test_cli_mip.cpp
   cli/test_cli_validate.cpp cli/test_cli_to_height.cpp
   cli/test_cli_build_steps.cpp cli/test_cli_process.cpp cli/test_cli_values.cpp
-  cli/test_cli_codec_module.cpp cli/test_cli_encode.cpp)
+  cli/test_cli_codec_module.cpp cli/test_cli_encode.cpp cli/test_cli_astc.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 # test_cli_codec_module.cpp reads the dynamic sections of these.
 target_compile_definitions(bumpkit_cli_tests PRIVATE

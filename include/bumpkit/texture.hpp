@@ -116,8 +116,8 @@ struct Texture {
 struct TextureOptions {
     TextureFormat format = TextureFormat::bc5;
     BcQuality quality = BcQuality::normal;  ///< BCn and ASTC
-    bool normal_aware = false;  ///< bc5 and bc3n (bcn.hpp)
-    bool legacy_dds = false;    ///< DDS: FourCC header instead of DX10
+    bool normal_aware = false;              ///< bc5 and bc3n (bcn.hpp)
+    bool legacy_dds = false;                ///< DDS: FourCC header instead of DX10
     Supercompression supercompression = Supercompression::none;  ///< KTX2 only
     int zstd_level = 19;                                         ///< 1..22
     Execution exec;

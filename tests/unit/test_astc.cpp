@@ -90,7 +90,8 @@ TEST(Astc, DecodesCloseToTheInputAndRebuildsZ) {
         std::vector<std::uint8_t> blocks;
         ASSERT_TRUE(astc_encode_normals(im.view(), o, blocks).ok());
         const int d = astc_block_dim(b);
-        EXPECT_EQ(blocks.size(), static_cast<std::size_t>(16 * ((70 + d - 1) / d) * ((45 + d - 1) / d)));
+        EXPECT_EQ(blocks.size(),
+                  static_cast<std::size_t>(16 * ((70 + d - 1) / d) * ((45 + d - 1) / d)));
         Image xy, xyz;
         ASSERT_TRUE(astc_decode_normals(b, blocks.data(), blocks.size(), 70, 45, xy).ok());
         ASSERT_TRUE(astc_decode_normals(b, blocks.data(), blocks.size(), 70, 45, xyz, true).ok());
@@ -126,8 +127,7 @@ TEST(Astc, BestIsNoWorseThanFast) {
         std::vector<std::uint8_t> blocks;
         ASSERT_TRUE(astc_encode_normals(im.view(), o, blocks).ok());
         Image back;
-        ASSERT_TRUE(
-            astc_decode_normals(o.block, blocks.data(), blocks.size(), 64, 64, back).ok());
+        ASSERT_TRUE(astc_decode_normals(o.block, blocks.data(), blocks.size(), 64, 64, back).ok());
         err[i++] = angles(im, back).first;
     }
     EXPECT_LE(err[1], err[0]);
@@ -153,8 +153,9 @@ TEST(Astc, RefusesWrongSizesAndInvalidBlocks) {
 }
 
 TEST(Astc, Ktx2HoldsTheVkFormatAndAnAstcDescriptor) {
-    const std::pair<TextureFormat, std::uint32_t> formats[] = {
-        {TextureFormat::astc4x4, 157}, {TextureFormat::astc5x5, 161}, {TextureFormat::astc6x6, 165}};
+    const std::pair<TextureFormat, std::uint32_t> formats[] = {{TextureFormat::astc4x4, 157},
+                                                               {TextureFormat::astc5x5, 161},
+                                                               {TextureFormat::astc6x6, 165}};
     // A full chain of 40x24: 6 levels.
     std::vector<Image> levels;
     for (int w = 40, h = 24;; w = std::max(1, w / 2), h = std::max(1, h / 2)) {
