@@ -120,6 +120,11 @@ add_executable(bumpkit_bcn_accuracy bench/bcn_accuracy.cpp)
 target_link_libraries(bumpkit_bcn_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings)
 target_include_directories(bumpkit_bcn_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(bumpkit_bcn_accuracy PRIVATE BUMPKIT_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
+# The ASTC rows (angular error, bytes per texel, encode Mpx/s on 2 threads):
+# build/tests/bumpkit_astc_accuracy [runs, default 3].
+add_executable(bumpkit_astc_accuracy bench/astc_accuracy.cpp)
+target_link_libraries(bumpkit_astc_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings)
+target_compile_definitions(bumpkit_astc_accuracy PRIVATE BUMPKIT_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
 
 # The CMake package and add_subdirectory() use (tests/install/): label
 # "install". install_static installs this build tree into a scratch prefix and
