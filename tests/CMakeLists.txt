@@ -124,6 +124,7 @@ target_compile_definitions(bumpkit_bcn_accuracy PRIVATE BUMPKIT_TESTDATA="${PROJ
 # build/tests/bumpkit_astc_accuracy [runs, default 3].
 add_executable(bumpkit_astc_accuracy bench/astc_accuracy.cpp)
 target_link_libraries(bumpkit_astc_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings)
+target_include_directories(bumpkit_astc_accuracy PRIVATE support)
 target_compile_definitions(bumpkit_astc_accuracy PRIVATE BUMPKIT_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
 
 # The CMake package and add_subdirectory() use (tests/install/): label

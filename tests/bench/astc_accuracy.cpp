@@ -17,31 +17,11 @@
 #include <vector>
 
 #include "bumpkit/bumpkit.hpp"
+#include "maps.hpp"
 
 using namespace bumpkit;
-
-namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-void unit(double sx, double sy, double n[3]) {
-    const double x = 2 * sx - 1, y = 2 * sy - 1;
-    const double z = std::sqrt(std::max(0.0, 1 - x * x - y * y));
-    const double l = std::sqrt(x * x + y * y + z * z);
-    n[0] = x / l;
-    n[1] = y / l;
-    n[2] = z / l;
-}
-
-double angle_deg(const double a[3], const double b[3]) {
-    const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2],
-                 cz = a[0] * b[1] - a[1] * b[0];
-    return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz),
-                      a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) *
-           180 / kPi;
-}
-
-}  // namespace
+using bumpkit::test::angle_deg;
+using bumpkit::test::rebuilt_normal;
 
 int main(int argc, char** argv) {
     const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
@@ -84,8 +64,8 @@ int main(int argc, char** argv) {
             double sum = 0;
             for (std::size_t i = 0; i < count; ++i) {
                 double p[3], q3[3];
-                unit(im.data()[i * nc], im.data()[i * nc + 1], p);
-                unit(back.data()[2 * i], back.data()[2 * i + 1], q3);
+                rebuilt_normal(im.data()[i * nc], im.data()[i * nc + 1], p);
+                rebuilt_normal(back.data()[2 * i], back.data()[2 * i + 1], q3);
                 angles[i] = angle_deg(p, q3);
                 sum += angles[i];
             }

@@ -9,12 +9,11 @@
 
 #include "bumpkit/astc.hpp"
 #include "bumpkit/texture.hpp"
+#include "maps.hpp"
 
 using namespace bumpkit;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Stored X, Y of a smooth bumpy unit normal field ((n + 1) / 2).
 Image normals(int w, int h) {
@@ -29,25 +28,15 @@ Image normals(int w, int h) {
     return im;
 }
 
-void unit(double sx, double sy, double n[3]) {
-    const double x = 2 * sx - 1, y = 2 * sy - 1;
-    const double z = std::sqrt(std::max(0.0, 1 - x * x - y * y));
-    const double l = std::sqrt(x * x + y * y + z * z);
-    n[0] = x / l;
-    n[1] = y / l;
-    n[2] = z / l;
-}
-
 // Mean and max angle (degrees) between the rebuilt normals of two X, Y images.
 std::pair<double, double> angles(const Image& a, const Image& b) {
     double sum = 0, max = 0;
     for (int y = 0; y < a.height(); ++y)
         for (int x = 0; x < a.width(); ++x) {
             double p[3], q[3];
-            unit(a.at(x, y, 0), a.at(x, y, 1), p);
-            unit(b.at(x, y, 0), b.at(x, y, 1), q);
-            const double d = std::clamp(p[0] * q[0] + p[1] * q[1] + p[2] * q[2], -1.0, 1.0);
-            const double deg = std::acos(d) * 180 / kPi;
+            test::rebuilt_normal(a.at(x, y, 0), a.at(x, y, 1), p);
+            test::rebuilt_normal(b.at(x, y, 0), b.at(x, y, 1), q);
+            const double deg = test::angle_deg(p, q);
             sum += deg;
             max = std::max(max, deg);
         }
