@@ -12,6 +12,7 @@ target_link_libraries(bumpkit_test_support PUBLIC bumpkit::bumpkit GTest::gtest 
 
 # Tier 1: analytic unit tests of the library.
 add_executable(bumpkit_unit_tests
+  unit/test_astc.cpp
   unit/test_atomic_file_writer.cpp
   unit/test_bcn.cpp
   unit/test_bench.cpp
@@ -62,7 +63,7 @@ add_executable(bumpkit_cli_tests cli/test_cli_from_height.cpp cli/test_cli_bad_i
   cli/test_cli_convert.cpp cli/test_cli_mip.cpp
   cli/test_cli_validate.cpp cli/test_cli_to_height.cpp
   cli/test_cli_build_steps.cpp cli/test_cli_process.cpp cli/test_cli_values.cpp
-  cli/test_cli_codec_module.cpp cli/test_cli_encode.cpp)
+  cli/test_cli_codec_module.cpp cli/test_cli_encode.cpp cli/test_cli_astc.cpp)
 target_link_libraries(bumpkit_cli_tests PRIVATE bumpkit_test_support GTest::gtest_main)
 # test_cli_codec_module.cpp reads the dynamic sections of these.
 target_compile_definitions(bumpkit_cli_tests PRIVATE
@@ -119,6 +120,12 @@ add_executable(bumpkit_bcn_accuracy bench/bcn_accuracy.cpp)
 target_link_libraries(bumpkit_bcn_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings)
 target_include_directories(bumpkit_bcn_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(bumpkit_bcn_accuracy PRIVATE BUMPKIT_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
+# The ASTC rows (angular error, bytes per texel, encode Mpx/s on 2 threads):
+# build/tests/bumpkit_astc_accuracy [runs, default 3].
+add_executable(bumpkit_astc_accuracy bench/astc_accuracy.cpp)
+target_link_libraries(bumpkit_astc_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings)
+target_include_directories(bumpkit_astc_accuracy PRIVATE support)
+target_compile_definitions(bumpkit_astc_accuracy PRIVATE BUMPKIT_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
 
 # The CMake package and add_subdirectory() use (tests/install/): label
 # "install". install_static installs this build tree into a scratch prefix and
