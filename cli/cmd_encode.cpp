@@ -19,7 +19,8 @@ public:
     TextureOptions texture;
     MipOptions mip;
     NormalDecodeOptions decode;
-    std::vector<Image> levels;  // stored samples in [0, 1], level 0 first
+    std::vector<Image> levels;    // stored samples in [0, 1], level 0 first
+    bool chain_from_mip = false;  // the levels came from a preceding mip stage
 
     const char* name() const override { return "encode"; }
     Status load(StageData& d) override { return load_with_estimate(*this, d, 2.0); }
@@ -30,7 +31,8 @@ public:
             s += " quality=" + std::string(to_string(texture.quality));
         if (texture.normal_aware) s += " normal-aware=1";
         s += " levels=" + std::to_string(levels.size());
-        s += " mip-filter=" + std::string(to_string(mip.filter));
+        s += chain_from_mip ? std::string(" mips=from-mip-stage")
+                            : " mip-filter=" + std::string(to_string(mip.filter));
         if (texture.legacy_dds) s += " legacy-dds=1";
         if (texture.supercompression != Supercompression::none)
             s += " supercompression=zstd level=" + std::to_string(texture.zstd_level);
@@ -93,12 +95,19 @@ public:
             return {};
         }
         if (Status s = to_normals(d, decode, common.exec, name()); !s) return s;
-        MipOptions o = mip;
-        o.exec = common.exec;
-        MipChain chain;
-        if (Status s = mip_chain(d.get<Normals>().image.view(), o, chain); !s)
-            return Status::error(s.code(), name(), d.origin, s.cause());
-        for (const MipLevel& l : chain.levels)
+        // After a `mip` stage its levels are stored (its filter, edge and
+        // count); otherwise encode makes the chain with its own options.
+        std::shared_ptr<const MipChain> chain = d.get<Normals>().mips;
+        chain_from_mip = chain != nullptr;
+        if (!chain) {
+            MipOptions o = mip;
+            o.exec = common.exec;
+            auto made = std::make_shared<MipChain>();
+            if (Status s = mip_chain(d.get<Normals>().image.view(), o, *made); !s)
+                return Status::error(s.code(), name(), d.origin, s.cause());
+            chain = std::move(made);
+        }
+        for (const MipLevel& l : chain->levels)
             levels.push_back(stored_samples(
                 encode_normals(l.normals.view(), PixelType::u16, d.get<Normals>().y, common.exec)));
         return {};

@@ -120,7 +120,8 @@ public:
     }
     double shininess = kDefaultShininess;
     bool length_in_alpha = false;
-    MipChain chain;
+    // Shared with a later stage of the chain (encode stores these levels).
+    std::shared_ptr<MipChain> chain = std::make_shared<MipChain>();
 
     const char* name() const override { return "mip"; }
     // Peak RSS over start-up at 2048x2048 RGB 16-bit: 241 MiB (box and
@@ -152,8 +153,8 @@ public:
         if (layout == MipLayout::mipmap) return true;
         if (layout != MipLayout::automatic || !holds_subimages(path)) return false;
         if (lower_ext(path) != ".exr") return true;
-        const ConstImageView top = chain.levels.front().normals.view();
-        return chain.levels.size() ==
+        const ConstImageView top = chain->levels.front().normals.view();
+        return chain->levels.size() ==
                static_cast<std::size_t>(mip_level_count(top.width, top.height));
     }
     // How the chain is stored, for messages.
@@ -184,8 +185,10 @@ public:
         if (Status s = to_normals(d, decode, common.exec, name()); !s) return s;
         MipOptions o = options;
         o.exec = common.exec;
-        if (Status s = mip_chain(d.get<Normals>().image.view(), o, chain); !s)
+        chain = std::make_shared<MipChain>();  // a fresh chain each run (batch jobs)
+        if (Status s = mip_chain(d.get<Normals>().image.view(), o, *chain); !s)
             return Status::error(s.code(), name(), d.origin, s.cause());
+        d.get<Normals>().mips = chain;
         return {};
     }
 
@@ -198,7 +201,7 @@ public:
             WriteOptions w = stage_write_options(*this, d, type.value());
             if (!gloss.empty()) w.protected_paths.push_back(normals ? gloss : output);
             std::vector<PixelBuffer> levels;
-            for (const MipLevel& level : chain.levels) {
+            for (const MipLevel& level : chain->levels) {
                 if (!normals) {
                     levels.push_back(quantize(toksvig_map(level.length.view(), shininess).view(),
                                               type.value(), common.exec));
@@ -236,12 +239,12 @@ public:
         std::string s = "{\"input\": " + json_string(d.origin) +
                         ", \"filter\": " + json_string(std::string(to_string(options.filter))) +
                         ", \"edge\": " + json_string(std::string(to_string(options.edge))) +
-                        ", \"replaced\": " + std::to_string(chain.replaced) + ", \"files\": [";
+                        ", \"replaced\": " + std::to_string(chain->replaced) + ", \"files\": [";
         for (std::size_t i = 0; i < written.size(); ++i)
             s += std::string(i ? ", " : "") + json_string(written[i].path);
         s += "], \"levels\": [";
-        for (std::size_t k = 0; k < chain.levels.size(); ++k) {
-            const MipLevel& l = chain.levels[k];
+        for (std::size_t k = 0; k < chain->levels.size(); ++k) {
+            const MipLevel& l = chain->levels[k];
             s += std::string(k ? ", " : "") + "{\"level\": " + std::to_string(k) +
                  ", \"width\": " + std::to_string(l.normals.width()) +
                  ", \"height\": " + std::to_string(l.normals.height()) +
@@ -254,8 +257,8 @@ public:
     // Where the normal chain went: the one file, or the per-level files by
     // name (the gloss chain is reported on its own line).
     std::string written_names(const std::vector<ImageFile>& all) const {
-        if (subimages(output) || chain.levels.size() < 2) return all.front().path;
-        const std::size_t last = chain.levels.size() - 1;
+        if (subimages(output) || chain->levels.size() < 2) return all.front().path;
+        const std::size_t last = chain->levels.size() - 1;
         if (last < 4) {
             std::string s;
             for (std::size_t k = 0; k <= last; ++k)
@@ -277,17 +280,17 @@ public:
             }
             return s;
         }
-        const ConstImageView top = chain.levels.front().normals.view();
-        std::string line = "bumpkit: mip: wrote " + std::to_string(chain.levels.size()) +
+        const ConstImageView top = chain->levels.front().normals.view();
+        std::string line = "bumpkit: mip: wrote " + std::to_string(chain->levels.size()) +
                            " levels of " + std::to_string(top.width) + "x" +
                            std::to_string(top.height) + " to " + written_names(all.value()) + " (" +
                            layout_label(output) + ", " +
                            depth_label(all.value().front().options.type) + ", " + settings() + ")";
         if (!gloss.empty()) line += "\ngloss (Toksvig, s = " + number(shininess) + "): " + gloss;
-        if (chain.replaced)
-            line += "\n" + std::to_string(chain.replaced) + " zero or non-finite texels made +Z";
-        for (std::size_t k = 0; k < chain.levels.size(); ++k) {
-            const MipLevel& l = chain.levels[k];
+        if (chain->replaced)
+            line += "\n" + std::to_string(chain->replaced) + " zero or non-finite texels made +Z";
+        for (std::size_t k = 0; k < chain->levels.size(); ++k) {
+            const MipLevel& l = chain->levels[k];
             line += "\nlevel " + std::to_string(k) + ": " + std::to_string(l.normals.width()) +
                     "x" + std::to_string(l.normals.height()) + ", |Na| mean " +
                     number(l.mean_length) + " min " + number(l.min_length);

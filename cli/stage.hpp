@@ -27,6 +27,9 @@ struct Samples {
 struct Normals {
     Image image;
     YConvention y = YConvention::up;
+    /// The MIP chain a `mip` stage made of `image` (null before one ran);
+    /// `encode` stores these levels instead of making its own.
+    std::shared_ptr<const MipChain> mips;
 };
 /// A polar map (its layout holds the source map's Y convention).
 struct Polar {

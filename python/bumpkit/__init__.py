@@ -5,7 +5,7 @@ to normal maps (from_height), back (to_height), polar maps
 (normals_to_polar, polar_to_normals, sincos_table, lut), lit previews
 (shade), MIP chains (mip), re-encoding (convert), blending (blend), checks
 (validate, compare: reports as dicts), synthetic height maps (synth), block
-compression (bc_encode, bc_decode) and image files (read_image,
+compression (bc_encode, bc_decode, astc_encode, astc_decode) and image files (read_image,
 write_image). Keywords are the CLI's long options with _ for -; enum values
 are the CLI's spellings ("sobel", "down", "polar-lut", "16", ...).
 

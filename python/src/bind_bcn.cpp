@@ -1,4 +1,6 @@
-// bumpkit Python bindings: the BC1/BC3n/BC4/BC5 block encoders (bcn.hpp).
+// bumpkit Python bindings: the BC1/BC3n/BC4/BC5 block encoders (bcn.hpp)
+// and ASTC through libastcenc (astc.hpp).
+#include "bumpkit/astc.hpp"
 #include "common.hpp"
 
 namespace bumpkit::py_bindings {
@@ -64,6 +66,47 @@ py::array bc_decode_binding(const py::bytes& blocks, const std::string& format, 
     return a;
 }
 
+AstcBlock astc_block_arg(const std::string& block) {
+    return enum_arg<AstcBlock>("block", block);
+}
+
+py::bytes astc_encode_binding(py::handle image, const std::string& block,
+                              const std::string& quality, int threads, const std::string& simd,
+                              bool copy) {
+    AstcOptions o;
+    o.block = astc_block_arg(block);
+    o.quality = enum_arg<BcQuality>("quality", quality);
+    o.exec = exec_arg(threads, simd);
+    const Samples in = samples_arg(image, "image", copy);
+    if (in.view.channels < 2)
+        raise_usage("image", "needs the stored X and Y of a normal map (at least 2 channels)");
+    std::vector<std::uint8_t> out;
+    Status s;
+    {
+        py::gil_scoped_release release;
+        s = astc_encode_normals(in.view, o, out);
+    }
+    check(s);
+    return py::bytes(reinterpret_cast<const char*>(out.data()), out.size());
+}
+
+py::array astc_decode_binding(const py::bytes& blocks, const std::string& block, int width,
+                              int height, bool rebuild_z, int threads) {
+    const AstcBlock b = astc_block_arg(block);
+    if (width < 1 || height < 1) raise_usage("width x height", "needs positive sizes");
+    const std::string_view bytes = blocks;
+    Image out;
+    Status s;
+    {
+        py::gil_scoped_release release;
+        s = astc_decode_normals(b, reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                                bytes.size(), width, height, out, rebuild_z,
+                                exec_arg(threads, "auto"));
+    }
+    check(s);
+    return image_array(std::move(out));
+}
+
 }  // namespace
 
 void bind_bcn(py::module_& m) {
@@ -81,6 +124,21 @@ normal's angle.)");
           "height"_a,
           R"(Decodes blocks to uint8 (H, W, bc_channels(format)), as OpenImageIO's DDS
 reader does.)");
+    m.def("astc_encode", &astc_encode_binding, "image"_a, py::kw_only(), "block"_a = "4x4",
+          "quality"_a = "default", "threads"_a = 0, "simd"_a = "auto", "copy"_a = true,
+          R"(ASTC blocks (LDR, UNORM) of a normal map's stored X and Y (astc.hpp): bytes.
+
+image: stored samples (H, W, C >= 2) in [0, 1] ((n + 1) / 2), as read_image
+returns or encode_normals writes: uint8/uint16 codes or floats (float32 with
+packed rows is read in place, others converted once). block: 4x4|5x5|6x6.
+quality: fast|default|best (astcenc's fast, medium, thorough presets).
+Encoded in astcenc's normal-map mode (X in luminance, Y in alpha), the
+blocks `bumpkit encode --format astc4x4` stores for level 0.)");
+    m.def("astc_decode", &astc_decode_binding, "blocks"_a, py::kw_only(), "block"_a = "4x4",
+          "width"_a, "height"_a, "rebuild_z"_a = false, "threads"_a = 0,
+          R"(Decodes ASTC normal-map blocks to float32 stored X, Y (H, W, 2) in [0, 1], or
+with rebuild_z X, Y and the rebuilt stored Z (H, W, 3). An invalid block is an
+InputError.)");
     m.def(
         "bc_channels",
         [](const std::string& f) { return bc_channels(enum_arg<BcFormat>("format", f)); },

@@ -101,6 +101,41 @@ TEST(CliEncode, ChainsWriteFullMipChainsInBothContainers) {
     EXPECT_EQ(a.value().info.attribute("bumpkit:texture_format"), "bc5");
 }
 
+// `... then mip then encode` stores the mip stage's levels (its filter and
+// count), not a chain of encode's own defaults.
+TEST(CliEncode, AfterAMipStageStoresItsLevels) {
+    const Input& in = input();
+    const std::string dir = temp_dir("encode_after_mip");
+    const auto r = run_all({
+        {"from-height", in.heights, "then", "mip", "--filter", "kaiser", "--levels", "3", "then",
+         "encode", "-o", dir + "/a.ktx2", "--format", "rgba16f"},
+        {"from-height", in.heights, "then", "mip", "--filter", "kaiser", "--levels", "3", "-o",
+         dir + "/m.exr"},
+        {"from-height", in.heights, "then", "encode", "-o", dir + "/b.ktx2", "--format", "rgba16f"},
+    });
+    for (const auto& x : r)
+        ASSERT_EQ(x.exit_code, 0) << x.err;
+    EXPECT_NE(r[0].out.find("mips=from-mip-stage"), std::string::npos) << r[0].out;
+    auto a = bumpkit::read_image_subimages(dir + "/a.ktx2");
+    auto m = bumpkit::read_image_subimages(dir + "/m.exr");
+    auto b = bumpkit::read_image_subimages(dir + "/b.ktx2");
+    ASSERT_TRUE(a.ok() && m.ok() && b.ok());
+    ASSERT_EQ(a.value().size(), 3u);
+    ASSERT_EQ(m.value().size(), 3u);
+    ASSERT_EQ(b.value().size(), 7u);
+    float to_mip = 0, to_box = 0;
+    const bumpkit::Image &la = a.value()[2].pixels, &lm = m.value()[2].pixels,
+                         &lb = b.value()[2].pixels;
+    for (int y = 0; y < la.height(); ++y)
+        for (int x = 0; x < la.width(); ++x)
+            for (int c = 0; c < 3; ++c) {
+                to_mip = std::max(to_mip, std::abs(la.at(x, y, c) - lm.at(x, y, c)));
+                to_box = std::max(to_box, std::abs(la.at(x, y, c) - lb.at(x, y, c)));
+            }
+    EXPECT_LT(to_mip, 2e-3F);  // the same Kaiser level, through half and 16-bit storage
+    EXPECT_GT(to_box, 5e-3F);  // not encode's own box chain
+}
+
 TEST(CliEncode, DeterministicAndIncremental) {
     const Input& in = input();
     const std::string dir = temp_dir("encode_incremental");

@@ -114,6 +114,16 @@ const std::vector<Command>& commands() {
              return {"mip", in, "-o", d + "/o.exr", "--gloss", d + "/g.tif"};
          },
          false},
+        {"encode",
+         [](const std::string& in, const std::string& d) -> Args {
+             return {"encode", in, "-o", d + "/o.ktx2", "--supercompression", "zstd"};
+         },
+         false},
+        {"encode astc",
+         [](const std::string& in, const std::string& d) -> Args {
+             return {"encode", in, "-o", d + "/o.ktx2", "--format", "astc4x4", "--quality", "fast"};
+         },
+         false},
     };
     return list;
 }

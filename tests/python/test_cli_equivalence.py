@@ -264,3 +264,26 @@ def test_shade_display_samples_albedo_gloss_match_cli(cli, normals16, height16):
     np.testing.assert_array_equal(mine, read(cli.path("t.png")))
     with pytest.raises(bumpkit.UsageError, match="no colour space"):
         bumpkit.shade(normals, depth="8", output_colorspace="nope")
+
+
+def test_astc_encoder_matches_cli(cli, normals16):
+    normals, path = normals16
+    cli("encode", path, "-o", cli.path("a.ktx2"), "--format", "astc5x5", "--levels", 1,
+        "--quality", "fast")
+    # encode decodes and renormalizes the map, then stores 16-bit samples.
+    stored = bumpkit.encode_normals(bumpkit.decode_normals(normals), depth="16")
+    blocks = bumpkit.astc_encode(stored, block="5x5", quality="fast")
+    assert len(blocks) == 16 * 13 * 10  # 64x48 in 5x5 blocks
+    with open(cli.path("a.ktx2"), "rb") as f:
+        assert f.read()[-len(blocks):] == blocks
+    xy = bumpkit.astc_decode(blocks, block="5x5", width=64, height=48)
+    assert xy.shape == (48, 64, 2) and xy.dtype == np.float32
+    back, _ = bumpkit.read_image(cli.path("a.ktx2"))
+    np.testing.assert_array_equal(np.asarray(back, np.float32)[..., :2], xy)
+    xyz = bumpkit.astc_decode(blocks, block="5x5", width=64, height=48, rebuild_z=True)
+    assert xyz.shape == (48, 64, 3)
+    assert np.abs(xy - stored[..., :2] / 65535.0).max() < 0.1
+    with pytest.raises(bumpkit.InputError):
+        bumpkit.astc_decode(blocks[:-1], block="5x5", width=64, height=48)
+    with pytest.raises(bumpkit.UsageError):
+        bumpkit.astc_encode(stored, block="7x7")
