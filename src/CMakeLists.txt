@@ -9,6 +9,7 @@ add_library(bumpkit
   bcn_bc1.cpp
   bcn_bc4.cpp
   bcn_normal.cpp
+  bcn_search.cpp
   blend.cpp
   color_ocio.cpp
   compare.cpp

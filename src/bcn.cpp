@@ -133,6 +133,13 @@ Status bc_encode(ByteImageView image, const BcOptions& options, std::vector<std:
     const int bytes = bc_block_bytes(options.format);
     out.resize(bc_encoded_size(options.format, image.width, image.height));
     std::uint8_t* dst = out.data();
+    if (options.format != BcFormat::bc1 && !options.normal_aware &&
+        options.quality != BcQuality::best) {
+        const RowJob job{image, options.format, options.quality, dst};
+        detail::parallel_rows(bh, bw * 16, resolve_threads(options.exec.threads),
+                              [&](int y0, int y1) { encode_rows(job, y0, y1, options.exec.simd); });
+        return {};
+    }
     detail::parallel_rows(bh, bw * 16, resolve_threads(options.exec.threads), [&](int y0, int y1) {
         for (int by = y0; by < y1; ++by)
             for (int bx = 0; bx < bw; ++bx)

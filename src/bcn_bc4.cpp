@@ -366,24 +366,13 @@ void bc4_positions(const std::uint8_t v[16], Channel& c) {
 }
 
 Channel bc4_search(const std::uint8_t v[16], BcQuality quality) {
+    if (quality != BcQuality::best) return bc4_search_quick(v, quality);
+    // best: every spacing and split, cuts in both modes, a wider climb and an
+    // exhaustive window (measured: docs/accuracy.md).
     const Texels x = scaled<Bc4Eight>(v);
     const Range r = range_of(v);
     if (r.lo == r.hi) return finish_bc4(v, x, {r.lo, r.lo, 0}, true);
-    // normal: spacings N and N - 1, 4 refinements each, the six-value mode
-    // (with one cut at the widest gap on each side) for blocks within 32 of
-    // 0 or 255. best: every spacing and split, cuts in both modes, a wider
-    // climb and an exhaustive window (measured: docs/accuracy.md).
-    if (quality == BcQuality::normal) return searched(v, x, r, {1, 4, 1, 2, false, 0}, 1, 0, 32);
-    if (quality == BcQuality::best) return searched(v, x, r, {7, 8, 2, 32, true, 4}, 3, 2, 255);
-    // fast: the range's ends, the six-value mode only for blocks holding 0
-    // or 255 themselves.
-    if (r.lo != 0 && r.hi != 255) return finish_bc4(v, x, {r.lo, r.hi, 0}, false);
-    Search eight;
-    consider<Bc4Eight>(x, r.lo, r.hi, eight);
-    if (eight.err == 0) return finish_bc4(v, x, eight, false);
-    Search six;
-    consider<Bc4Six>(x, r.lo_inner, r.hi_inner, six);
-    return six.err < eight.err ? finish_bc4(v, x, six, true) : finish_bc4(v, x, eight, false);
+    return searched(v, x, r, {7, 8, 2, 32, true, 4}, 3, 2, 255);
 }
 
 Channel bc4_optimum(const std::uint8_t v[16]) {
@@ -501,18 +490,12 @@ void bc4_decode_block(const std::uint8_t block[8], std::uint8_t out[16], int str
 }
 
 Channel green_search(const std::uint8_t v[16], BcQuality quality) {
+    if (quality != BcQuality::best) return green_search_quick(v, quality);
     const Texels x = scaled<Green>(v);
     const Range r = range_of(v);
     const int lo = code_floor<Green>(r.lo), hi = std::min(63, code_floor<Green>(r.hi) + 1);
-    Search s;
-    switch (quality) {
-    case BcQuality::fast: consider<Green>(x, lo, hi, s); break;
-    case BcQuality::normal: s = all_starts<Green>(v, x, lo, hi, {1, 4, 1, 2, false, 0}); break;
-    case BcQuality::best:
-        s = all_starts<Green>(v, x, lo, hi, {1, 4, 1, 2, false, 0});
-        window<Green>(x, s, 63);  // 4096 pairs: exhaustive
-        break;
-    }
+    Search s = all_starts<Green>(v, x, lo, hi, {1, 4, 1, 2, false, 0});
+    window<Green>(x, s, 63);  // 4096 pairs: exhaustive
     Channel c;
     c.a = s.a;
     c.b = s.b;

@@ -49,6 +49,21 @@ void bc4_decode_block(const std::uint8_t block[8], std::uint8_t out[16], int str
 void bc4_candidates(const std::uint8_t v[16], BcQuality quality, std::vector<Channel>& out,
                     int count);
 
+// --- the fast and default searches, and rows of blocks (bcn_search.cpp) ---
+/// bc4_search and green_search for BcQuality::fast and normal.
+Channel bc4_search_quick(const std::uint8_t v[16], BcQuality quality);
+Channel green_search_quick(const std::uint8_t v[16], BcQuality quality);
+/// One image's bc4, bc5 or bc3n encoding (per-channel, fast or normal).
+struct RowJob {
+    ByteImageView image;
+    BcFormat format = BcFormat::bc5;
+    BcQuality quality = BcQuality::normal;
+    std::uint8_t* out = nullptr;  ///< bc_encoded_size bytes
+};
+/// Encodes the rows of blocks [by0, by1) of `job`: AVX2 or baseline build
+/// (identical bytes) by `simd`.
+void encode_rows(const RowJob& job, int by0, int by1, SimdMode simd);
+
 // --- BC3's green colour block (bcn_bc4.cpp, same search on 6-bit codes) ---
 /// Green errors are in units of (1/3)^2.
 inline constexpr double kGreenScale = 3.0;

@@ -117,7 +117,7 @@ target_link_libraries(bumpkit_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings
 # real maps: build/tests/bumpkit_bcn_accuracy.
 add_executable(bumpkit_bcn_accuracy bench/bcn_accuracy.cpp)
 target_link_libraries(bumpkit_bcn_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings)
-target_include_directories(bumpkit_bcn_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(bumpkit_bcn_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src support)
 target_compile_definitions(bumpkit_bcn_accuracy PRIVATE BUMPKIT_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
 
 # The CMake package and add_subdirectory() use (tests/install/): label

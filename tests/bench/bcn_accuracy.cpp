@@ -11,10 +11,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "bumpkit/bumpkit.hpp"
+#include "byte_image.hpp"
 
 using namespace bumpkit;
 
@@ -22,30 +24,15 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct Bytes {
-    std::vector<std::uint8_t> data;
-    int width = 0, height = 0, channels = 0;
-    ByteImageView view() const {
-        return {data.data(), width, height, channels,
-                static_cast<std::ptrdiff_t>(width) * channels};
-    }
-};
+using Bytes = test::ByteImage;
 
 Bytes load(const std::string& name) {
-    auto r = read_image(std::string(BUMPKIT_TESTDATA) + "/" + name);
-    if (!r) {
-        std::fprintf(stderr, "%s\n", r.status().message().c_str());
+    std::string error;
+    Bytes b = test::load_bytes(std::string(BUMPKIT_TESTDATA) + "/" + name, &error);
+    if (b.data.empty()) {
+        std::fprintf(stderr, "%s\n", error.c_str());
         std::exit(1);
     }
-    const Image& im = r.value().pixels;
-    Bytes b;
-    b.width = im.width();
-    b.height = im.height();
-    b.channels = im.channels();
-    b.data.assign(im.sample_count(), 0);
-    for (std::size_t i = 0; i < b.data.size(); ++i)
-        b.data[i] =
-            static_cast<std::uint8_t>(std::lround(std::clamp(im.data()[i], 0.0f, 1.0f) * 255.0f));
     return b;
 }
 

@@ -12,6 +12,7 @@
 
 #include "bcn_internal.hpp"
 #include "bumpkit/bumpkit.hpp"
+#include "byte_image.hpp"
 #include "run.hpp"
 
 using namespace bumpkit;
@@ -21,28 +22,12 @@ namespace {
 
 using Block16 = std::vector<std::uint8_t>;
 
-struct Bytes {
-    std::vector<std::uint8_t> data;
-    int width = 0, height = 0, channels = 0;
-    ByteImageView view() const {
-        return {data.data(), width, height, channels,
-                static_cast<std::ptrdiff_t>(width) * channels};
-    }
-};
+using Bytes = test::ByteImage;
 
 Bytes load(const std::string& name) {
-    auto r = read_image(test::testdata(name));
-    EXPECT_TRUE(r.ok()) << r.status().message();
-    Bytes b;
-    if (!r) return b;
-    const Image& im = r.value().pixels;
-    b.width = im.width();
-    b.height = im.height();
-    b.channels = im.channels();
-    b.data.assign(im.sample_count(), 0);
-    for (std::size_t i = 0; i < b.data.size(); ++i)
-        b.data[i] =
-            static_cast<std::uint8_t>(std::lround(std::clamp(im.data()[i], 0.0f, 1.0f) * 255.0f));
+    std::string error;
+    Bytes b = test::load_bytes(test::testdata(name), &error);
+    EXPECT_FALSE(b.data.empty()) << error;
     return b;
 }
 
@@ -195,6 +180,15 @@ TEST(BcnBc4, ConstantAndTwoValueBlocksAreExact) {
         for (const BcQuality q : {BcQuality::fast, BcQuality::normal, BcQuality::best})
             EXPECT_EQ(mode_error(v, q), 0.0) << value;
     }
+    // Any 8 consecutive values (the default and fast searches' early-out:
+    // endpoints 7 apart hold each exactly), here also at the top end.
+    for (const int lo : {0, 77, 250}) {
+        Block16 run(16);
+        for (int k = 0; k < 16; ++k)
+            run[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(std::min(255, lo + k % 8));
+        for (const BcQuality q : {BcQuality::fast, BcQuality::normal, BcQuality::best})
+            EXPECT_EQ(mode_error(run, q), 0.0) << lo << " " << to_string(q);
+    }
     Block16 two(16, 10);
     for (int k = 0; k < 16; k += 3)
         two[static_cast<std::size_t>(k)] = 250;
@@ -295,6 +289,60 @@ TEST(Bcn, EncodeDecodeEveryFormatAndQuality) {
                 EXPECT_LE(worst, aware ? 48 : 24)
                     << to_string(f) << " " << to_string(q) << " " << aware;
             }
+}
+
+// The AVX2 and baseline builds of the row encoder, and any thread count,
+// give the same bytes (bc_encode's determinism promise), on a real map's
+// crop with noise and flat, near-0 and near-255 patches (every early-out and
+// both bc4 modes).
+TEST(Bcn, Avx2BaselineAndThreadCountsGiveTheSameBytes) {
+    const Bytes nm = load("wooden_planks_nm.png");
+    Bytes im;
+    im.width = 64;
+    im.height = 60;
+    im.channels = 3;
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> byte(0, 255);
+    for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; ++x)
+            for (int c = 0; c < 3; ++c) {
+                int v = nm.data[(static_cast<std::size_t>(y + 100) *
+                                     static_cast<std::size_t>(nm.width) +
+                                 static_cast<std::size_t>(x + 100)) *
+                                    static_cast<std::size_t>(nm.channels) +
+                                static_cast<std::size_t>(std::min(c, nm.channels - 1))];
+                if (x >= 48 && y < 16) v = byte(rng);                      // noise
+                if (x < 16 && y >= 48) v = 128;                            // flat
+                if (x >= 16 && x < 32 && y >= 48) v = (x * y) % 40;        // near 0
+                if (x >= 32 && x < 48 && y >= 48) v = 255 - (x + y) % 37;  // near 255
+                im.data.push_back(static_cast<std::uint8_t>(v));
+            }
+    std::printf("SIMD path here: %s\n", simd_path_name(SimdMode::automatic));
+    for (const BcFormat f : {BcFormat::bc1, BcFormat::bc3n, BcFormat::bc4, BcFormat::bc5})
+        for (const BcQuality q : {BcQuality::fast, BcQuality::normal}) {
+            BcOptions o;
+            o.format = f;
+            o.quality = q;
+            std::vector<std::uint8_t> automatic, baseline, threaded;
+            o.exec.threads = 1;
+            ASSERT_TRUE(bc_encode(im.view(), o, automatic).ok());
+            o.exec.simd = SimdMode::off;
+            ASSERT_TRUE(bc_encode(im.view(), o, baseline).ok());
+            o.exec.threads = 4;
+            ASSERT_TRUE(bc_encode(im.view(), o, threaded).ok());
+            EXPECT_EQ(automatic, baseline)
+                << "AVX2 vs baseline: " << to_string(f) << " " << to_string(q);
+            EXPECT_EQ(baseline, threaded)
+                << "1 vs 4 threads: " << to_string(f) << " " << to_string(q);
+            // And the block-level search the tests measure is the encoder's.
+            if (f == BcFormat::bc4) {
+                std::uint8_t v[16], block[8];
+                for (int k = 0; k < 16; ++k)
+                    v[k] = im.data[static_cast<std::size_t>(((k / 4) * im.width + k % 4) * 3)];
+                bc4_pack(bc4_search(v, q), block);
+                EXPECT_TRUE(std::equal(block, block + 8, baseline.begin())) << to_string(q);
+            }
+        }
 }
 
 TEST(Bcn, NormalAwareLowersTheRebuiltNormalsAngularError) {
