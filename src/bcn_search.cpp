@@ -540,42 +540,96 @@ BUMPKIT_INLINE Channel to_channel(const Block& x, const Fit& f, bool six) {
     return c;
 }
 
-BUMPKIT_INLINE Channel search_bc4(V v, BcQuality quality) {
-    const Block x = scaled<35>(v);
-    const Range r = range_of(v);
+/// A search's result: endpoints a <= b and the mode.
+struct Found {
+    Fit f;
+    bool six = false;
+};
+
+// Packs 16 codes of `bits` bits each (the lanes of `codes`) into `bytes` bytes.
+BUMPKIT_INLINE void pack_codes(V codes, int bits, std::uint8_t* out, int bytes) {
+    std::int16_t c[16];
+    store(c, codes);
+    std::uint64_t word = 0;
+    for (int k = 0; k < 16; ++k)
+        word |= static_cast<std::uint64_t>(c[k]) << (bits * k);
+    for (int i = 0; i < bytes; ++i)
+        out[i] = static_cast<std::uint8_t>(word >> (8 * i));
+}
+
+// A bc4 block (as bc4_pack): eight values with r0 = b > r1 = a, position t
+// of b at 7 - t from r0; six values with r0 = a <= r1 = b.
+BUMPKIT_INLINE void pack_bc4(const Block& x, const Found& r, std::uint8_t out[8]) {
+    V t, code;
+    if (!r.six) {
+        assign<Eight>(x, r.f.a, r.f.b, t);
+        const V tp = sub(splat(7), t);
+        code = select(eq(tp, splat(0)), splat(0),
+                      select(eq(tp, splat(7)), splat(1), add(tp, splat(1))));
+        if (r.f.a == r.f.b) code = splat(0);
+        out[0] = static_cast<std::uint8_t>(r.f.b);
+        out[1] = static_cast<std::uint8_t>(r.f.a);
+    } else {
+        assign<Six>(x, r.f.a, r.f.b, t);
+        code = select(
+            gt(t, splat(5)), t,
+            select(eq(t, splat(0)), splat(0), select(eq(t, splat(5)), splat(1), add(t, splat(1)))));
+        out[0] = static_cast<std::uint8_t>(r.f.a);
+        out[1] = static_cast<std::uint8_t>(r.f.b);
+    }
+    pack_codes(code, 3, out + 2, 6);
+}
+
+// BC3's colour block (as green_pack): c0 = b << 5 > c1 = a << 5, position t
+// of b at 3 - t from c0.
+BUMPKIT_INLINE void pack_green(const Block& x, const Fit& f, std::uint8_t out[8]) {
+    V t;
+    assign<Green>(x, f.a, f.b, t);
+    const V tp = sub(splat(3), t);
+    V code =
+        select(eq(tp, splat(0)), splat(0), select(eq(tp, splat(3)), splat(1), add(tp, splat(1))));
+    if (f.a == f.b) code = splat(0);
+    const int c0 = f.b << 5, c1 = f.a << 5;
+    out[0] = static_cast<std::uint8_t>(c0 & 0xff);
+    out[1] = static_cast<std::uint8_t>(c0 >> 8);
+    out[2] = static_cast<std::uint8_t>(c1 & 0xff);
+    out[3] = static_cast<std::uint8_t>(c1 >> 8);
+    pack_codes(code, 2, out + 4, 4);
+}
+
+BUMPKIT_INLINE Found search_bc4(const Block& x, V v, BcQuality quality) {
+    const int lo = lane_min(v), hi = lane_max(v);
     Fit eight;
-    if (r.hi - r.lo <= 7) {
+    if (hi - lo <= 7) {
         // 8 consecutive values hold every texel exactly.
-        const int a = std::min(r.lo, 255 - 7);
+        const int a = std::min(lo, 255 - 7);
         consider<Eight>(x, a, a + 7, eight);
-        return to_channel<Eight>(x, eight, false);
+        return {eight, false};
     }
     if (quality == BcQuality::fast) {
         // The range's ends; the six-value mode for blocks holding 0 or 255.
-        consider<Eight>(x, r.lo, r.hi, eight);
-        if ((r.lo != 0 && r.hi != 255) || eight.err == 0) return to_channel<Eight>(x, eight, false);
+        consider<Eight>(x, lo, hi, eight);
+        if ((lo != 0 && hi != 255) || eight.err == 0) return {eight, false};
+        const Range r = range_of(v);
         Fit six;
         consider<Six>(x, r.lo_inner, r.hi_inner, six);
-        return six.err < eight.err ? to_channel<Six>(x, six, true)
-                                   : to_channel<Eight>(x, eight, false);
+        return six.err < eight.err ? Found{six, true} : Found{eight, false};
     }
-    eight = all_starts<Eight>(x, r.lo, r.hi, kDefault);
-    if (eight.err == 0 || (r.lo > kGate && r.hi < 255 - kGate))
-        return to_channel<Eight>(x, eight, false);
+    eight = all_starts<Eight>(x, lo, hi, kDefault);
+    if (eight.err == 0 || (lo > kGate && hi < 255 - kGate)) return {eight, false};
     const Fit six = six_search(x, v, kDefault);
-    return six.err < eight.err ? to_channel<Six>(x, six, true) : to_channel<Eight>(x, eight, false);
+    return six.err < eight.err ? Found{six, true} : Found{eight, false};
 }
 
-BUMPKIT_INLINE Channel search_green(V v, BcQuality quality) {
-    const Block x = scaled<3>(v);
-    const Range r = range_of(v);
-    const int lo = code_floor<Green>(r.lo), hi = std::min(63, code_floor<Green>(r.hi) + 1);
+BUMPKIT_INLINE Fit search_green(const Block& x, V v, BcQuality quality) {
+    const int lo = code_floor<Green>(lane_min(v)),
+              hi = std::min(63, code_floor<Green>(lane_max(v)) + 1);
     Fit f;
     if (quality == BcQuality::fast)
         consider<Green>(x, lo, hi, f);
     else
         f = all_starts<Green>(x, lo, hi, kDefault);
-    return to_channel<Green>(x, f, false);
+    return f;
 }
 
 // Rows [by0, by1) of blocks.
@@ -589,24 +643,41 @@ BUMPKIT_INLINE void rows_impl(const RowJob& j, int by0, int by1) {
         for (int r = 0; r < 4; ++r)
             rows[r] = im.data + static_cast<std::ptrdiff_t>(std::min(4 * by + r, im.height - 1)) *
                                     im.row_stride;
+        const int ch = im.channels;
         for (int bx = 0; bx < bw; ++bx) {
             alignas(16) std::uint8_t v[2][16];
-            for (int r = 0; r < 4; ++r)
-                for (int i = 0; i < 4; ++i) {
-                    const int px = std::min(4 * bx + i, im.width - 1);
-                    const std::uint8_t* p = rows[r] + static_cast<std::ptrdiff_t>(px) * im.channels;
-                    for (int c = 0; c < n; ++c)
-                        v[c][4 * r + i] = p[c];
-                }
+            if (4 * bx + 3 < im.width) {
+                const std::ptrdiff_t at = static_cast<std::ptrdiff_t>(4 * bx) * ch;
+                for (int r = 0; r < 4; ++r)
+                    for (int i = 0; i < 4; ++i)
+                        for (int c = 0; c < n; ++c)
+                            v[c][4 * r + i] = rows[r][at + i * ch + c];
+            } else {
+                // The right edge: the last column repeated.
+                for (int r = 0; r < 4; ++r)
+                    for (int i = 0; i < 4; ++i) {
+                        const int px = std::min(4 * bx + i, im.width - 1);
+                        const std::uint8_t* p = rows[r] + static_cast<std::ptrdiff_t>(px) * ch;
+                        for (int c = 0; c < n; ++c)
+                            v[c][4 * r + i] = p[c];
+                    }
+            }
             std::uint8_t* out =
                 j.out + (static_cast<std::size_t>(by) * static_cast<std::size_t>(bw) +
                          static_cast<std::size_t>(bx)) *
                             static_cast<std::size_t>(bytes);
-            bc4_pack(search_bc4(load_u8(v[0]), j.quality), out);
-            if (j.format == BcFormat::bc5)
-                bc4_pack(search_bc4(load_u8(v[1]), j.quality), out + 8);
-            else if (j.format == BcFormat::bc3n)
-                green_pack(search_green(load_u8(v[1]), j.quality), out + 8);
+            const V x = load_u8(v[0]);
+            const Block bx35 = scaled<35>(x);
+            pack_bc4(bx35, search_bc4(bx35, x, j.quality), out);
+            if (j.format == BcFormat::bc5) {
+                const V y = load_u8(v[1]);
+                const Block by35 = scaled<35>(y);
+                pack_bc4(by35, search_bc4(by35, y, j.quality), out + 8);
+            } else if (j.format == BcFormat::bc3n) {
+                const V y = load_u8(v[1]);
+                const Block by3 = scaled<3>(y);
+                pack_green(by3, search_green(by3, y, j.quality), out + 8);
+            }
         }
     }
 }
@@ -618,10 +689,15 @@ void rows(const RowJob* j, int by0, int by1) {
     rows_impl(*j, by0, by1);
 }
 void bc4_block(const std::uint8_t v[16], BcQuality quality, Channel* out) {
-    *out = search_bc4(load_u8(v), quality);
+    const V x = load_u8(v);
+    const Block b = scaled<35>(x);
+    const Found r = search_bc4(b, x, quality);
+    *out = r.six ? to_channel<Six>(b, r.f, true) : to_channel<Eight>(b, r.f, false);
 }
 void green_block(const std::uint8_t v[16], BcQuality quality, Channel* out) {
-    *out = search_green(load_u8(v), quality);
+    const V x = load_u8(v);
+    const Block b = scaled<3>(x);
+    *out = to_channel<Green>(b, search_green(b, x, quality), false);
 }
 
 #endif  // BUMPKIT_BCN_SEARCH_BODY

@@ -107,6 +107,9 @@ if(BUMPKIT_BUILD_BENCH)
   # bench_png.cpp: the internal PNG codec (src/) against OpenImageIO's PNG.
   target_include_directories(bumpkit_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(bumpkit_bench PRIVATE PkgConfig::OIIO)
+  # bench_bcn.cpp: a real map from testdata (support/byte_image.hpp).
+  target_include_directories(bumpkit_bench PRIVATE support)
+  target_compile_definitions(bumpkit_bench PRIVATE BUMPKIT_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
 endif()
 
 # The accuracy tables of docs/accuracy.md (deterministic).

@@ -334,13 +334,24 @@ TEST(Bcn, Avx2BaselineAndThreadCountsGiveTheSameBytes) {
                 << "AVX2 vs baseline: " << to_string(f) << " " << to_string(q);
             EXPECT_EQ(baseline, threaded)
                 << "1 vs 4 threads: " << to_string(f) << " " << to_string(q);
-            // And the block-level search the tests measure is the encoder's.
-            if (f == BcFormat::bc4) {
-                std::uint8_t v[16], block[8];
-                for (int k = 0; k < 16; ++k)
-                    v[k] = im.data[static_cast<std::size_t>(((k / 4) * im.width + k % 4) * 3)];
-                bc4_pack(bc4_search(v, q), block);
-                EXPECT_TRUE(std::equal(block, block + 8, baseline.begin())) << to_string(q);
+            // And every block is the block-level search's (the one the ratio
+            // tests measure) packed by bc4_pack and green_pack.
+            if (f == BcFormat::bc1) continue;
+            const int bw = im.width / 4, bytes = bc_block_bytes(f);
+            for (int b = 0; b < bw * (im.height / 4); ++b) {
+                std::uint8_t vx[16], vy[16], block[16];
+                for (int k = 0; k < 16; ++k) {
+                    const auto at = static_cast<std::size_t>(
+                        ((4 * (b / bw) + k / 4) * im.width + 4 * (b % bw) + k % 4) * 3);
+                    vx[k] = im.data[at];
+                    vy[k] = im.data[at + 1];
+                }
+                bc4_pack(bc4_search(vx, q), block);
+                if (f == BcFormat::bc5) bc4_pack(bc4_search(vy, q), block + 8);
+                if (f == BcFormat::bc3n) green_pack(green_search(vy, q), block + 8);
+                ASSERT_TRUE(std::equal(block, block + bytes,
+                                       baseline.begin() + static_cast<std::ptrdiff_t>(b * bytes)))
+                    << to_string(f) << " " << to_string(q) << " block " << b;
             }
         }
 }
