@@ -159,18 +159,21 @@ TEST(BcnBc4, EachQualityAgainstTheExhaustiveOptimumOnRealBlocks) {
     RecordProperty("fast", std::to_string(r.fast));
     RecordProperty("default", std::to_string(r.normal));
     RecordProperty("best", std::to_string(r.best));
-    EXPECT_LE(r.best, 1.01);
-    EXPECT_LE(r.normal, 1.05);
-    EXPECT_LE(r.fast, 2.5);
+    // Measured 1.0000, 1.0136 and 1.728 (the targets: best within 1%,
+    // default within 5%); asserted with a small margin.
+    EXPECT_LE(r.best, 1.001);
+    EXPECT_LE(r.normal, 1.02);
+    EXPECT_LE(r.fast, 1.80);
     EXPECT_GE(r.fast, r.normal);  // the search is worth its time
     std::printf("real blocks: fast %.4f default %.4f best %.4f\n", r.fast, r.normal, r.best);
 }
 
 TEST(BcnBc4, EachQualityAgainstTheExhaustiveOptimumOnRandomBlocks) {
     const Ratios r = ratios(random_blocks(150, 3));
-    EXPECT_LE(r.best, 1.01);
-    EXPECT_LE(r.normal, 1.05);
-    EXPECT_LE(r.fast, 2.5);
+    // Measured 1.0007, 1.0434 and 1.593.
+    EXPECT_LE(r.best, 1.002);
+    EXPECT_LE(r.normal, 1.048);
+    EXPECT_LE(r.fast, 1.65);
     std::printf("random blocks: fast %.4f default %.4f best %.4f\n", r.fast, r.normal, r.best);
 }
 
@@ -204,7 +207,9 @@ TEST(BcnGreen, BestIsTheExhaustiveOptimumAndDefaultIsClose) {
         opt += o.err;
         normal += green_search(v.data(), BcQuality::normal).err;
     }
-    EXPECT_LE(normal / opt, 1.05);
+    // Measured 1.0399.
+    EXPECT_LE(normal / opt, 1.045);
+    std::printf("green default / optimum: %.4f\n", normal / opt);
 }
 
 // The 8-bit decoders follow OpenImageIO's DDS reader (test_texture.cpp
