@@ -402,8 +402,13 @@ BUMPKIT_BCN_CALL void refine(const Block& x, Fit& best, int iterations) {
         double fa = 0, fb = 0;
         if (!least_squares<M>(x, best, fa, fb)) return;
         const int a0 = code_floor<M>(fa), b0 = code_floor<M>(fb);
-        const Fit f[4] = {evaluate<M>(x, a0, b0), evaluate<M>(x, a0, b0 + 1),
-                          evaluate<M>(x, a0 + 1, b0), evaluate<M>(x, a0 + 1, b0 + 1)};
+        Fit f[4];
+        for (int i = 0; i < 4; ++i) {
+            int a = std::clamp(a0 + i / 2, 0, M::kMax), b = std::clamp(b0 + i % 2, 0, M::kMax);
+            if (a > b) std::swap(a, b);
+            // The present pair cannot improve on itself.
+            f[i] = a == best.a && b == best.b ? Fit{} : evaluate<M>(x, a, b);
+        }
         if (!take_best(f, 4, best)) return;
     }
 }
@@ -411,12 +416,21 @@ BUMPKIT_BCN_CALL void refine(const Block& x, Fit& best, int iterations) {
 // Moves each endpoint by one code while that lowers the error.
 template <class M>
 BUMPKIT_BCN_CALL void climb(const Block& x, Fit& best, int rounds) {
+    int pa = -1000, pb = -1000;  // the previous round's centre
     for (int r = 0; r < rounds && best.err > 0; ++r) {
         const int a = best.a, b = best.b;
-        const Fit f[8] = {evaluate<M>(x, a - 1, b - 1), evaluate<M>(x, a - 1, b),
-                          evaluate<M>(x, a - 1, b + 1), evaluate<M>(x, a, b - 1),
-                          evaluate<M>(x, a, b + 1),     evaluate<M>(x, a + 1, b - 1),
-                          evaluate<M>(x, a + 1, b),     evaluate<M>(x, a + 1, b + 1)};
+        Fit f[8];
+        int n = 0;
+        for (int da = -1; da <= 1; ++da)
+            for (int db = -1; db <= 1; ++db) {
+                if (da == 0 && db == 0) continue;
+                // Pairs next to the previous centre were evaluated in the
+                // previous round, and none beat the present best.
+                const bool seen = std::abs(a + da - pa) <= 1 && std::abs(b + db - pb) <= 1;
+                f[n++] = seen ? Fit{} : evaluate<M>(x, a + da, b + db);
+            }
+        pa = a;
+        pb = b;
         if (!take_best(f, 8, best)) return;
     }
 }
