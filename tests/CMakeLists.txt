@@ -108,6 +108,9 @@ if(BUMPKIT_BUILD_BENCH)
   # bench_png.cpp: the internal PNG codec (src/) against OpenImageIO's PNG.
   target_include_directories(bumpkit_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(bumpkit_bench PRIVATE PkgConfig::OIIO)
+  # bench_bcn.cpp: a real map from testdata (support/byte_image.hpp).
+  target_include_directories(bumpkit_bench PRIVATE support)
+  target_compile_definitions(bumpkit_bench PRIVATE BUMPKIT_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
 endif()
 
 # The accuracy tables of docs/accuracy.md (deterministic).
@@ -118,7 +121,7 @@ target_link_libraries(bumpkit_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings
 # real maps: build/tests/bumpkit_bcn_accuracy.
 add_executable(bumpkit_bcn_accuracy bench/bcn_accuracy.cpp)
 target_link_libraries(bumpkit_bcn_accuracy PRIVATE bumpkit::bumpkit bumpkit_warnings)
-target_include_directories(bumpkit_bcn_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(bumpkit_bcn_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/src support)
 target_compile_definitions(bumpkit_bcn_accuracy PRIVATE BUMPKIT_TESTDATA="${PROJECT_SOURCE_DIR}/testdata")
 # The ASTC rows (angular error, bytes per texel, encode Mpx/s on 2 threads):
 # build/tests/bumpkit_astc_accuracy [runs, default 3].

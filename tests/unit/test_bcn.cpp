@@ -12,6 +12,7 @@
 
 #include "bcn_internal.hpp"
 #include "bumpkit/bumpkit.hpp"
+#include "byte_image.hpp"
 #include "run.hpp"
 
 using namespace bumpkit;
@@ -21,28 +22,12 @@ namespace {
 
 using Block16 = std::vector<std::uint8_t>;
 
-struct Bytes {
-    std::vector<std::uint8_t> data;
-    int width = 0, height = 0, channels = 0;
-    ByteImageView view() const {
-        return {data.data(), width, height, channels,
-                static_cast<std::ptrdiff_t>(width) * channels};
-    }
-};
+using Bytes = test::ByteImage;
 
 Bytes load(const std::string& name) {
-    auto r = read_image(test::testdata(name));
-    EXPECT_TRUE(r.ok()) << r.status().message();
-    Bytes b;
-    if (!r) return b;
-    const Image& im = r.value().pixels;
-    b.width = im.width();
-    b.height = im.height();
-    b.channels = im.channels();
-    b.data.assign(im.sample_count(), 0);
-    for (std::size_t i = 0; i < b.data.size(); ++i)
-        b.data[i] =
-            static_cast<std::uint8_t>(std::lround(std::clamp(im.data()[i], 0.0f, 1.0f) * 255.0f));
+    std::string error;
+    Bytes b = test::load_bytes(test::testdata(name), &error);
+    EXPECT_FALSE(b.data.empty()) << error;
     return b;
 }
 
@@ -174,18 +159,21 @@ TEST(BcnBc4, EachQualityAgainstTheExhaustiveOptimumOnRealBlocks) {
     RecordProperty("fast", std::to_string(r.fast));
     RecordProperty("default", std::to_string(r.normal));
     RecordProperty("best", std::to_string(r.best));
-    EXPECT_LE(r.best, 1.01);
-    EXPECT_LE(r.normal, 1.05);
-    EXPECT_LE(r.fast, 2.5);
+    // Measured 1.0000, 1.0136 and 1.728 (the targets: best within 1%,
+    // default within 5%); asserted with a small margin.
+    EXPECT_LE(r.best, 1.001);
+    EXPECT_LE(r.normal, 1.02);
+    EXPECT_LE(r.fast, 1.80);
     EXPECT_GE(r.fast, r.normal);  // the search is worth its time
     std::printf("real blocks: fast %.4f default %.4f best %.4f\n", r.fast, r.normal, r.best);
 }
 
 TEST(BcnBc4, EachQualityAgainstTheExhaustiveOptimumOnRandomBlocks) {
     const Ratios r = ratios(random_blocks(150, 3));
-    EXPECT_LE(r.best, 1.01);
-    EXPECT_LE(r.normal, 1.05);
-    EXPECT_LE(r.fast, 2.5);
+    // Measured 1.0007, 1.0434 and 1.593.
+    EXPECT_LE(r.best, 1.002);
+    EXPECT_LE(r.normal, 1.048);
+    EXPECT_LE(r.fast, 1.65);
     std::printf("random blocks: fast %.4f default %.4f best %.4f\n", r.fast, r.normal, r.best);
 }
 
@@ -194,6 +182,15 @@ TEST(BcnBc4, ConstantAndTwoValueBlocksAreExact) {
         const Block16 v(16, static_cast<std::uint8_t>(value));
         for (const BcQuality q : {BcQuality::fast, BcQuality::normal, BcQuality::best})
             EXPECT_EQ(mode_error(v, q), 0.0) << value;
+    }
+    // Any 8 consecutive values (the default and fast searches' early-out:
+    // endpoints 7 apart hold each exactly), here also at the top end.
+    for (const int lo : {0, 77, 250}) {
+        Block16 run(16);
+        for (int k = 0; k < 16; ++k)
+            run[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(std::min(255, lo + k % 8));
+        for (const BcQuality q : {BcQuality::fast, BcQuality::normal, BcQuality::best})
+            EXPECT_EQ(mode_error(run, q), 0.0) << lo << " " << to_string(q);
     }
     Block16 two(16, 10);
     for (int k = 0; k < 16; k += 3)
@@ -210,7 +207,9 @@ TEST(BcnGreen, BestIsTheExhaustiveOptimumAndDefaultIsClose) {
         opt += o.err;
         normal += green_search(v.data(), BcQuality::normal).err;
     }
-    EXPECT_LE(normal / opt, 1.05);
+    // Measured 1.0399.
+    EXPECT_LE(normal / opt, 1.045);
+    std::printf("green default / optimum: %.4f\n", normal / opt);
 }
 
 // The 8-bit decoders follow OpenImageIO's DDS reader (test_texture.cpp
@@ -295,6 +294,71 @@ TEST(Bcn, EncodeDecodeEveryFormatAndQuality) {
                 EXPECT_LE(worst, aware ? 48 : 24)
                     << to_string(f) << " " << to_string(q) << " " << aware;
             }
+}
+
+// The AVX2 and baseline builds of the row encoder, and any thread count,
+// give the same bytes (bc_encode's determinism promise), on a real map's
+// crop with noise and flat, near-0 and near-255 patches (every early-out and
+// both bc4 modes).
+TEST(Bcn, Avx2BaselineAndThreadCountsGiveTheSameBytes) {
+    const Bytes nm = load("wooden_planks_nm.png");
+    Bytes im;
+    im.width = 64;
+    im.height = 60;
+    im.channels = 3;
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> byte(0, 255);
+    for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; ++x)
+            for (int c = 0; c < 3; ++c) {
+                int v = nm.data[(static_cast<std::size_t>(y + 100) *
+                                     static_cast<std::size_t>(nm.width) +
+                                 static_cast<std::size_t>(x + 100)) *
+                                    static_cast<std::size_t>(nm.channels) +
+                                static_cast<std::size_t>(std::min(c, nm.channels - 1))];
+                if (x >= 48 && y < 16) v = byte(rng);                      // noise
+                if (x < 16 && y >= 48) v = 128;                            // flat
+                if (x >= 16 && x < 32 && y >= 48) v = (x * y) % 40;        // near 0
+                if (x >= 32 && x < 48 && y >= 48) v = 255 - (x + y) % 37;  // near 255
+                im.data.push_back(static_cast<std::uint8_t>(v));
+            }
+    std::printf("SIMD path here: %s\n", simd_path_name(SimdMode::automatic));
+    for (const BcFormat f : {BcFormat::bc1, BcFormat::bc3n, BcFormat::bc4, BcFormat::bc5})
+        for (const BcQuality q : {BcQuality::fast, BcQuality::normal}) {
+            BcOptions o;
+            o.format = f;
+            o.quality = q;
+            std::vector<std::uint8_t> automatic, baseline, threaded;
+            o.exec.threads = 1;
+            ASSERT_TRUE(bc_encode(im.view(), o, automatic).ok());
+            o.exec.simd = SimdMode::off;
+            ASSERT_TRUE(bc_encode(im.view(), o, baseline).ok());
+            o.exec.threads = 4;
+            ASSERT_TRUE(bc_encode(im.view(), o, threaded).ok());
+            EXPECT_EQ(automatic, baseline)
+                << "AVX2 vs baseline: " << to_string(f) << " " << to_string(q);
+            EXPECT_EQ(baseline, threaded)
+                << "1 vs 4 threads: " << to_string(f) << " " << to_string(q);
+            // And every block is the block-level search's (the one the ratio
+            // tests measure) packed by bc4_pack and green_pack.
+            if (f == BcFormat::bc1) continue;
+            const int bw = im.width / 4, bytes = bc_block_bytes(f);
+            for (int b = 0; b < bw * (im.height / 4); ++b) {
+                std::uint8_t vx[16], vy[16], block[16];
+                for (int k = 0; k < 16; ++k) {
+                    const auto at = static_cast<std::size_t>(
+                        ((4 * (b / bw) + k / 4) * im.width + 4 * (b % bw) + k % 4) * 3);
+                    vx[k] = im.data[at];
+                    vy[k] = im.data[at + 1];
+                }
+                bc4_pack(bc4_search(vx, q), block);
+                if (f == BcFormat::bc5) bc4_pack(bc4_search(vy, q), block + 8);
+                if (f == BcFormat::bc3n) green_pack(green_search(vy, q), block + 8);
+                ASSERT_TRUE(std::equal(block, block + bytes,
+                                       baseline.begin() + static_cast<std::ptrdiff_t>(b * bytes)))
+                    << to_string(f) << " " << to_string(q) << " block " << b;
+            }
+        }
 }
 
 TEST(Bcn, NormalAwareLowersTheRebuiltNormalsAngularError) {
