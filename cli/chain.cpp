@@ -63,7 +63,7 @@ Status to_normals(StageData& d, const NormalDecodeOptions& decode, const Executi
         if (Status s = polar_to_normals(polar, exec, normals); !s)
             return Status::error(s.code(), stage, d.origin, s.cause());
         const YConvention y = polar.layout.source_y;
-        d.payload = Normals{std::move(normals), y};
+        d.payload = Normals{std::move(normals), y, {}};
     } else if (d.is<Samples>()) {
         Image normals;
         DecodedAs decoded;
@@ -72,7 +72,7 @@ Status to_normals(StageData& d, const NormalDecodeOptions& decode, const Executi
             !s)
             return Status::error(s.code(), stage, d.origin, s.cause());
         note_decoded(stage, d.origin, decoded, d.info.type);
-        d.payload = Normals{std::move(normals), decode.y};
+        d.payload = Normals{std::move(normals), decode.y, {}};
     }
     if (!d.is<Normals>())
         return Status::error(ErrorCode::usage, stage, "",

@@ -71,7 +71,7 @@ public:
         auto r = convert_normals(blended.view(), alpha.view(), c, &report_);
         if (!r) return Status::error(r.status().code(), name(), d.origin, r.status().cause());
         stored = std::move(r).value();
-        d.payload = Normals{std::move(blended), y_out};
+        d.payload = Normals{std::move(blended), y_out, {}};
         return {};
     }
 

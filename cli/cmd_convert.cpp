@@ -66,7 +66,7 @@ public:
                 !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
             if (from.swizzle.identity()) alpha = alpha_of(d);
-            d.payload = Normals{std::move(normals), from.y};
+            d.payload = Normals{std::move(normals), from.y, {}};
             return {};
         }
         return to_normals(d, {from.y, false}, common.exec, name());

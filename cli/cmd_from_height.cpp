@@ -159,7 +159,7 @@ public:
             return Status::error(ErrorCode::usage, "--keep-alpha", output,
                                  "this format (JPEG) stores no alpha channel");
         if (streamed_) {  // the rows are read by write()
-            d.payload = Normals{Image{}, options.y};
+            d.payload = Normals{Image{}, options.y, {}};
             return {};
         }
         if (looks_like_normal_map(d.get<Samples>().image.view()))
@@ -178,7 +178,7 @@ public:
             if (Status s = height_to_normal(heights_.view(), up, normals); !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
         }
-        d.payload = Normals{std::move(normals), options.y};
+        d.payload = Normals{std::move(normals), options.y, {}};
         return {};
     }
 

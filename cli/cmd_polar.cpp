@@ -101,7 +101,7 @@ public:
         if (Status s = polar_to_normals(polar, common.exec, normals); !s)
             return Status::error(s.code(), "polar --inverse", d.origin, s.cause());
         polar_storage_ = polar.layout.storage();
-        d.payload = Normals{std::move(normals), polar.layout.source_y};
+        d.payload = Normals{std::move(normals), polar.layout.source_y, {}};
         return {};
     }
 

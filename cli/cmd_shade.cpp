@@ -82,7 +82,7 @@ public:
                 !s)
                 return Status::error(s.code(), name(), d.origin, s.cause());
             note_decoded(name(), d.origin, decoded, d.info.type);
-            d.payload = Normals{std::move(normals), decode.y};
+            d.payload = Normals{std::move(normals), decode.y, {}};
         }
         if (d.is<Polar>())
             in.polar = &d.get<Polar>().map;

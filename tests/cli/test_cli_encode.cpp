@@ -129,7 +129,9 @@ TEST(CliEncode, AfterAMipStageStoresItsLevels) {
     for (int y = 0; y < la.height(); ++y)
         for (int x = 0; x < la.width(); ++x)
             for (int c = 0; c < 3; ++c) {
-                to_mip = std::max(to_mip, std::abs(la.at(x, y, c) - lm.at(x, y, c)));
+                // EXR holds signed components, rgba16f stores (n + 1) / 2.
+                to_mip =
+                    std::max(to_mip, std::abs(la.at(x, y, c) - (lm.at(x, y, c) + 1.0F) / 2.0F));
                 to_box = std::max(to_box, std::abs(la.at(x, y, c) - lb.at(x, y, c)));
             }
     EXPECT_LT(to_mip, 2e-3F);  // the same Kaiser level, through half and 16-bit storage

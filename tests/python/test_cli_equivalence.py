@@ -278,8 +278,9 @@ def test_astc_encoder_matches_cli(cli, normals16):
         assert f.read()[-len(blocks):] == blocks
     xy = bumpkit.astc_decode(blocks, block="5x5", width=64, height=48)
     assert xy.shape == (48, 64, 2) and xy.dtype == np.float32
-    back, _ = bumpkit.read_image(cli.path("a.ktx2"))
-    np.testing.assert_array_equal(np.asarray(back, np.float32)[..., :2], xy)
+    back, _ = bumpkit.read_image(cli.path("a.ktx2"))  # 8-bit codes, as decoded for files
+    assert back.dtype == np.uint8
+    assert np.abs(back[..., :2] / 255.0 - xy).max() <= 0.5 / 255 + 1e-6
     xyz = bumpkit.astc_decode(blocks, block="5x5", width=64, height=48, rebuild_z=True)
     assert xyz.shape == (48, 64, 3)
     assert np.abs(xy - stored[..., :2] / 65535.0).max() < 0.1
