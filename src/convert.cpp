@@ -10,6 +10,7 @@
 #include "angle_stats.hpp"
 #include "bumpkit/io.hpp"
 #include "parallel.hpp"
+#include "short_vectors.hpp"
 
 namespace bumpkit {
 namespace {
@@ -193,14 +194,21 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
                     if (!std::isfinite(len)) {
                         ++r.nonfinite;
                         n[0] = n[1] = 0.0, n[2] = 1.0;
-                    } else if (len < 1e-12) {
+                    } else if (len == 0.0) {  // only a true zero has no direction
                         ++r.zero;
                         n[0] = n[1] = 0.0, n[2] = 1.0;
                     } else {
                         if (std::abs(len - 1.0) > 1e-3) ++r.renormalized;
-                        if (unit)
+                        if (unit) {
+                            // Short vectors (down to float's smallest
+                            // subnormal) keep their direction: scaled by
+                            // 2^100 first, exact, as polar, blend and mip do.
+                            detail::rescale_short(n[0], n[1], n[2]);
+                            const double l =
+                                std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
                             for (double& c : n)
-                                c /= len;
+                                c /= l;
+                        }
                     }
                     for (int c = 0; c < 3; ++c)
                         ref[3 * x + c] = static_cast<float>(n[c]);

@@ -152,6 +152,34 @@ TEST(Convert, FixesWhatItCanAndCountsIt) {
     EXPECT_FLOAT_EQ(kept.value().row<float>(0)[2], 2.0f);
 }
 
+// Issue 17, item 12: a short non-zero normal (length 1e-20, 1e-30, a
+// float subnormal) keeps its direction and is not counted as zero; only a
+// true zero becomes +Z (the old test, length < 1e-12, replaced all three).
+TEST(Convert, ShortNormalsKeepTheirDirection) {
+    const float dir[3] = {0.6f, -0.48f, 0.64f};  // unit
+    for (const float scale : {1e-20f, 1e-30f, 1e-42f}) {
+        SCOPED_TRACE(scale);
+        Image n(2, 1, 3);
+        for (int c = 0; c < 3; ++c)
+            n.at(0, 0, c) = dir[c] * scale;
+        ConvertReport rep;
+        for (const NormalEncoding e : {NormalEncoding::rgb, NormalEncoding::octahedral}) {
+            auto out = convert_normals(n.view(), {}, options(e, PixelType::f32), &rep);
+            ASSERT_TRUE(out.ok());
+            EXPECT_EQ(rep.zero, 1) << "only the true zero";
+            Image back;
+            NormalLayout l;
+            l.encoding = e;
+            ASSERT_TRUE(decode_layout(stored_samples(out.value()).view(), PixelType::f32, l, back,
+                                      Execution{})
+                            .ok());
+            for (int c = 0; c < 3; ++c)
+                EXPECT_NEAR(back.at(0, 0, c), dir[c], scale < 1e-40f ? 0.05 : 1e-5) << c;
+            EXPECT_EQ(back.at(1, 0, 2), 1.0f);
+        }
+    }
+}
+
 TEST(Convert, SwizzleAndAlpha) {
     const Image n = one_texel(0.6, 0.0, 0.8);
     Image alpha(1, 1, 1, 0.25f);
