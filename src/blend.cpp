@@ -46,8 +46,15 @@ BUMPKIT_INLINE void blend_row(const float* base, int bc, const float* detail, in
         T rx, ry, rz;
         if constexpr (M == BlendMode::rnm) {
             // t = b + (0,0,1), u = d * (-1,-1,1), r = t * dot(t,u) / t.z - u.
-            // t.z = 1 + b.z is 0 only for a base pointing straight down.
-            const T tz = std::max(bz + T(1), T(1e-6));
+            // t.z = 1 + b.z cancels for a base near -Z (1 + b.z ~ a^2 / 2 at
+            // a angle a from -Z): there it is (b.x^2 + b.y^2) / (1 - b.z),
+            // the same value for a unit b, from terms that do not cancel, so
+            // a base 0.01 degree from -Z blends as accurately as any other.
+            // It is 0 only for a base pointing straight down (where the
+            // rotation is undefined): the smallest normal T keeps k finite.
+            const T t_up = bz + T(1);
+            const T t_down = (bx * bx + by * by) / (T(1) - bz);
+            const T tz = std::max(bz < T(0) ? t_down : t_up, std::numeric_limits<T>::min());
             const T k = (-bx * dx - by * dy + tz * dz) / tz;
             rx = bx * k + dx;
             ry = by * k + dy;

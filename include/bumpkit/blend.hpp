@@ -5,7 +5,10 @@
 // - rnm (reoriented normal mapping, the default): d rotated by the rotation
 //   that takes +Z to b. With t = b + (0, 0, 1) and u = d * (-1, -1, 1):
 //   r = t * dot(t, u) / t.z - u. Exact for unit inputs; a flat detail gives b,
-//   a flat base gives d.
+//   a flat base gives d. For b.z < 0, t.z is computed as
+//   (b.x^2 + b.y^2) / (1 - b.z), without cancellation, so bases near -Z
+//   (0.01 degree away) blend to float precision; b = -Z exactly has no
+//   defined rotation (the result is then (d.x, d.y, -d.z)).
 // - udn (as in Unreal's "detail normal"): normalize(b.x + d.x, b.y + d.y, b.z).
 // - whiteout (Hill): normalize(b.x + d.x, b.y + d.y, b.z * d.z).
 // - linear: normalize(b + d), the plain average that flattens both.

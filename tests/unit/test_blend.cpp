@@ -2,7 +2,9 @@
 // and the float32 path against the float64 reference.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
 
@@ -208,5 +210,63 @@ TEST(Blend, ShortNormalsKeepTheirDirection) {
             EXPECT_NEAR(chain.levels[0].normals.at(0, 0, c), dir[c], scale < 1e-40f ? 0.05 : 1e-5)
                 << "mip " << c;
         EXPECT_EQ(chain.replaced, 1) << "only the true zero is replaced";
+    }
+}
+
+// Issue 17, item 12: rnm near -Z. t.z = 1 + b.z cancelled (and was clamped
+// to 1e-6): a base 0.1 degree from -Z gave 3.5 degrees of error, 0.01 degree
+// 99. Both paths are held to the rotation taking +Z to b, computed
+// independently (Rodrigues, long double) from the same float inputs.
+TEST(Blend, RnmIsAccurateForBasesNearMinusZ) {
+    const Image detail = random_normals(16, 1, 60, 9);
+    for (const double from_down : {0.1, 0.01}) {
+        Image base(16, 1, 3);
+        for (int i = 0; i < 16; ++i) {
+            const double phi = 2 * kPi * (i + 0.3) / 16, a = from_down * kPi / 180;
+            base.at(i, 0, 0) = static_cast<float>(std::sin(a) * std::cos(phi));
+            base.at(i, 0, 1) = static_cast<float>(std::sin(a) * std::sin(phi));
+            base.at(i, 0, 2) = static_cast<float>(-std::cos(a));
+        }
+        BlendOptions o;
+        Image fast, ref;
+        ASSERT_TRUE(blend_normals(base.view(), detail.view(), o, fast).ok());
+        ASSERT_TRUE(blend_normals_reference(base.view(), detail.view(), o, ref).ok());
+        double worst_fast = 0, worst_ref = 0;
+        for (int i = 0; i < 16; ++i) {
+            using L = long double;
+            L b[3], d[3];
+            for (int c = 0; c < 3; ++c)
+                b[c] = base.at(i, 0, c), d[c] = detail.at(i, 0, c);
+            const L lb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+            const L ld = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            for (int c = 0; c < 3; ++c)
+                b[c] /= lb, d[c] /= ld;
+            // Axis z x b = (-b.y, b.x, 0), sin = its length, cos = b.z.
+            const L s = std::sqrt(b[0] * b[0] + b[1] * b[1]), cs = b[2];
+            const L k[3] = {-b[1] / s, b[0] / s, 0};
+            const L kd = k[0] * d[0] + k[1] * d[1];
+            const L kxd[3] = {k[1] * d[2], -k[0] * d[2], k[0] * d[1] - k[1] * d[0]};
+            L want[3];
+            for (int c = 0; c < 3; ++c)
+                want[c] = d[c] * cs + kxd[c] * s + k[c] * kd * (1 - cs);
+            auto angle = [&](const Image& img) {
+                L dot = 0;
+                for (int c = 0; c < 3; ++c)
+                    dot += want[c] * static_cast<L>(img.at(i, 0, c));
+                L cr[3] = {want[1] * img.at(i, 0, 2) - want[2] * img.at(i, 0, 1),
+                           want[2] * img.at(i, 0, 0) - want[0] * img.at(i, 0, 2),
+                           want[0] * img.at(i, 0, 1) - want[1] * img.at(i, 0, 0)};
+                const L sn = std::sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
+                return static_cast<double>(std::atan2(sn, dot)) * 180 / kPi;
+            };
+            worst_fast = std::max(worst_fast, angle(fast));
+            worst_ref = std::max(worst_ref, angle(ref));
+        }
+        SCOPED_TRACE(from_down);
+        // Both are stored as float (rounding: up to 3.4e-6 degrees).
+        EXPECT_LT(worst_ref, 5e-6) << "degrees, float64 reference";
+        EXPECT_LT(worst_fast, 1e-4) << "degrees, float32 path (measured 1.3e-5)";
+        std::printf("rnm %.2f deg from -Z: float32 %.2e, float64 %.2e degrees\n", from_down,
+                    worst_fast, worst_ref);
     }
 }
