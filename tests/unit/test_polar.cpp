@@ -2,7 +2,10 @@
 // reference, storage error against the measured figures, extremes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "bumpkit/bumpkit.hpp"
@@ -327,4 +330,55 @@ TEST(Polar, DecodeNormalsReconstructsZ) {
     o.y = YConvention::down;
     ASSERT_TRUE(decode_normals(xy.view(), PixelType::u8, o, out).ok());
     EXPECT_EQ(out.at(1, 0, 1), -1.0f);
+}
+
+// Issue 17, item 12: the edges of the code range (docs/accuracy.md). With b
+// over 180 degrees the largest b index is one step short of +pi/2, so a
+// normal at the +X horizon is stored one step off in b, and its a rounds by
+// up to half a step: sqrt(1 + 1/4) = 1.118 steps, not "at most one" (the
+// north pole: a one step short, b's rounding shrinks with cos a). Measured
+// on a fine grid around both edges, in steps.
+TEST(Polar, EdgesOfTheCodeRangeCostAtMostSqrt5Over2Steps) {
+    for (const PolarBits bits : {PolarBits::b8, PolarBits::b12, PolarBits::b16}) {
+        SCOPED_TRACE(to_string(bits));
+        const int code_bits = bits == PolarBits::b8 ? 8 : bits == PolarBits::b12 ? 12 : 16;
+        const double step = kPi / std::ldexp(1.0, code_bits);
+        std::vector<std::array<float, 3>> v;
+        const int n = 48;
+        for (int i = 0; i <= n; ++i)
+            for (int j = 0; j <= n; ++j) {
+                // Around the +X horizon: b in [pi/2 - 1.5 step, pi/2], a in +-1.5 steps.
+                const double b = kPi / 2 - 1.5 * step * i / n, a = 1.5 * step * (2.0 * j / n - 1);
+                v.push_back({static_cast<float>(std::cos(a) * std::sin(b)),
+                             static_cast<float>(std::sin(a)),
+                             static_cast<float>(std::max(0.0, std::cos(a) * std::cos(b)))});
+                // Around the north pole: a in [pi/2 - 1.5 step, pi/2], b over the range.
+                const double a2 = kPi / 2 - 1.5 * step * i / n, b2 = kPi * (j / double(n) - 0.5);
+                v.push_back({static_cast<float>(std::cos(a2) * std::sin(b2)),
+                             static_cast<float>(std::sin(a2)),
+                             static_cast<float>(std::cos(a2) * std::cos(b2))});
+            }
+        const Image in = normals_from(v);
+        const PolarMap m = convert(in, bits, BRange::half, nullptr);
+        Image back;
+        ASSERT_TRUE(polar_to_normals(m, {}, back).ok());
+        double worst[2] = {0, 0};
+        for (int i = 0; i < in.width(); ++i) {
+            double d = 0, l1 = 0, l2 = 0;
+            for (int c = 0; c < 3; ++c) {
+                const double p = in.at(i, 0, c), q = back.at(i, 0, c);
+                d += p * q;
+                l1 += p * p;
+                l2 += q * q;
+            }
+            const double angle = std::acos(std::clamp(d / std::sqrt(l1 * l2), -1.0, 1.0)) / step;
+            worst[i % 2] = std::max(worst[i % 2], angle);
+        }
+        std::printf("%s: horizon edge %.4f steps, north pole %.4f steps\n", to_string(bits).data(),
+                    worst[0], worst[1]);
+        const double bound = std::sqrt(5.0) / 2 * 1.002;  // + float decode rounding
+        EXPECT_LE(worst[0], bound);
+        EXPECT_LE(worst[1], bound);
+        EXPECT_GT(worst[0], 1.1) << "the bound is reached (more than one step)";
+    }
 }
