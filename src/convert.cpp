@@ -168,7 +168,6 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
     // The encoded samples are quantized row by row into `stored` (no float
     // copy of the whole encoded image).
     PixelBuffer stored(o.type, normals.width, normals.height, available);
-    Image reference = Image::uninitialized(normals.width, normals.height, 3);
     // Only a swizzle needs a second buffer (the identity stores `encoded`).
     const bool shuffle = !sw.identity();
     Image shuffled =
@@ -176,14 +175,13 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
     // Rows in parallel, per-row counts summed after (integers: the same for
     // any thread count); every texel in double precision as before.
     std::vector<ConvertReport> rows(static_cast<std::size_t>(normals.height));
-    const ImageView refv = reference.view(), sv = shuffled.view();
+    const ImageView sv = shuffled.view();
     detail::parallel_rows(
         normals.height, normals.width, resolve_threads(o.exec.threads), [&](int y0, int y1) {
             Image encoded_row = Image::uninitialized(normals.width, 1, available);
             for (int y = y0; y < y1; ++y) {
                 const float* src = normals.row(y);
                 float* e = encoded_row.data();
-                float* ref = refv.row(y);
                 float* out = shuffle ? sv.row(y) : nullptr;
                 ConvertReport& r = rows[static_cast<std::size_t>(y)];
                 for (int x = 0; x < normals.width; ++x, ++r.texels) {
@@ -210,8 +208,6 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
                                 c /= l;
                         }
                     }
-                    for (int c = 0; c < 3; ++c)
-                        ref[3 * x + c] = static_cast<float>(n[c]);
                     if (hemisphere &&
                         n[2] < 0.0) {  // the nearest representable vector: the horizon
                         ++r.below_horizon;
@@ -263,39 +259,62 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
         r.nonfinite += row.nonfinite;
         r.below_horizon += row.below_horizon;
     }
-    // The storage error: what a reader of the stored codes gets back.
+    // The storage error: the angle between each input normal, exactly as
+    // given (not a float rounding of its normalization, which hid float
+    // outputs' rounding), and what a reader of the stored samples gets
+    // back. Zero and NaN/Inf inputs are compared as the +Z they store.
     NormalLayout back = o.to;
     back.swizzle = {};
-    if (is_float(o.type)) {
-        Image decoded;
-        if (Status s = decode_layout(stored_samples(stored).view(), o.type, back, decoded, o.exec);
-            !s)
-            return s;
-        r.error = angular_error(reference.view(), decoded.view(), o.exec);
-    } else {
-        // Row by row from the codes (code / max, as stored_samples gives
-        // them): no float copy of the stored image, no decoded image.
-        const Image probe_in(1, 1,
-                             available);  // decode_layout's errors depend on the channels only
+    {
+        // decode_layout's errors depend on the channels only
+        const Image probe_in(1, 1, available);
         Image probe;
         if (Status s = decode_layout(probe_in.view(), o.type, back, probe, Execution{1}); !s)
             return s;
-        const int n = normals.width * available;
-        const float max = static_cast<float>(unorm_max(o.type));
-        const ConstImageView rv = reference.view();
-        auto row_ref = [&](int y, Image&) { return rv.row(y); };
-        auto row_stored = [&](int y, Image& scratch) {
-            Image samples = Image::uninitialized(normals.width, 1, available);
-            float* dst = samples.data();
+    }
+    auto row_ref = [&](int y, Image& scratch) {
+        if (scratch.width() != normals.width)
+            scratch = Image::uninitialized(normals.width, 1, 3);
+        const float* src = normals.row(y);
+        float* dst = scratch.data();
+        for (int x = 0; x < normals.width; ++x) {
+            const float* in = src + static_cast<std::ptrdiff_t>(x) * normals.channels;
+            const double a = in[0], b = in[1], c = in[2];
+            const double len = std::sqrt(a * a + b * b + c * c);
+            const bool fallback = !std::isfinite(len) || len == 0.0;  // as the encoder's tests
+            dst[3 * x + 0] = fallback ? 0.0f : in[0];
+            dst[3 * x + 1] = fallback ? 0.0f : in[1];
+            dst[3 * x + 2] = fallback ? 1.0f : in[2];
+        }
+        return static_cast<const float*>(scratch.data());
+    };
+    // Row by row from the stored samples as a reader gets them (code / max
+    // for 8/16 bits, half rounding for half: stored_samples): no float copy
+    // of the stored image, no decoded image.
+    const int n = normals.width * available;
+    auto row_stored = [&](int y, Image& scratch) {
+        Image samples = Image::uninitialized(normals.width, 1, available);
+        float* dst = samples.data();
+        switch (o.type) {
+        case PixelType::u8:
+        case PixelType::u16: {
+            const float max = static_cast<float>(unorm_max(o.type));
             for (int i = 0; i < n; ++i)
                 dst[i] = o.type == PixelType::u8 ? stored.row<std::uint8_t>(y)[i] / max
                                                  : stored.row<std::uint16_t>(y)[i] / max;
-            (void)decode_layout(samples.view(), o.type, back, scratch, Execution{1});  // checked
-            return static_cast<const float*>(scratch.data());
-        };
-        r.error = detail::angle_stats(normals.width, normals.height, 3, 3, row_ref, row_stored,
-                                      nullptr, o.exec);
-    }
+            break;
+        }
+        default: {
+            PixelBuffer one(o.type, normals.width, 1, available);
+            std::memcpy(one.row<std::uint8_t>(0), stored.row<std::uint8_t>(y), one.row_bytes());
+            samples = stored_samples(one);
+        }
+        }
+        (void)decode_layout(samples.view(), o.type, back, scratch, Execution{1});  // checked
+        return static_cast<const float*>(scratch.data());
+    };
+    r.error = detail::angle_stats(normals.width, normals.height, 3, 3, row_ref, row_stored,
+                                  nullptr, o.exec);
     if (report) *report = r;
     if (sw.identity()) return stored;
     return quantize(shuffled.view(), o.type, o.exec);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "bumpkit/bumpkit.hpp"
 #include "maps.hpp"
@@ -178,6 +179,35 @@ TEST(Convert, ShortNormalsKeepTheirDirection) {
             EXPECT_EQ(back.at(1, 0, 2), 1.0f);
         }
     }
+}
+
+// Issue 17, item 12: the reported storage error is that of the samples
+// written, decoded, against the input as given. It was measured against a
+// float rounding of the normalized input, which hid float outputs' own
+// rounding (rgb float reported 0; others up to 35% low).
+TEST(Convert, StorageErrorIsThatOfTheWrittenSamples) {
+    Image n = random_normals(64, 64, 80, 21);
+    for (int i = 0; i < 64 * 64; ++i)  // lengths other than 1 (renormalized)
+        for (int c = 0; c < 3; ++c)
+            n.data()[3 * i + c] *= 0.5f + static_cast<float>(i % 7) * 0.25f;
+    for (const NormalEncoding e :
+         {NormalEncoding::rgb, NormalEncoding::rg, NormalEncoding::octahedral})
+        for (const PixelType t : {PixelType::u8, PixelType::u16, PixelType::f16, PixelType::f32}) {
+            SCOPED_TRACE(std::string(to_string(e)) + " " + std::string(to_string(t)));
+            ConvertReport rep;
+            auto out = convert_normals(n.view(), {}, options(e, t), &rep);
+            ASSERT_TRUE(out.ok());
+            NormalLayout l;
+            l.encoding = e;
+            Image back;
+            ASSERT_TRUE(
+                decode_layout(stored_samples(out.value()).view(), t, l, back, Execution{}).ok());
+            const AngularError want = angular_error_reference(n.view(), back.view());
+            EXPECT_GT(want.max_deg, 0.0);
+            EXPECT_NEAR(rep.error.max_deg, want.max_deg, 1e-9 + want.max_deg * 1e-6);
+            EXPECT_NEAR(rep.error.mean_deg, want.mean_deg, 1e-9 + want.mean_deg * 1e-6);
+            EXPECT_EQ(rep.error.texels, 64 * 64);
+        }
 }
 
 TEST(Convert, SwizzleAndAlpha) {
