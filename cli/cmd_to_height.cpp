@@ -126,7 +126,9 @@ void add_to_height(Registry& r) {
                     "from-height's --texel-strength: gain per texel (overrides --strength)")
         ->check(Range(0.0, kMaxStrength))
         ->excludes(strength);
-    add_enum(sub, "--edge", o.edge, "wrap: periodic (tileable) solve; clamp, mirror: Neumann");
+    add_enum(sub, "--edge", o.edge,
+             "wrap: periodic (tileable) solve; clamp, mirror: Neumann; per axis, e.g. "
+             "wrap,clamp for a latitude-longitude map");
     add_enum(sub, "--range", o.range, "normalize: heights 0..1; raw: from-height's height units");
     sub->add_option_function<std::string>(
            "--depth", [stage](const std::string& s) { stage->depth = parse_enum<PixelType>(s); },

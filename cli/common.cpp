@@ -353,4 +353,22 @@ std::string depth_label(PixelType t) {
     }
 }
 
+CLI::Option* add_enum(CLI::App* app, const std::string& name, EdgeModes& value,
+                      const std::string& help) {
+    const std::string choices = enum_choices<EdgeMode>();
+    auto* opt = app->add_option_function<std::string>(
+        name, [&value](const std::string& s) { value = *parse_edge_modes(s); },
+        help + " (" + choices + " for both axes, or X,Y such as wrap,clamp; default " +
+            to_string(value) + ")");
+    opt->type_name("NAME[,NAME]");
+    opt->check(CLI::Validator(
+        [choices](std::string& s) -> std::string {
+            return parse_edge_modes(s)
+                       ? std::string()
+                       : "'" + s + "' is not one of " + choices + ", nor two of them as X,Y";
+        },
+        ""));
+    return opt;
+}
+
 }  // namespace bumpkit::cli

@@ -107,6 +107,12 @@ CLI::Option* add_enum(CLI::App* app, const std::string& name, E& value, const st
     return opt;
 }
 
+/// --edge: one EdgeMode for both axes or "X,Y" (parse_edge_modes; wrap,clamp
+/// for a latitude-longitude map). An overload of add_enum so every --edge
+/// option takes the per-axis form.
+CLI::Option* add_enum(CLI::App* app, const std::string& name, EdgeModes& value,
+                      const std::string& help);
+
 /// An enum option that stays unset unless given (--depth, --output-y):
 /// `help` names what the default is.
 template <class E>

@@ -202,8 +202,7 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
                             // subnormal) keep their direction: scaled by
                             // 2^100 first, exact, as polar, blend and mip do.
                             detail::rescale_short(n[0], n[1], n[2]);
-                            const double l =
-                                std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+                            const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
                             for (double& c : n)
                                 c /= l;
                         }
@@ -273,8 +272,7 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
             return s;
     }
     auto row_ref = [&](int y, Image& scratch) {
-        if (scratch.width() != normals.width)
-            scratch = Image::uninitialized(normals.width, 1, 3);
+        if (scratch.width() != normals.width) scratch = Image::uninitialized(normals.width, 1, 3);
         const float* src = normals.row(y);
         float* dst = scratch.data();
         for (int x = 0; x < normals.width; ++x) {
@@ -313,8 +311,8 @@ Result<PixelBuffer> convert_normals(ConstImageView normals, ConstImageView alpha
         (void)decode_layout(samples.view(), o.type, back, scratch, Execution{1});  // checked
         return static_cast<const float*>(scratch.data());
     };
-    r.error = detail::angle_stats(normals.width, normals.height, 3, 3, row_ref, row_stored,
-                                  nullptr, o.exec);
+    r.error = detail::angle_stats(normals.width, normals.height, 3, 3, row_ref, row_stored, nullptr,
+                                  o.exec);
     if (report) *report = r;
     if (sw.identity()) return stored;
     return quantize(shuffled.view(), o.type, o.exec);

@@ -164,7 +164,7 @@ struct NormalPlan {
     ConstImageView source;
     int source_first = 0;
     int alpha = -1;
-    EdgeMode edge = EdgeMode::wrap;
+    EdgeModes edge = EdgeMode::wrap;  ///< rows read edge.y, columns edge.x
     GradientKernel kernel = GradientKernel::sobel;
     double gain_x = 1.0;  ///< n = normalize(-gain_x g_x, gain_y g_y, 1), slope units
     double gain_y = 1.0;

@@ -45,7 +45,7 @@ Layout layout_for(int width, int height, int channels, const HeightToNormalOptio
     l.band = l.fits ? height : band;
     l.cap = l.fits ? height : band + 2 * l.radius;
     l.separate_plane = channels != 1 || o.nan_as.has_value();
-    l.two_pass = !l.fits && o.edge == EdgeMode::wrap;
+    l.two_pass = !l.fits && o.edge.y == EdgeMode::wrap;  // the top reads the last rows
     l.out_channels = normal_output_channels(o);
     l.sample_bytes = sample_bytes_of(type);
     return l;

@@ -123,7 +123,7 @@ BUMPKIT_INLINE void vertical(const Plan& p, int y, float* __restrict s, float* _
     std::array<const float*, static_cast<std::size_t>(N)> rows;
     for (int j = 0; j < N; ++j)
         rows[static_cast<std::size_t>(j)] =
-            p.rows.row(detail::resolve_edge(y + j - R, p.rows.height, p.edge));
+            p.rows.row(detail::resolve_edge(y + j - R, p.rows.height, p.edge.y));
     const int w = p.rows.width;
     for (int x = 0; x < w; ++x) {
         auto column = [&](int j) { return rows[static_cast<std::size_t>(j)][x]; };
@@ -131,10 +131,10 @@ BUMPKIT_INLINE void vertical(const Plan& p, int y, float* __restrict s, float* _
         d[x] = derive<K, R>(column);
     }
     for (int i = 1; i <= R; ++i) {
-        s[-i] = s[detail::resolve_edge(-i, w, p.edge)];
-        d[-i] = d[detail::resolve_edge(-i, w, p.edge)];
-        s[w - 1 + i] = s[detail::resolve_edge(w - 1 + i, w, p.edge)];
-        d[w - 1 + i] = d[detail::resolve_edge(w - 1 + i, w, p.edge)];
+        s[-i] = s[detail::resolve_edge(-i, w, p.edge.x)];
+        d[-i] = d[detail::resolve_edge(-i, w, p.edge.x)];
+        s[w - 1 + i] = s[detail::resolve_edge(w - 1 + i, w, p.edge.x)];
+        d[w - 1 + i] = d[detail::resolve_edge(w - 1 + i, w, p.edge.x)];
     }
 }
 

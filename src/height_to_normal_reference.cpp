@@ -30,9 +30,9 @@ Status height_to_normal_reference(ConstImageView height, const HeightToNormalOpt
             for (const auto& t : terms) {
                 double tx = 0.0, ty = 0.0;
                 for (int j = -t.radius; j <= t.radius; ++j) {
-                    const float* row = h.row(detail::resolve_edge(y + j, ht, o.edge));
+                    const float* row = h.row(detail::resolve_edge(y + j, ht, o.edge.y));
                     for (int i = -t.radius; i <= t.radius; ++i) {
-                        const double v = row[detail::resolve_edge(x + i, w, o.edge)];
+                        const double v = row[detail::resolve_edge(x + i, w, o.edge.x)];
                         const auto ji = static_cast<std::size_t>(j + t.radius);
                         const auto ii = static_cast<std::size_t>(i + t.radius);
                         tx += t.smooth[ji] * t.derive[ii] * v;

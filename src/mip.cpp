@@ -129,11 +129,11 @@ Image toksvig_map(ConstImageView length, double shininess) {
 
 namespace detail {
 
-MipTaps all_mip_taps(const MipOptions& o, int src, int dst) {
+MipTaps all_mip_taps(const MipOptions& o, EdgeMode edge, int src, int dst) {
     MipTaps t;
     t.start.push_back(0);
     for (int i = 0; i < dst; ++i) {
-        const auto taps = mip_taps(o.filter, o.edge, src, dst, i, o.kaiser_width, o.kaiser_alpha);
+        const auto taps = mip_taps(o.filter, edge, src, dst, i, o.kaiser_width, o.kaiser_alpha);
         t.taps.insert(t.taps.end(), taps.begin(), taps.end());
         t.start.push_back(static_cast<int>(t.taps.size()));
     }
@@ -216,8 +216,8 @@ struct FloatTaps {
     std::vector<float> weight;
 };
 
-FloatTaps float_taps(const MipOptions& o, int src, int dst) {
-    const detail::MipTaps t = detail::all_mip_taps(o, src, dst);
+FloatTaps float_taps(const MipOptions& o, EdgeMode edge, int src, int dst) {
+    const detail::MipTaps t = detail::all_mip_taps(o, edge, src, dst);
     FloatTaps f;
     f.start = t.start;
     for (const MipTap& tap : t.taps) {
@@ -267,7 +267,7 @@ void box_pairs(const Image& src, int threads, Image& avg, MipLevel& level) {
 // then across it. Every sample is summed in tap order.
 void separable(const Image& src, const MipOptions& o, int threads, Image& avg, MipLevel& level) {
     const int sw = src.width(), sh = src.height(), dw = avg.width(), dh = avg.height();
-    const FloatTaps tx = float_taps(o, sw, dw), ty = float_taps(o, sh, dh);
+    const FloatTaps tx = float_taps(o, o.edge.x, sw, dw), ty = float_taps(o, o.edge.y, sh, dh);
     const int n = 3 * sw;
     detail::parallel_rows(dh, sw, threads, [&](int begin, int end) {
         std::vector<float> col(static_cast<std::size_t>(n));

@@ -14,7 +14,8 @@ struct MipTaps {
     std::vector<int> start;
     std::vector<MipTap> taps;
 };
-MipTaps all_mip_taps(const MipOptions& o, int src, int dst);
+/// The taps of every output index along one axis (`edge`: that axis's mode).
+MipTaps all_mip_taps(const MipOptions& o, EdgeMode edge, int src, int dst);
 
 /// Sizes of the levels to make (validated options).
 int levels_to_make(const MipOptions& o, int width, int height);

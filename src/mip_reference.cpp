@@ -40,8 +40,8 @@ Status mip_chain_reference(ConstImageView in, const MipOptions& o, MipChain& out
     for (int k = 0; k < count; ++k) {
         if (k > 0) {
             const int dw = std::max(1, w / 2), dh = std::max(1, h / 2);
-            const detail::MipTaps tx = detail::all_mip_taps(o, w, dw);
-            const detail::MipTaps ty = detail::all_mip_taps(o, h, dh);
+            const detail::MipTaps tx = detail::all_mip_taps(o, o.edge.x, w, dw);
+            const detail::MipTaps ty = detail::all_mip_taps(o, o.edge.y, h, dh);
             std::vector<double> next(at3(0, dh, dw), 0.0);
             for (int j = 0; j < dh; ++j)
                 for (int i = 0; i < dw; ++i) {

@@ -73,15 +73,15 @@ Slopes slopes_of(ConstImageView n, double k) {
     return s;
 }
 
-void right_hand_side(const Slopes& s, bool periodic, double* rhs) {
+void right_hand_side(const Slopes& s, bool periodic_x, bool periodic_y, double* rhs) {
     std::fill(rhs, rhs + s.p.size(), 0.0);
-    for_each_edge(s, periodic, [&](std::size_t a, std::size_t b, double e) {
+    for_each_edge(s, periodic_x, periodic_y, [&](std::size_t a, std::size_t b, double e) {
         rhs[a] -= e;
         rhs[b] += e;
     });
 }
 
-void finish(const Slopes& s, bool periodic, double* h, NormalToHeightReport* r) {
+void finish(const Slopes& s, bool periodic_x, bool periodic_y, double* h, NormalToHeightReport* r) {
     const std::size_t n = s.p.size();
     double mean = 0;
     for (std::size_t i = 0; i < n; ++i)
@@ -92,7 +92,7 @@ void finish(const Slopes& s, bool periodic, double* h, NormalToHeightReport* r) 
     if (!r) return;
     double res2 = 0, e2 = 0;
     std::size_t edges = 0;
-    for_each_edge(s, periodic, [&](std::size_t a, std::size_t b, double e) {
+    for_each_edge(s, periodic_x, periodic_y, [&](std::size_t a, std::size_t b, double e) {
         const double d = h[b] - h[a] - e;
         res2 += d * d;
         e2 += e * e;
@@ -219,6 +219,46 @@ Status solve_neumann(double* real, int w, int h) {
     return {};
 }
 
+// One axis periodic, the other Neumann (`periodic_x`: wrap across x, e.g. a
+// latitude-longitude map): FFTW's r2r transforms per dimension, R2HC / HC2R
+// along the periodic axis and REDFT10 / REDFT01 along the other. The graph
+// Laplacian is the sum of the two 1-D ones, each diagonal in its transform;
+// a halfcomplex entry k (real part for k <= n/2, imaginary part of n - k
+// beyond) has the eigenvalue of frequency k, which 2 - 2 cos(2 pi k / n)
+// gives for either index.
+Status solve_mixed(double* real, int w, int h, bool periodic_x) {
+    const std::size_t n = index(0, h, w);
+    const fftw_r2r_kind fx = periodic_x ? FFTW_R2HC : FFTW_REDFT10,
+                        fy = periodic_x ? FFTW_REDFT10 : FFTW_R2HC;
+    const fftw_r2r_kind bx = periodic_x ? FFTW_HC2R : FFTW_REDFT01,
+                        by = periodic_x ? FFTW_REDFT01 : FFTW_HC2R;
+    Plan forward, backward;
+    {
+        const std::lock_guard<std::mutex> lock(planner_mutex());
+        forward.plan = fftw_plan_r2r_2d(h, w, real, real, fy, fx, FFTW_ESTIMATE);
+        backward.plan = fftw_plan_r2r_2d(h, w, real, real, by, bx, FFTW_ESTIMATE);
+    }
+    if (!forward.plan || !backward.plan)
+        return Status::error(ErrorCode::internal, "to-height", "",
+                             "FFTW could not plan the FFT/DCT");
+    fftw_execute(forward.plan);
+    std::vector<double> ex(static_cast<std::size_t>(w));
+    for (int kx = 0; kx < w; ++kx)
+        ex[static_cast<std::size_t>(kx)] = eigen(kx, w, periodic_x);
+    // R2HC then HC2R: n; REDFT10 then REDFT01: 2n (per axis).
+    const double norm = static_cast<double>(n) * 2.0;
+    for (int ky = 0; ky < h; ++ky) {
+        const double ey = eigen(ky, h, !periodic_x);
+        for (int kx = 0; kx < w; ++kx) {
+            double& c = real[index(kx, ky, w)];
+            const double lambda = ex[static_cast<std::size_t>(kx)] + ey;
+            c = lambda > 0.0 ? c / (lambda * norm) : 0.0;
+        }
+    }
+    fftw_execute(backward.plan);
+    return {};
+}
+
 // Heights below this range (height units) are a flat result: normalizing
 // would only magnify rounding noise.
 constexpr double kFlatRange = 1e-9;
@@ -243,15 +283,19 @@ std::string describe(const NormalToHeightOptions& o) {
 Status normals_to_height(ConstImageView normals, const NormalToHeightOptions& o, Image& out,
                          NormalToHeightReport* report) {
     if (Status s = detail::check_to_height_input(normals, o); !s) return s;
-    const bool periodic = o.edge == EdgeMode::wrap;
+    const bool px = o.edge.x == EdgeMode::wrap, py = o.edge.y == EdgeMode::wrap;
     const detail::Slopes slopes = detail::slopes_of(normals, to_height_gain(o, normals.width));
     const int w = normals.width, rows = normals.height;
     FftwBuffer<double> buffer(index(0, rows, w));
     double* h = buffer.data();
     if (!h) return Status::error(ErrorCode::internal, "to-height", "", "out of memory for the FFT");
-    detail::right_hand_side(slopes, periodic, h);
-    if (Status s = periodic ? solve_periodic(h, w, rows) : solve_neumann(h, w, rows); !s) return s;
-    detail::finish(slopes, periodic, h, report);
+    detail::right_hand_side(slopes, px, py, h);
+    if (Status s = px && py   ? solve_periodic(h, w, rows)
+                   : px || py ? solve_mixed(h, w, rows, px)
+                              : solve_neumann(h, w, rows);
+        !s)
+        return s;
+    detail::finish(slopes, px, py, h, report);
     const std::size_t n = slopes.p.size();
     double lo = h[0], hi = h[0];
     for (std::size_t i = 0; i < n; ++i) {
@@ -266,7 +310,10 @@ Status normals_to_height(ConstImageView normals, const NormalToHeightOptions& o,
     for (std::size_t i = 0; i < n; ++i)
         dst[i] = static_cast<float>((h[i] - lo) * scale);
     if (report) {
-        report->solver = periodic ? "fft-periodic" : "dct-neumann";
+        report->solver = px && py ? "fft-periodic"
+                         : px     ? "fft-x-dct-y"
+                         : py     ? "dct-x-fft-y"
+                                  : "dct-neumann";
         report->raw_range = range;
     }
     return {};

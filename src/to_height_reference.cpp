@@ -11,14 +11,14 @@ namespace bumpkit {
 Status normals_to_height_reference(ConstImageView normals, const NormalToHeightOptions& o,
                                    std::vector<double>& heights) {
     if (Status s = detail::check_to_height_input(normals, o); !s) return s;
-    const bool periodic = o.edge == EdgeMode::wrap;
+    const bool px = o.edge.x == EdgeMode::wrap, py = o.edge.y == EdgeMode::wrap;
     const detail::Slopes slopes = detail::slopes_of(normals, to_height_gain(o, normals.width));
     const std::size_t n = slopes.p.size();
     std::vector<double> b(n);
-    detail::right_hand_side(slopes, periodic, b.data());
+    detail::right_hand_side(slopes, px, py, b.data());
     auto apply = [&](const std::vector<double>& x, std::vector<double>& y) {
         y.assign(n, 0.0);
-        detail::for_each_edge(slopes, periodic, [&](std::size_t i, std::size_t j, double) {
+        detail::for_each_edge(slopes, px, py, [&](std::size_t i, std::size_t j, double) {
             y[i] += x[i] - x[j];
             y[j] += x[j] - x[i];
         });
@@ -45,7 +45,7 @@ Status normals_to_height_reference(ConstImageView normals, const NormalToHeightO
             d[i] = r[i] + next / rr * d[i];
         rr = next;
     }
-    detail::finish(slopes, periodic, heights.data(), nullptr);
+    detail::finish(slopes, px, py, heights.data(), nullptr);
     return {};
 }
 

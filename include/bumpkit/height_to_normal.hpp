@@ -53,6 +53,21 @@ enum class EdgeMode {
     mirror,  ///< mirrored repeat (GL_MIRRORED_REPEAT): x = -1 reads x = 0
 };
 
+/// The edge mode of each axis: x (columns: the left and right borders) and
+/// y (rows: the top and bottom borders), e.g. wrap across and clamp at the
+/// poles for a latitude-longitude map. One mode converts to both
+/// (`options.edge = EdgeMode::clamp`). Text form (parse_edge_modes,
+/// to_string): "clamp" for both, or "wrap,clamp" (x, then y).
+struct EdgeModes {
+    EdgeMode x = EdgeMode::wrap;
+    EdgeMode y = EdgeMode::wrap;
+    constexpr EdgeModes() noexcept = default;
+    constexpr EdgeModes(EdgeMode both) noexcept : x(both), y(both) {}  // NOLINT: implicit
+    constexpr EdgeModes(EdgeMode along_x, EdgeMode along_y) noexcept : x(along_x), y(along_y) {}
+    constexpr bool uniform() const noexcept { return x == y; }
+    friend constexpr bool operator==(const EdgeModes&, const EdgeModes&) = default;
+};
+
 /// Which channel of the input holds the height.
 enum class HeightChannel {
     r,
@@ -84,6 +99,26 @@ struct EnumNames<EdgeMode> {
     }};
 };
 
+/// "wrap" or "wrap,clamp" (x, then y) into EdgeModes; nullopt otherwise.
+constexpr std::optional<EdgeModes> parse_edge_modes(std::string_view text) {
+    const std::size_t comma = text.find(',');
+    if (comma == std::string_view::npos) {
+        const auto both = parse_enum<EdgeMode>(text);
+        if (!both) return std::nullopt;
+        return EdgeModes(*both);
+    }
+    const auto x = parse_enum<EdgeMode>(text.substr(0, comma));
+    const auto y = parse_enum<EdgeMode>(text.substr(comma + 1));
+    if (!x || !y) return std::nullopt;
+    return EdgeModes(*x, *y);
+}
+
+/// The text form parse_edge_modes reads: one name when both axes agree.
+inline std::string to_string(const EdgeModes& e) {
+    if (e.uniform()) return std::string(to_string(e.x));
+    return std::string(to_string(e.x)) + "," + std::string(to_string(e.y));
+}
+
 template <>
 struct EnumNames<HeightChannel> {
     static constexpr std::array<std::pair<HeightChannel, std::string_view>, 6> table{{
@@ -109,7 +144,7 @@ struct HeightToNormalOptions {
     GradientKernel kernel = GradientKernel::sobel;
     double strength = kDefaultStrength;    ///< height range / texture width (>= 0)
     std::optional<double> texel_strength;  ///< gain per texel; overrides strength
-    EdgeMode edge = EdgeMode::wrap;
+    EdgeModes edge = EdgeMode::wrap;       ///< per axis (x, y)
     YConvention y = YConvention::up;
     /// Height channel. For 1- and 2-channel (grey, grey+alpha) inputs r, g, b,
     /// luma and avg all read the grey channel.

@@ -69,7 +69,7 @@ inline constexpr double kDefaultShininess = 32.0;
 
 struct MipOptions {
     MipFilter filter = MipFilter::box;
-    EdgeMode edge = EdgeMode::wrap;
+    EdgeModes edge = EdgeMode::wrap;  ///< per axis (x, y)
     /// Levels to make, the input included; 0 = the full chain down to 1x1.
     /// Larger than the full chain is an error.
     int levels = 0;
@@ -99,6 +99,7 @@ int mip_level_size(int size, int level) noexcept;
 struct MipTap {
     int index = 0;
     double weight = 0;
+    friend bool operator==(const MipTap&, const MipTap&) = default;
 };
 /// The taps of destination texel `dst` when `src` texels shrink to `dst`
 /// (weights sum to 1; a source index appears once). For tests and tools.

@@ -21,6 +21,11 @@
 //                           solved exactly with a 2-D real FFT.
 //   EdgeMode::clamp/mirror  no edges leave the image (Neumann boundary);
 //                           solved exactly with a 2-D DCT-II / DCT-III pair.
+//   per axis (wrap,clamp)   wrap edges across x only (or y only): periodic
+//                           along that axis, Neumann along the other, solved
+//                           exactly with FFTW's r2r transforms per dimension
+//                           (R2HC/HC2R along the periodic one, REDFT10/01
+//                           along the other).
 // Heights are determined up to a constant; the solve returns mean zero before
 // the range mapping below.
 //
@@ -73,13 +78,13 @@ inline constexpr double kMinNz = 1e-3;
 struct NormalToHeightOptions {
     double strength = kDefaultStrength;    ///< as from-height: height range / width (> 0)
     std::optional<double> texel_strength;  ///< gain per texel; overrides strength (> 0)
-    EdgeMode edge = EdgeMode::wrap;        ///< wrap: periodic; clamp, mirror: Neumann
+    EdgeModes edge = EdgeMode::wrap;  ///< per axis (x, y): wrap periodic; clamp, mirror Neumann
     HeightRange range = HeightRange::normalize;
 };
 
 struct NormalToHeightReport {
-    std::string solver;            ///< "fft-periodic" or "dct-neumann"
-    double residual_rms = 0;       ///< height units per texel (see above)
+    std::string solver;       ///< "fft-periodic", "dct-neumann", "fft-x-dct-y" or "dct-x-fft-y"
+    double residual_rms = 0;  ///< height units per texel (see above)
     double residual_relative = 0;  ///< residual_rms / rms of the edge slopes (0 if flat)
     double raw_range = 0;          ///< max - min of the solved heights, height units
     long clamped_nz = 0;           ///< texels whose n_z was raised to kMinNz

@@ -294,6 +294,7 @@ TEST(CliFromHeight, StreamedAndWholeImageOutputsAreTheSameBytes) {
         {h16, "--edge", "wrap", "--kernel", "multiscale"},
         {h16, "--edge", "mirror", "--depth", "8", "--invert"},
         {h8, "--edge", "clamp", "--y", "down", "--kernel", "sobel5"},
+        {h16, "--edge", "wrap,clamp", "--kernel", "multiscale"},  // per axis (issue 17, item 10)
     };
     // (--stream off is in CliBuildSteps.OutputNeutralOptionsLeaveTheBytesAlone.)
     const std::vector<std::string> modes{"", "auto", "on"};
@@ -376,4 +377,58 @@ TEST(CliFromHeight, StreamedInputCorruptMidwayLeavesNoOutput) {
         test::expect_clean_failure(r[0], {{3}, {"bad.png"}, {}});
     test::expect_clean_failure(r[1], {{3}, {"bad.png"}, {}});
     EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+}
+
+// Issue 17, item 10: --edge X,Y in from-height, to-height and mip (a
+// latitude-longitude map: wrap across, clamp at the poles). The settings
+// name it; a bad half is a usage error naming the value.
+TEST(CliFromHeight, PerAxisEdgesInFromHeightToHeightAndMip) {
+    const std::string dir = test::temp_dir("cli_edges");
+    const std::string h = synth_file(dir, "h.png", "16", "noise", 48);
+    std::vector<test::Args> runs{
+        {"from-height", h, "--edge", "wrap,clamp", "-q", "-o", dir + "/n.png"},
+        {"from-height", h, "--edge", "wrap", "-q", "-o", dir + "/n_wrap.png"},
+        {"from-height", h, "--edge", "clamp", "-q", "-o", dir + "/n_clamp.png"}};
+    for (const auto& r : test::run_all(runs))
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto n = load(dir + "/n.png"), w = load(dir + "/n_wrap.png"),
+               c = load(dir + "/n_clamp.png");
+    // Row 20 is inside vertically (wrap's), column 20 horizontally (clamp's);
+    // row 0 and column 0 are neither.
+    for (int x = 0; x < 48; ++x)
+        for (int k = 0; k < 3; ++k) {
+            EXPECT_EQ(n.pixels.at(x, 20, k), w.pixels.at(x, 20, k));
+            EXPECT_EQ(n.pixels.at(20, x, k), c.pixels.at(20, x, k));
+        }
+    int row0 = 0, col0 = 0;
+    for (int x = 0; x < 48; ++x)
+        for (int k = 0; k < 3; ++k) {
+            row0 += n.pixels.at(x, 0, k) != w.pixels.at(x, 0, k);
+            col0 += n.pixels.at(0, x, k) != c.pixels.at(0, x, k);
+        }
+    EXPECT_GT(row0, 0) << "the top row is clamped, not wrapped";
+    EXPECT_GT(col0, 0) << "the left column wraps, not clamped";
+    std::vector<test::Args> later{
+        {"to-height", dir + "/n.png", "--edge", "wrap,clamp", "-o", dir + "/h2.png"},
+        {"mip", dir + "/n.png", "--edge", "wrap,clamp", "--filter", "kaiser", "--levels", "2", "-q",
+         "-o", dir + "/m.png"}};
+    const auto r = test::run_all(later);
+    ASSERT_EQ(r[0].exit_code, 0) << r[0].err;
+    EXPECT_NE(r[0].out.find("fft-x-dct-y"), std::string::npos) << r[0].out;
+    ASSERT_EQ(r[1].exit_code, 0) << r[1].err;
+    for (const std::string& f : {dir + "/n.png", dir + "/h2.png"}) {
+        auto info = read_image_info(f);
+        ASSERT_TRUE(info.ok());
+        EXPECT_NE(info.value().attribute("bumpkit:settings").find("edge=wrap,clamp"),
+                  std::string::npos)
+            << f << ": " << info.value().attribute("bumpkit:settings");
+    }
+    for (const char* sub : {"from-height", "to-height", "mip"}) {
+        const std::string out = dir + "/bad_" + sub + ".png";
+        const auto bad =
+            run_bumpkit({sub, dir + (std::string(sub) == "from-height" ? "/h.png" : "/n.png"),
+                         "--edge", "wrap,bogus", "-o", out});
+        test::expect_clean_failure(bad, {{2}, {"wrap,bogus"}, {}});
+        EXPECT_FALSE(fs::exists(out));
+    }
 }

@@ -248,6 +248,7 @@ std::vector<std::string> candidates(const std::string& file) {
             "rgb",
             "1g0r",
             "raw",
+            "wrap,clamp",  // --edge per axis (issue 17, item 10)
             "wrap",
             "files",
             "polar-lut",
@@ -344,6 +345,26 @@ TEST(StageKeys, EveryOptionOfEverySubcommandChangesTheKeyOrIsDeclaredNeutral) {
         }
     }
     EXPECT_GT(checked, 150u);
+}
+
+// Issue 17, item 10: the per-axis --edge form is in the key (the options as
+// given), in its order, and a bad half is refused.
+TEST(StageKeys, PerAxisEdgesAreInTheKey) {
+    const std::string dir = bumpkit::test::temp_dir("keys_edges");
+    const std::string input = dir + "/in.png", out = dir + "/o.png";
+    std::ofstream(input) << "x";
+    for (const std::string sub : {"from-height", "to-height", "mip"}) {
+        const Parsed base = key_of(sub, {}, input, out);
+        const Parsed both = key_of(sub, {"--edge", "wrap,clamp"}, input, out);
+        const Parsed flipped = key_of(sub, {"--edge", "clamp,wrap"}, input, out);
+        const Parsed clamp = key_of(sub, {"--edge", "clamp"}, input, out);
+        ASSERT_TRUE(base.ok && both.ok && flipped.ok && clamp.ok) << sub;
+        EXPECT_NE(both.key, base.key) << sub;
+        EXPECT_NE(both.key, clamp.key) << sub;
+        EXPECT_NE(both.key, flipped.key) << sub;
+        EXPECT_NE(both.key.find("wrap,clamp"), std::string::npos) << sub << ": " << both.key;
+        EXPECT_FALSE(key_of(sub, {"--edge", "wrap,bogus"}, input, out).ok) << sub;
+    }
 }
 
 TEST(StageKeys, FileOptionsAreKeyedByContentAndTheBuildIsInTheKey) {

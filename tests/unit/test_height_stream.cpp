@@ -167,8 +167,15 @@ std::vector<GradientKernel> kernels() {
     return k;
 }
 
-std::vector<EdgeMode> edges() {
-    return {EdgeMode::wrap, EdgeMode::clamp, EdgeMode::mirror};
+// The three modes, then per-axis pairs (issue 17, item 10: the stream's
+// two-pass start follows the y mode).
+std::vector<EdgeModes> edges() {
+    return {EdgeMode::wrap,
+            EdgeMode::clamp,
+            EdgeMode::mirror,
+            {EdgeMode::wrap, EdgeMode::clamp},
+            {EdgeMode::clamp, EdgeMode::wrap},
+            {EdgeMode::mirror, EdgeMode::wrap}};
 }
 
 }  // namespace
@@ -183,7 +190,7 @@ TEST(HeightStream, EveryKernelAndEdgeGivesTheWholeImageBytes) {
     for (const auto& [w, h] : sizes) {
         const Image in = noise(w, h, 1, static_cast<unsigned>(w * 131 + h));
         for (GradientKernel k : kernels())
-            for (EdgeMode e : edges())
+            for (EdgeModes e : edges())
                 for (int band : {0, 1, 2, 5}) {
                     HeightToNormalOptions o;
                     o.kernel = k;
@@ -227,7 +234,7 @@ TEST(HeightStream, ANonFiniteHeightLateFailsWithTheWholeImageMessage) {
         Image in = noise(17, 60, channels, 3);
         in.at(5, 47, 0) = std::numeric_limits<float>::quiet_NaN();
         in.at(9, 52, 0) = std::numeric_limits<float>::infinity();
-        for (EdgeMode e : edges()) {
+        for (EdgeModes e : edges()) {
             HeightToNormalOptions o;
             o.edge = e;
             o.channel = HeightChannel::r;
@@ -276,7 +283,7 @@ TEST(HeightStream, ValidationErrorsAreTheWholeImageOnes) {
 // rows need the last); clamp and mirror once; one band never restarts.
 TEST(HeightStream, OnlyWrapOnATallImageReadsTheSourceTwice) {
     const Image in = noise(16, 50, 1, 9);
-    for (EdgeMode e : edges())
+    for (EdgeModes e : edges())
         for (int band : {0, 4}) {
             HeightToNormalOptions o;
             o.edge = e;
@@ -285,7 +292,7 @@ TEST(HeightStream, OnlyWrapOnATallImageReadsTheSourceTwice) {
             StreamStats stats;
             ASSERT_TRUE(
                 detail::height_to_normal_stream(src, o, PixelType::u8, sink, &stats, band).ok());
-            const bool twice = e == EdgeMode::wrap && band == 4;
+            const bool twice = e.y == EdgeMode::wrap && band == 4;  // the y mode decides
             EXPECT_EQ(src.restarts, twice ? 1 : 0);
             EXPECT_EQ(stats.passes, twice ? 2 : 1);
             EXPECT_EQ(stats.rows_read, twice ? 100 : 50);
@@ -295,7 +302,7 @@ TEST(HeightStream, OnlyWrapOnATallImageReadsTheSourceTwice) {
 
 TEST(HeightStream, SourceAndSinkErrorsMidStreamArePassedOn) {
     const Image in = noise(21, 40, 1, 2);
-    for (EdgeMode e : edges()) {
+    for (EdgeModes e : edges()) {
         HeightToNormalOptions o;
         o.edge = e;
         {

@@ -224,20 +224,23 @@ TEST(FromHeight, FastPathMatchesReferenceOnTinyImagesForEveryKernelAndEdge) {
     // 1x1, 1xN, Nx1, 3x3 and sizes smaller than the kernel: edge handling.
     for (auto [w, h] : {std::pair{1, 1}, {1, 7}, {7, 1}, {3, 3}, {2, 5}, {5, 9}, {13, 11}})
         for (GradientKernel k : all_kernels())
-            for (EdgeMode e : all_edges()) {
-                HeightToNormalOptions o;
-                o.kernel = k;
-                o.edge = e;
-                o.texel_strength = 3.0;
-                const Image img = from_function(w, h, [](int x, int y) {
-                    return 0.5 + 0.3 * std::sin(1.7 * x + 0.3) * std::cos(2.3 * y - 0.2);
-                });
-                const auto ref = reference(img, o);
-                const Image n = fast(img, o);
-                for (std::size_t i = 0; i < ref.size(); ++i)
-                    ASSERT_NEAR(n.data()[i], ref[i], 2e-6) << to_string(k) << " " << to_string(e)
-                                                           << " " << w << "x" << h << " i=" << i;
-            }
+            for (EdgeMode ex : all_edges())
+                for (EdgeMode ey : all_edges()) {  // every per-axis pair (issue 17, item 10)
+                    const EdgeModes e(ex, ey);
+                    HeightToNormalOptions o;
+                    o.kernel = k;
+                    o.edge = e;
+                    o.texel_strength = 3.0;
+                    const Image img = from_function(w, h, [](int x, int y) {
+                        return 0.5 + 0.3 * std::sin(1.7 * x + 0.3) * std::cos(2.3 * y - 0.2);
+                    });
+                    const auto ref = reference(img, o);
+                    const Image n = fast(img, o);
+                    for (std::size_t i = 0; i < ref.size(); ++i)
+                        ASSERT_NEAR(n.data()[i], ref[i], 2e-6)
+                            << to_string(k) << " " << to_string(e) << " " << w << "x" << h
+                            << " i=" << i;
+                }
 }
 
 // --- the fast path held to the reference --------------------------------------
@@ -533,4 +536,81 @@ TEST(FromHeight, DescribeListsEveryResultChangingOption) {
     EXPECT_EQ(describe(o),
               "kernel=sobel texel-strength=2.5 edge=wrap y=up channel=luma invert=0 keep-alpha=0 "
               "nan-as=0");
+}
+
+// Issue 17, item 10: --edge wrap,clamp (a latitude-longitude map: wrap
+// across, clamp at the poles). Rows whose taps stay inside the image
+// vertically are wrap's; columns whose taps stay inside horizontally are
+// clamp's; rolling along x rolls the output exactly (seamless across x),
+// rolling along y does not; AVX2 and baseline give the same bytes.
+TEST(FromHeight, PerAxisEdgesAreEachAxisSingleMode) {
+    const int w = 45, h = 33;
+    const Image img = synth(HeightPattern::noise, w, h);
+    for (GradientKernel k : {GradientKernel::sobel, GradientKernel::multiscale}) {
+        SCOPED_TRACE(to_string(k));
+        const int r = k == GradientKernel::sobel ? 1 : 4;
+        HeightToNormalOptions o;
+        o.kernel = k;
+        o.strength = 0.3;
+        o.edge = EdgeModes(EdgeMode::wrap, EdgeMode::clamp);
+        ASSERT_EQ(to_string(o.edge), "wrap,clamp");
+        const Image both = fast(img, o);
+        o.edge = EdgeMode::wrap;
+        const Image wrap = fast(img, o);
+        o.edge = EdgeMode::clamp;
+        const Image clamp = fast(img, o);
+        long differ_wrap = 0, differ_clamp = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    if (y >= r && y < h - r) {
+                        ASSERT_EQ(both.at(x, y, c), wrap.at(x, y, c));
+                    }
+                    if (x >= r && x < w - r) {
+                        ASSERT_EQ(both.at(x, y, c), clamp.at(x, y, c));
+                    }
+                    differ_wrap += both.at(x, y, c) != wrap.at(x, y, c);
+                    differ_clamp += both.at(x, y, c) != clamp.at(x, y, c);
+                }
+        EXPECT_GT(differ_wrap, 0) << "the top and bottom rows are clamped";
+        EXPECT_GT(differ_clamp, 0) << "the left and right columns wrap";
+        // Seamless across x: a roll along x commutes; along y it does not.
+        o.edge = EdgeModes(EdgeMode::wrap, EdgeMode::clamp);
+        const int kx = 17, ky = 9;
+        const Image rx =
+            from_function(w, h, [&](int x, int y) { return img.at((x - kx + w) % w, y, 0); });
+        const Image ry =
+            from_function(w, h, [&](int x, int y) { return img.at(x, (y - ky + h) % h, 0); });
+        const Image nx = fast(rx, o), ny = fast(ry, o);
+        long y_differ = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    ASSERT_EQ(nx.at((x + kx) % w, y, c), both.at(x, y, c));
+                    y_differ += ny.at(x, (y + ky) % h, c) != both.at(x, y, c);
+                }
+        EXPECT_GT(y_differ, 0);
+        // AVX2 against baseline, and both against the float64 reference.
+        for (PixelType t : {PixelType::u16, PixelType::f32}) {
+            o.exec.simd = SimdMode::off;
+            const PixelBuffer base = encoded(img, o, t);
+            o.exec.simd = SimdMode::automatic;
+            const PixelBuffer b = encoded(img, o, t);
+            EXPECT_EQ(std::memcmp(b.bytes(), base.bytes(), b.size_bytes()), 0) << to_string(t);
+        }
+        EXPECT_LE(max_code_error(encoded(img, o, PixelType::u16), reference(img, o)), 1);
+    }
+}
+
+TEST(FromHeight, EdgeModesParseAndPrintPerAxis) {
+    EXPECT_EQ(parse_edge_modes("clamp"), EdgeModes(EdgeMode::clamp));
+    EXPECT_EQ(parse_edge_modes("wrap,clamp"), EdgeModes(EdgeMode::wrap, EdgeMode::clamp));
+    EXPECT_EQ(parse_edge_modes("mirror,wrap"), EdgeModes(EdgeMode::mirror, EdgeMode::wrap));
+    for (const char* bad : {"", ",", "wrap,", ",clamp", "wrap,clamp,wrap", "wrap clamp", "Wrap"})
+        EXPECT_FALSE(parse_edge_modes(bad).has_value()) << bad;
+    EXPECT_EQ(to_string(EdgeModes(EdgeMode::clamp, EdgeMode::clamp)), "clamp");
+    EXPECT_EQ(to_string(EdgeModes(EdgeMode::clamp, EdgeMode::mirror)), "clamp,mirror");
+    HeightToNormalOptions o;
+    o.edge = EdgeModes(EdgeMode::wrap, EdgeMode::clamp);
+    EXPECT_NE(describe(o).find(" edge=wrap,clamp "), std::string::npos) << describe(o);
 }

@@ -206,10 +206,14 @@ TEST(Mip, WrapAndClampDifferOnlyAtEdges) {
 
 TEST(Mip, FastPathMatchesTheFloat64Reference) {
     const Image in = noise_normals(96, 40);  // non-power-of-two, non-square
-    for (MipFilter f : {MipFilter::box, MipFilter::kaiser}) {
+    for (MipFilter f : {MipFilter::box, MipFilter::kaiser, MipFilter::kaiser}) {
+        static int run = 0;
         MipOptions o;
         o.filter = f;
-        o.edge = f == MipFilter::box ? EdgeMode::wrap : EdgeMode::mirror;
+        o.edge = f == MipFilter::box ? EdgeModes(EdgeMode::wrap)
+                 : run == 1          ? EdgeModes(EdgeMode::mirror)
+                                     : EdgeModes(EdgeMode::wrap, EdgeMode::clamp);  // per axis
+        ++run;
         MipChain fast, ref;
         ASSERT_TRUE(mip_chain(in.view(), o, fast).ok());
         ASSERT_TRUE(mip_chain_reference(in.view(), o, ref).ok());
@@ -285,4 +289,52 @@ TEST(Mip, ReusedChainGivesTheSameResultAsAFreshOne) {
         EXPECT_EQ(reused.levels[k].mean_length, fresh.levels[k].mean_length);
     }
     EXPECT_NEAR(reused.levels.back().mean_length, 1.0, 1e-6);
+}
+
+// Issue 17, item 10: --edge wrap,clamp. Output rows whose vertical taps read
+// no outside texel are wrap's rows; output columns whose horizontal taps
+// read none are clamp's columns (Kaiser, odd sizes; level 1, since deeper
+// levels filter level 1's edges inward).
+TEST(Mip, PerAxisEdgesAreEachAxisSingleMode) {
+    const Image in = noise_normals(75, 53);
+    MipOptions o;
+    o.filter = MipFilter::kaiser;
+    o.levels = 2;
+    o.edge = EdgeModes(EdgeMode::wrap, EdgeMode::clamp);
+    const MipChain both = chain_of(in, o);
+    o.edge = EdgeMode::wrap;
+    const MipChain wrap = chain_of(in, o);
+    o.edge = EdgeMode::clamp;
+    const MipChain clamp = chain_of(in, o);
+    auto inside = [&](int src, int dst, int i) {
+        return mip_taps(o.filter, EdgeMode::wrap, src, dst, i, o.kaiser_width, o.kaiser_alpha) ==
+               mip_taps(o.filter, EdgeMode::clamp, src, dst, i, o.kaiser_width, o.kaiser_alpha);
+    };
+    const int sw = 75, sh = 53;
+    for (std::size_t k = 1; k < both.levels.size(); ++k) {
+        const Image& b = both.levels[k].normals;
+        const int dw = b.width(), dh = b.height();
+        long rows_checked = 0, cols_checked = 0, differ_wrap = 0, differ_clamp = 0;
+        for (int y = 0; y < dh; ++y)
+            for (int x = 0; x < dw; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    const float v = b.at(x, y, c);
+                    const float vw = wrap.levels[k].normals.at(x, y, c);
+                    const float vc = clamp.levels[k].normals.at(x, y, c);
+                    if (inside(sh, dh, y)) {
+                        ASSERT_EQ(v, vw) << k << " " << x << "," << y;
+                    }
+                    if (inside(sw, dw, x)) {
+                        ASSERT_EQ(v, vc) << k << " " << x << "," << y;
+                    }
+                    rows_checked += inside(sh, dh, y);
+                    cols_checked += inside(sw, dw, x);
+                    differ_wrap += v != vw;
+                    differ_clamp += v != vc;
+                }
+        EXPECT_GT(rows_checked, 0) << k;
+        EXPECT_GT(cols_checked, 0) << k;
+        EXPECT_GT(differ_wrap, 0) << k << ": the top and bottom rows clamp";
+        EXPECT_GT(differ_clamp, 0) << k << ": the left and right columns wrap";
+    }
 }

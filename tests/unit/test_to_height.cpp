@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <utility>
 
 #include "bumpkit/bumpkit.hpp"
 #include "fit.hpp"
@@ -24,7 +26,7 @@ Image field(int w, int h, const std::function<double(int, int)>& f) {
     return img;
 }
 
-Image normals_of(const Image& height, EdgeMode edge) {
+Image normals_of(const Image& height, EdgeModes edge) {
     HeightToNormalOptions o;
     o.edge = edge;
     Image n;
@@ -66,12 +68,17 @@ test::Fit fit(const Image& want, const Image& got) {
     return test::fit_offset_scale(samples(want), samples(got));
 }
 
-NormalToHeightOptions with(EdgeMode edge, HeightRange range = HeightRange::normalize) {
+NormalToHeightOptions with(EdgeModes edge, HeightRange range = HeightRange::normalize) {
     NormalToHeightOptions o;
     o.edge = edge;
     o.range = range;
     return o;
 }
+
+// The single modes and the per-axis pairs (issue 17, item 10).
+const EdgeModes kEdgeSets[] = {EdgeMode::wrap, EdgeMode::clamp,
+                               EdgeModes(EdgeMode::wrap, EdgeMode::clamp),
+                               EdgeModes(EdgeMode::clamp, EdgeMode::wrap)};
 
 }  // namespace
 
@@ -180,39 +187,38 @@ TEST(ToHeight, FlatMapGivesConstantHeight) {
 // (random-looking normals, so the residual is large too), both solvers:
 // within 1e-6 of the range (measured 4.5e-8 and 3.4e-8, float rounding).
 TEST(ToHeight, FastPathMatchesReference) {
-    for (EdgeMode edge : {EdgeMode::wrap, EdgeMode::clamp}) {
-        const int w = 23, h = 17;
-        Image n(w, h, 3);
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                n.at(x, y, 0) = static_cast<float>(0.4 * std::sin(x * 1.7 + y * 0.3));
-                n.at(x, y, 1) = static_cast<float>(0.3 * std::cos(x * 0.5 - y * 2.1));
-                n.at(x, y, 2) = 0.8f;
-            }
-        const NormalToHeightOptions o = with(edge, HeightRange::raw);
-        std::vector<double> ref;
-        ASSERT_TRUE(normals_to_height_reference(n.view(), o, ref).ok());
-        const std::vector<double> fast = samples(heights_of(n, o));
-        ASSERT_EQ(fast.size(), ref.size());
-        double mean = 0, worst = 0;
-        for (double v : fast)
-            mean += v;
-        mean /= static_cast<double>(fast.size());
-        for (std::size_t i = 0; i < ref.size(); ++i)
-            worst = std::max(worst, std::abs(fast[i] - mean - ref[i]));
-        const auto [lo, hi] = std::minmax_element(ref.begin(), ref.end());
-        EXPECT_GT(*hi - *lo, 0.5);
-        EXPECT_LT(worst, 1e-6 * (*hi - *lo)) << to_string(edge);
-    }
+    for (const auto& [w, h] : {std::pair{23, 17}, std::pair{24, 16}})
+        for (const EdgeModes edge : kEdgeSets) {
+            Image n(w, h, 3);
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x) {
+                    n.at(x, y, 0) = static_cast<float>(0.4 * std::sin(x * 1.7 + y * 0.3));
+                    n.at(x, y, 1) = static_cast<float>(0.3 * std::cos(x * 0.5 - y * 2.1));
+                    n.at(x, y, 2) = 0.8f;
+                }
+            const NormalToHeightOptions o = with(edge, HeightRange::raw);
+            std::vector<double> ref;
+            ASSERT_TRUE(normals_to_height_reference(n.view(), o, ref).ok());
+            const std::vector<double> fast = samples(heights_of(n, o));
+            ASSERT_EQ(fast.size(), ref.size());
+            double mean = 0, worst = 0;
+            for (double v : fast)
+                mean += v;
+            mean /= static_cast<double>(fast.size());
+            for (std::size_t i = 0; i < ref.size(); ++i)
+                worst = std::max(worst, std::abs(fast[i] - mean - ref[i]));
+            const auto [lo, hi] = std::minmax_element(ref.begin(), ref.end());
+            EXPECT_GT(*hi - *lo, 0.5);
+            EXPECT_LT(worst, 1e-6 * (*hi - *lo)) << to_string(edge);
+        }
 }
 
 // Degenerate sizes (one row, one column, one texel) solve like any other:
 // the fast path matches the reference and a 1-D ramp comes back exactly.
 TEST(ToHeight, OneRowOneColumnOneTexel) {
     for (const auto& [w, h] : {std::pair{1, 1}, std::pair{1, 9}, std::pair{9, 1}, std::pair{2, 2}})
-        for (EdgeMode edge : {EdgeMode::wrap, EdgeMode::clamp}) {
-            SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + " " +
-                         std::string(to_string(edge)));
+        for (const EdgeModes edge : kEdgeSets) {
+            SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + " " + to_string(edge));
             const Image n = normals_from_slopes(
                 w, h, [](int x, int) { return 0.01 * (x + 1); },
                 [](int, int y) { return -0.02 * (y + 1); });
@@ -297,4 +303,55 @@ TEST(ToHeight, BadInputs) {
     EXPECT_EQ(parse_enum<HeightRange>("raw"), HeightRange::raw);
     EXPECT_EQ(to_string(HeightRange::normalize), "normalize");
     EXPECT_EQ(describe(NormalToHeightOptions{}), "strength=0.03125 edge=wrap range=normalize");
+}
+
+// Issue 17, item 10: a latitude-longitude height map (periodic across x, not
+// down y) comes back from its wrap,clamp normals with wrap,clamp: the solver
+// is periodic along x and Neumann along y. Wrap on both axes (which assumes
+// the poles meet) fits far worse; rolling the normals along x rolls the
+// heights, which clamp on both axes (cutting the map at x = 0) does not.
+TEST(ToHeight, PerAxisEdgesSolvePeriodicAcrossAndNeumannDown) {
+    const int w = 64, h = 40;
+    const Image height = field(w, h, [&](int x, int y) {
+        const double u = 2 * kPi * x / w, v = (y + 0.5) / h;
+        return 0.5 + 0.2 * std::sin(u) * v + 0.3 * v * v + 0.1 * std::cos(2 * u);
+    });
+    const EdgeModes latlong(EdgeMode::wrap, EdgeMode::clamp);
+    const Image n = normals_of(height, latlong);
+    NormalToHeightReport r;
+    const Image got = heights_of(n, with(latlong), &r);
+    EXPECT_EQ(r.solver, "fft-x-dct-y");
+    const double misfit = fit(height, got).error;
+    const double wrap_misfit = fit(height, heights_of(n, with(EdgeMode::wrap))).error;
+    std::printf("to-height lat-long misfit: wrap,clamp %.2e, wrap %.2e\n", misfit, wrap_misfit);
+    EXPECT_LT(misfit, 0.01);
+    EXPECT_GT(wrap_misfit, 10 * misfit);
+    // Seamless across x: rolling the normals along x rolls the heights. On
+    // a field with curl (noise added), where the edge set decides the
+    // least-squares answer.
+    const int kx = 21;
+    Image noisy = n, rolled(w, h, 3);
+    for (int i = 0; i < w * h; ++i)
+        for (int c = 0; c < 2; ++c)
+            noisy.data()[3 * i + c] +=
+                0.05f * static_cast<float>(std::sin(i * 12.9898 + c * 78.233));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c)
+                rolled.at((x + kx) % w, y, c) = noisy.at(x, y, c);
+    for (const EdgeModes e : {latlong, EdgeModes(EdgeMode::clamp)}) {
+        const Image a = heights_of(noisy, with(e)), b = heights_of(rolled, with(e));
+        double worst = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                worst = std::max(
+                    worst, std::abs(double(b.at((x + kx) % w, y, 0)) - double(a.at(x, y, 0))));
+        if (e == latlong)
+            EXPECT_LT(worst, 1e-5);
+        else
+            EXPECT_GT(worst, 1e-3) << "clamp cuts the map at x = 0";
+    }
+    heights_of(n, with(EdgeModes(EdgeMode::clamp, EdgeMode::wrap)), &r);
+    EXPECT_EQ(r.solver, "dct-x-fft-y");
+    EXPECT_EQ(describe(with(latlong)), "strength=0.03125 edge=wrap,clamp range=normalize");
 }
