@@ -25,7 +25,7 @@ void Progress::done(const ManifestEntry& e, const Outcome& o) {
     if (quiet_ && o.state != Outcome::State::failed) return;
     if (o.state == Outcome::State::failed) {
         if (tty_) std::cerr << "\r\033[K";
-        std::cerr << "bumpkit: error: " << o.status.message() << "\n";
+        std::cerr << "bumpkit: error: " << cli_message(o.status) << "\n";
     } else if (!tty_) {
         std::cerr << "bumpkit: batch: [" << count_ << "/" << total_ << "] "
                   << (o.state == Outcome::State::skipped ? "up to date " : "wrote ") << e.output
@@ -60,7 +60,7 @@ std::string json_report(const std::vector<ManifestEntry>& entries,
           << ", \"output\": " << json_string(entries[i].output) << ", \"status\": \"" << state
           << "\", \"seconds\": " << number(o.seconds);
         if (o.state == Outcome::State::failed)
-            s << ", \"error\": " << json_string(o.status.message())
+            s << ", \"error\": " << json_string(cli_message(o.status))
               << ", \"exit_code\": " << static_cast<int>(o.status.code());
         s << ", \"reports\": [";
         for (std::size_t k = 0; k < o.summaries.size(); ++k)

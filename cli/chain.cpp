@@ -34,7 +34,7 @@ Status Stage::load(StageData& d) {
 }
 
 Image alpha_of(const StageData& d) {
-    if (!d.is<Samples>() || !d.info.attribute("bumpkit:polar:version").empty()) return {};
+    if (!d.is<Samples>() || !d.info.attribute(kPolarVersionKey).empty()) return {};
     const Image& image = d.get<Samples>().image;
     if (image.channels() != 4) return {};
     Image alpha = Image::uninitialized(image.width(), image.height(), 1);
@@ -45,7 +45,7 @@ Image alpha_of(const StageData& d) {
 }
 
 Status to_polar(StageData& d, const char* stage) {
-    if (d.is<Samples>() && !d.info.attribute("bumpkit:polar:version").empty()) {
+    if (d.is<Samples>() && !d.info.attribute(kPolarVersionKey).empty()) {
         auto p = polar_from_stored(d.get<Samples>().image, d.info.type, d.info.attributes,
                                    d.info.channel_names);
         if (!p) return Status::error(p.status().code(), stage, d.origin, p.status().cause());

@@ -101,7 +101,7 @@ Result<std::vector<BenchMap>> load_maps(const BenchArgs& a) {
         if (!normals) return normals.status();
         BenchMap m;
         m.name = a.input;
-        if (!normals.value().info.attribute("bumpkit:polar:version").empty()) {
+        if (!normals.value().info.attribute(kPolarVersionKey).empty()) {
             auto p = polar_from_stored(normals.value().pixels, normals.value().info.type,
                                        normals.value().info.attributes,
                                        normals.value().info.channel_names);
@@ -129,8 +129,21 @@ Result<std::vector<BenchMap>> load_maps(const BenchArgs& a) {
                   found.end());  // a fixed order: results do not depend on the file system
         files.insert(files.end(), found.begin(), found.end());
     }
+    // The CLI reads the files; the library gets decoded maps.
+    std::vector<BenchMap> real;
+    for (const std::string& path : files) {
+        auto img = read_image(path, a.common.read);
+        if (!img) return img.status();
+        BenchMap m;
+        m.name = std::filesystem::path(path).stem().string();
+        if (Status st =
+                decode_normals(img.value().pixels.view(), img.value().info.type, {}, m.normals);
+            !st)
+            return Status::error(st.code(), "bench", path, st.cause());
+        real.push_back(std::move(m));
+    }
     Status status;
-    auto maps = bench_corpus(a.size, files, &status);
+    auto maps = bench_corpus(a.size, std::move(real), &status);
     if (!status) return status;
     return maps;
 }

@@ -59,7 +59,7 @@ public:
     }
 
     Status decode(StageData& d, Image& alpha) {
-        if (d.is<Samples>() && d.info.attribute("bumpkit:polar:version").empty()) {
+        if (d.is<Samples>() && d.info.attribute(kPolarVersionKey).empty()) {
             Image normals;
             if (Status s = decode_layout(d.get<Samples>().image.view(), d.info.type, from, normals,
                                          common.exec);

@@ -68,7 +68,7 @@ public:
             !output.empty() && !s)
             return s;
         if (Status s = check_report_path(json, output, {d.origin}); !s) return s;
-        if (d.is<Samples>() && !d.info.attribute("bumpkit:polar:version").empty())
+        if (d.is<Samples>() && !d.info.attribute(kPolarVersionKey).empty())
             return Status::error(  // before decoding: a clear message
                 ErrorCode::usage, name(), d.origin,
                 "is already a polar map (use --inverse to turn it back into normals)");

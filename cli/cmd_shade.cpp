@@ -26,6 +26,7 @@ public:
     NormalDecodeOptions decode;
     std::string albedo, albedo_colorspace = "sRGB texture", gloss;
     std::string ocio_config, output_colorspace;
+    std::string auto_table;  ///< --auto-table: read here, handed to the library as text
     std::optional<PixelType> depth;
     bool explain = false;
     int compression = -1;  ///< PNG/TIFF level (-1: the writer's default)
@@ -62,6 +63,12 @@ public:
 
     Status run(StageData& d) override {
         if (Status s = build_scene(scene); !s) return s;
+        if (!auto_table.empty()) {
+            auto text = read_text_file(auto_table, common.read);
+            if (!text) return text.status().with_what("--auto-table");
+            options.auto_table_csv = std::move(text).value();
+            options.auto_table_name = auto_table;
+        }
         auto color = ColorConfig::resolve(ocio_config);
         if (!color) return color.status();
         color_ = std::move(color).value();
@@ -266,7 +273,7 @@ void add_shade(Registry& r) {
                     "auto: allowed error vs reference, 8-bit levels")
         ->check(Range(0.0, 255.0))
         ->capture_default_str();
-    sub->add_option("--auto-table", a->options.auto_table,
+    sub->add_option("--auto-table", a->auto_table,
                     "auto: measurements from `bumpkit bench --save` (default: the built-in table)");
     add_enum(sub, "--y", a->decode.y, "Green convention of a normal-map input");
     add_enum(sub, "--encoding", a->decode.encoding,

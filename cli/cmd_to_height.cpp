@@ -49,7 +49,7 @@ public:
         if (!output.empty())
             if (auto t = output_type(); !t) return t.status();
         if (Status s = check_report_path(json, output, {d.origin}); !s) return s;
-        if (d.is<Samples>() && !d.info.attribute("bumpkit:polar:version").empty())
+        if (d.is<Samples>() && !d.info.attribute(kPolarVersionKey).empty())
             return Status::error(ErrorCode::usage, name(), d.origin,
                                  "is a polar map (turn it into normals first: polar --inverse)");
         if (Status s = to_normals(d, decode, common.exec, name()); !s) return s;

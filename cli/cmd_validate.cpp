@@ -156,7 +156,7 @@ public:
         a.protect = {d.origin};
         if (!d.is<Samples>()) a.input = d.origin + " (after the chain)";
         if (Status s = check_report_path(a.json, a.heatmap, a.protect); !s) return s;
-        if (d.is<Samples>() && !d.info.attribute("bumpkit:polar:version").empty()) {
+        if (d.is<Samples>() && !d.info.attribute(kPolarVersionKey).empty()) {
             // Angles, not vectors: nothing here applies until they are decoded.
             inform(a.common.quiet && !a.strict,
                    "bumpkit: validate: " + a.input +

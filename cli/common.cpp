@@ -19,8 +19,48 @@
 
 namespace bumpkit::cli {
 
+namespace {
+// Library errors name option fields; the CLI names the flag that sets each
+// (issue 17, item 13). Longer names first where one is a prefix of another.
+constexpr std::pair<std::string_view, std::string_view> kFieldFlags[] = {
+    {"ShadeScene::lights", "--light"},
+    {"ShadeScene::view", "--view"},
+    {"ShadeScene::kd", "--kd"},
+    {"ShadeScene::ks", "--ks"},
+    {"ShadeScene::shininess", "--shininess"},
+    {"ShadeScene::ambient", "--ambient"},
+    {"ShadeScene::tile_u/v", "--tile"},
+    {"ShadeScene::camera_distance", "--distance"},
+    {"ShadeOptions::method", "--method"},
+    {"ShadeOptions::table_bits", "--table-bits"},
+    {"ShadeOptions::table_axis", "--table-size"},
+    {"ShadeOptions::auto_table_csv", "--auto-table"},
+    {"BenchOptions::repetitions", "--repetitions"},
+    {"BlendOptions::detail_tile_u/v", "--detail-tile U,V"},
+    {"HeightToNormalOptions::channel", "--channel"},
+    {"HeightToNormalOptions::keep_alpha", "--keep-alpha"},
+    {"HeightToNormalOptions::nan_as", "--nan-as"},
+    {"MipOptions::levels", "--levels"},
+    {"ReadOptions::max_memory", "--max-memory"},
+    {"ReadOptions::max_pixels", "--max-pixels"},
+    {"WriteOptions::type", "--depth"},
+};
+}  // namespace
+
+std::string flags_for_fields(std::string text) {
+    for (const auto& [field, flag] : kFieldFlags)
+        for (std::size_t at = text.find(field); at != std::string::npos;
+             at = text.find(field, at + flag.size()))
+            text.replace(at, field.size(), flag);
+    return text;
+}
+
+std::string cli_message(const Status& status) {
+    return flags_for_fields(status.message());
+}
+
 int report(const Status& status) {
-    std::cerr << "bumpkit: error: " << status.message() << '\n';
+    std::cerr << "bumpkit: error: " << cli_message(status) << '\n';
     return static_cast<int>(status.code());
 }
 

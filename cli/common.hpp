@@ -52,6 +52,11 @@ void add_synth(Registry& r);
 int run_batch(const std::vector<std::string>& args);
 
 /// Prints "bumpkit: error: <message>" to stderr; returns the exit code.
+/// A library message with its option-field names (ShadeScene::view, ...)
+/// replaced by the flags that set them (--view, ...).
+std::string flags_for_fields(std::string text);
+/// status.message() as the CLI prints it (flags_for_fields).
+std::string cli_message(const Status& status);
 int report(const Status& status);
 
 /// Prints a progress or result line unless --quiet: on stdout, or on

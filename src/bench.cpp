@@ -4,11 +4,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <map>
 
 #include "bumpkit/height_to_normal.hpp"
-#include "bumpkit/io.hpp"
 #include "bumpkit/normal_codec.hpp"
 #include "bumpkit/polar_transform.hpp"
 #include "bumpkit/synth.hpp"
@@ -169,8 +167,7 @@ std::vector<BenchScene> bench_scenes() {
     return s;
 }
 
-std::vector<BenchMap> bench_corpus(int size, const std::vector<std::string>& real_maps,
-                                   Status* status) {
+std::vector<BenchMap> bench_corpus(int size, std::vector<BenchMap> real_maps, Status* status) {
     std::vector<BenchMap> maps;
     const struct {
         const char* name;
@@ -194,22 +191,8 @@ std::vector<BenchMap> bench_corpus(int size, const std::vector<std::string>& rea
         }
         maps.push_back(std::move(m));
     }
-    for (const std::string& path : real_maps) {
-        auto img = read_image(path);
-        if (!img) {
-            if (status) *status = img.status();
-            return {};
-        }
-        BenchMap m;
-        m.name = std::filesystem::path(path).stem().string();
-        if (Status st =
-                decode_normals(img.value().pixels.view(), img.value().info.type, {}, m.normals);
-            !st) {
-            if (status) *status = Status::error(st.code(), "bench", path, st.cause());
-            return {};
-        }
+    for (BenchMap& m : real_maps)
         maps.push_back(std::move(m));
-    }
     return maps;
 }
 
@@ -242,7 +225,8 @@ Result<std::vector<BenchResult>> run_bench(const std::vector<BenchMap>& maps,
     if (configs.empty()) return Status::error(ErrorCode::usage, "bench", "", "the sweep is empty");
     if (maps.empty()) return Status::error(ErrorCode::usage, "bench", "", "no maps to measure");
     if (o.repetitions < 1)
-        return Status::error(ErrorCode::usage, "bench", "", "--repetitions must be >= 1");
+        return Status::error(ErrorCode::usage, "bench", "",
+                             "BenchOptions::repetitions must be >= 1");
     // Every scene at every shininess of the sweep (or at its own).
     std::vector<BenchScene> sweep;
     for (const BenchScene& scene : scenes) {

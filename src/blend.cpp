@@ -163,14 +163,15 @@ Result<std::pair<double, double>> tile_counts(ConstImageView b, ConstImageView d
     double u = o.detail_tile_u, v = o.detail_tile_v;
     for (double t : {u, v})
         if (!(t >= 0 && t <= kMaxDetailTile))
-            return Status::error(ErrorCode::usage, "--detail-tile", "",
-                                 "repeat counts must be in (0, 65536]");
+            return Status::error(
+                ErrorCode::usage, "blend", "",
+                "BlendOptions::detail_tile_u/v: repeat counts must be in (0, 65536]");
     if (u > 0 && v > 0) return std::pair{u, v};
     if (b.width % d.width != 0 || b.height % d.height != 0)
         return Status::error(ErrorCode::input, "blend", "",
                              "base is " + size_text(b) + ", detail " + size_text(d) +
                                  ": the base's size is no whole multiple of the detail's; give "
-                                 "--detail-tile U,V to tile it");
+                                 "BlendOptions::detail_tile_u/v to tile it");
     if (u == 0) u = b.width / d.width;
     if (v == 0) v = b.height / d.height;
     return std::pair{u, v};

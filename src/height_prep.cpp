@@ -131,17 +131,19 @@ Status nonfinite_height_error(const HeightToNormalOptions& o, long bad_texels,
         // The NaN/Inf heights were replaced: what overflowed is a slope.
         char value[32];
         std::snprintf(value, sizeof value, "%g", static_cast<double>(*o.nan_as));
-        return Status::error(ErrorCode::input, "from-height", "",
-                             std::to_string(bad_texels) +
-                                 " texels have slopes that overflow float after --nan-as " + value +
-                                 " replaced the NaN/Inf heights (choose a value nearer the "
-                                 "other heights)");
+        return Status::error(
+            ErrorCode::input, "from-height", "",
+            std::to_string(bad_texels) +
+                " texels have slopes that overflow float after HeightToNormalOptions::nan_as " +
+                value +
+                " replaced the NaN/Inf heights (choose a value nearer the "
+                "other heights)");
     }
     if (first)
         return Status::error(ErrorCode::input, "from-height", "",
                              "NaN/Inf height texels (first at x=" + std::to_string(first->first) +
                                  ", y=" + std::to_string(first->second) +
-                                 "); use --nan-as VALUE to replace them");
+                                 "); use HeightToNormalOptions::nan_as to replace them");
     return Status::error(ErrorCode::input, "from-height", "",
                          std::to_string(bad_texels) +
                              " texels have slopes too large for float (heights near 1e19 or more)");
@@ -158,17 +160,18 @@ Status validate_height_shape(int width, int height, int channels, const HeightTo
         return Status::error(ErrorCode::input, what, "", "the height image is empty (0 pixels)");
     if (o.channel == HeightChannel::a && alpha_index(channels) < 0)
         return Status::error(ErrorCode::usage, what, "",
-                             "--channel a: the image has no alpha channel");
+                             "HeightToNormalOptions::channel a: the image has no alpha channel");
     if (o.keep_alpha && alpha_index(channels) < 0)
         return Status::error(ErrorCode::usage, what, "",
-                             "--keep-alpha: the image has no alpha channel");
+                             "HeightToNormalOptions::keep_alpha: the image has no alpha channel");
     const double gain = texel_gain(o, width);
     const double s = o.texel_strength ? *o.texel_strength : o.strength;
     if (!std::isfinite(gain) || s < 0.0 || s > kMaxStrength)
         return Status::error(ErrorCode::usage, what, "",
                              "strength must be in [0, " + std::to_string(kMaxStrength) + "]");
     if (o.nan_as && !std::isfinite(*o.nan_as))
-        return Status::error(ErrorCode::usage, what, "", "--nan-as must be a finite number");
+        return Status::error(ErrorCode::usage, what, "",
+                             "HeightToNormalOptions::nan_as must be a finite number");
     return {};
 }
 

@@ -189,9 +189,9 @@ Result<std::optional<StreamedInput>> open_streamed_png(const std::string& path,
     const auto pixels =
         static_cast<std::uint64_t>(rows->width()) * static_cast<std::uint64_t>(rows->height());
     if (pixels > read.max_pixels)
-        return input_error(path, std::to_string(rows->width()) + "x" +
-                                     std::to_string(rows->height()) + " exceeds --max-pixels " +
-                                     std::to_string(read.max_pixels));
+        return input_error(
+            path, std::to_string(rows->width()) + "x" + std::to_string(rows->height()) +
+                      " exceeds ReadOptions::max_pixels " + std::to_string(read.max_pixels));
     in.info.width = rows->width();
     in.info.height = rows->height();
     in.info.channels = rows->channels();

@@ -106,7 +106,7 @@ Status read_all(int fd, const std::string& path, std::uint64_t limit, std::size_
         if (out.size() + static_cast<std::size_t>(k) > limit) {
             out = {};
             return input_error(path, std::string(path == "-" ? "standard input" : "the file") +
-                                         " is larger than --max-memory " + mib(limit));
+                                         " is larger than ReadOptions::max_memory " + mib(limit));
         }
         out.insert(out.end(), block.data(), block.data() + k);
     }
@@ -155,8 +155,8 @@ Status load_file(const std::string& path, const ReadOptions& o, InputBytes& in) 
     else if (st.st_size == 0)
         status = input_error(path, "empty file (0 bytes)");
     else if (static_cast<std::uint64_t>(st.st_size) > input_byte_limit(o))
-        status =
-            input_error(path, "the file is larger than --max-memory " + mib(input_byte_limit(o)));
+        status = input_error(
+            path, "the file is larger than ReadOptions::max_memory " + mib(input_byte_limit(o)));
     else
         status =
             read_all(fd, path, input_byte_limit(o), static_cast<std::size_t>(st.st_size), in.bytes);
@@ -349,14 +349,15 @@ Result<ImageInfo> info_from_header(const std::string& path, const codec::Header&
     const auto pixels = static_cast<std::uint64_t>(h.width) * static_cast<std::uint64_t>(h.height);
     if (pixels > o.max_pixels)
         return input_error(path, std::to_string(h.width) + "x" + std::to_string(h.height) +
-                                     " exceeds --max-pixels " + std::to_string(o.max_pixels));
+                                     " exceeds ReadOptions::max_pixels " +
+                                     std::to_string(o.max_pixels));
     if (const auto need = static_cast<std::uint64_t>(
             static_cast<double>(estimated_memory(h.width, h.height, h.channels)) *
             std::max(o.working_set, 1.0));
         o.max_memory > 0 && need > o.max_memory)
         return input_error(path, std::to_string(h.width) + "x" + std::to_string(h.height) +
                                      " needs about " + std::to_string(need >> 20) +
-                                     " MiB, over --max-memory " +
+                                     " MiB, over ReadOptions::max_memory " +
                                      std::to_string(o.max_memory >> 20) + " MiB");
     ImageInfo info;
     info.width = h.width;
@@ -403,8 +404,9 @@ Status check_output_target(const std::string& path, const WriteOptions& o) {
             "unsupported output format (use .png, .exr, .tif, .tga, .jpg, .bmp, .dds, "
             ".ktx2)");
     if (std::find(types.begin(), types.end(), o.type) == types.end())
-        return Status::error(ErrorCode::usage, "write", path,
-                             "this format cannot store --depth " + std::string(to_string(o.type)));
+        return Status::error(
+            ErrorCode::usage, "write", path,
+            "this format cannot store WriteOptions::type " + std::string(to_string(o.type)));
     return {};
 }
 
@@ -605,6 +607,13 @@ Result<std::vector<LoadedImage>> read_images(const std::string& path, const Read
 
 }  // namespace
 
+Result<std::string> read_text_file(const std::string& path, const ReadOptions& o) {
+    const detail::ScopedIoTimer timer(detail::IoKind::read);
+    InputBytes in;
+    if (Status s = load_file(path, o, in); !s) return s;
+    return std::string(reinterpret_cast<const char*>(in.bytes.data()), in.bytes.size());
+}
+
 Result<LoadedImage> read_image(const std::string& path, const ReadOptions& o) {
     auto images = read_images(path, o, false);
     if (!images) return images.status();
@@ -680,7 +689,7 @@ Status encode_checked(const std::string& path, std::span<const PixelBuffer> imag
         const bool float_buffer = is_float(px.type());  // f16 buffers hold floats too
         if (float_buffer != is_float(o.type) || (!float_buffer && px.type() != o.type))
             return Status::error(ErrorCode::internal, "write", path,
-                                 "buffer type does not match --depth");
+                                 "buffer type does not match WriteOptions::type");
     }
     // libjpeg would print its own message and exit() on a larger image.
     if (const std::string ext = lower_extension(format_path(path, o));

@@ -102,7 +102,7 @@ Status validate_mip_options(const MipOptions& o, int width, int height) {
     const int full = mip_level_count(width, height);
     if (o.levels < 0 || o.levels > full)
         return Status::error(ErrorCode::usage, "mip", "",
-                             "--levels " + std::to_string(o.levels) + " is outside 0.." +
+                             "MipOptions::levels " + std::to_string(o.levels) + " is outside 0.." +
                                  std::to_string(full) + " for a " + std::to_string(width) + "x" +
                                  std::to_string(height) + " map");
     if (!(o.kaiser_width > 0.0 && o.kaiser_width <= 8.0) ||

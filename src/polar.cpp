@@ -300,7 +300,7 @@ PixelType PolarLayout::storage() const noexcept {
 }
 
 std::vector<std::pair<std::string, std::string>> PolarLayout::metadata() const {
-    return {{"bumpkit:polar:version", "1"},
+    return {{kPolarVersionKey, "1"},
             {"bumpkit:polar:parameterization", kParameterization},
             {"bumpkit:polar:bits", std::string(to_string(bits))},
             {"bumpkit:polar:b_range", std::string(to_string(b_range))},
@@ -321,8 +321,9 @@ Result<PolarLayout> PolarLayout::from_metadata(
     auto bad = [](const std::string& cause) {
         return Status::error(ErrorCode::input, "polar map", "", cause);
     };
-    const std::string version = get("bumpkit:polar:version");
-    if (version.empty()) return bad("not a polar map (no bumpkit:polar:version metadata)");
+    const std::string version = get(kPolarVersionKey);
+    if (version.empty())
+        return bad(std::string("not a polar map (no ") + kPolarVersionKey + " metadata)");
     if (version != "1") return bad("unsupported polar map version '" + version + "'");
     for (const char* key :
          {"bumpkit:polar:parameterization", "bumpkit:polar:bits", "bumpkit:polar:b_range",

@@ -41,7 +41,7 @@ Status validate(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions& 
                              "the normal map is empty or has fewer than 3 channels");
     if (in.polar && in.polar->angles.width() <= 0)
         return Status::error(ErrorCode::input, "shade", "", "the polar map is empty");
-    if (s.lights.empty()) return bad_scene("at least one --light is needed");
+    if (s.lights.empty()) return bad_scene("at least one light is needed (ShadeScene::lights)");
     for (const Light& l : s.lights) {
         if (!finite(l.vector) || !finite(l.color) || !std::isfinite(l.intensity))
             return bad_scene("light values must be finite");
@@ -51,19 +51,19 @@ Status validate(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions& 
             return bad_scene("light colour and intensity must not be negative");
     }
     if (!finite(s.view) || length(s.view) < 1e-12)
-        return bad_scene("--view needs a non-zero, finite direction");
+        return bad_scene("ShadeScene::view needs a non-zero, finite direction");
     if (!(s.kd >= 0) || !(s.ks >= 0) || !std::isfinite(s.kd) || !std::isfinite(s.ks))
-        return bad_scene("--kd and --ks must be finite and >= 0");
+        return bad_scene("ShadeScene::kd and ShadeScene::ks must be finite and >= 0");
     if (!(s.shininess >= 1) || !(s.shininess <= 100000))
-        return bad_scene("--shininess must be in [1, 100000]");
+        return bad_scene("ShadeScene::shininess must be in [1, 100000]");
     if (!finite(s.ambient) || s.ambient.x < 0 || s.ambient.y < 0 || s.ambient.z < 0)
-        return bad_scene("--ambient must be finite and >= 0");
+        return bad_scene("ShadeScene::ambient must be finite and >= 0");
     if (!(s.tile_u > 0) || !(s.tile_v > 0) || s.tile_u > 1e6 || s.tile_v > 1e6)
-        return bad_scene("--tile needs positive repeat counts");
+        return bad_scene("ShadeScene::tile_u/v need positive repeat counts");
     if (s.width < 0 || s.height < 0 || s.width > 65536 || s.height > 65536)
         return bad_scene("output size must be in [1, 65536]");
     if (s.projection == Projection::perspective && !(s.camera_distance > 1.0))
-        return bad_scene("--distance must be greater than 1 (outside the object)");
+        return bad_scene("ShadeScene::camera_distance must be greater than 1 (outside the object)");
     if (o.method == ShadeMethod::polar_lut || o.method == ShadeMethod::automatic) {
         auto t = SinCosTable::make(o.lut_size);
         if (!t) return t.status().with_what("shade");

@@ -49,7 +49,6 @@
 // tolerance, and `reference` (no error by definition) when none is.
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -124,7 +123,7 @@ Result<std::vector<Row>> parse_table(const std::string& text, const std::string&
                              number_at(5 + k, r.ns) && number_at(6 + k, r.err) &&
                              (v1 || (number_at(1, r.shininess) && number_at(8, r.err_codes)));
         if (!numbers || !(r.shininess >= 1))
-            return Status::error(ErrorCode::input, "--auto-table", source,
+            return Status::error(ErrorCode::input, "ShadeOptions::auto_table_csv", source,
                                  "line " + std::to_string(number) +
                                      ": expected scene,shininess,method,lut_size,interp,bits,ns,"
                                      "err,err_codes (or the 7-column version 1 without "
@@ -203,15 +202,9 @@ Result<std::vector<AutoCandidate>> auto_candidates(const ShadePlan& p, const Sha
                                                    const ShadeInputs& in, const ShadeOptions& o,
                                                    std::string* source_out) {
     std::string text = kBuiltinTable, source = "built-in";
-    if (!o.auto_table.empty()) {
-        std::ifstream f(o.auto_table);
-        if (!f)
-            return Status::error(ErrorCode::input, "--auto-table", o.auto_table,
-                                 "cannot read the file");
-        std::stringstream ss;
-        ss << f.rdbuf();
-        text = ss.str();
-        source = o.auto_table;
+    if (!o.auto_table_csv.empty()) {
+        text = o.auto_table_csv;
+        source = o.auto_table_name;
     }
     if (source_out) *source_out = source;
     auto rows = parse_table(text, source);

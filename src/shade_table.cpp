@@ -454,14 +454,15 @@ Status table_plan(const ShadeInputs& in, const ShadeScene& s, const ShadeOptions
     else if (s.projection == Projection::perspective)
         why = "perspective: V varies per pixel";
     if (!why.empty())
-        return Status::error(ErrorCode::usage, "--method", "",
+        return Status::error(ErrorCode::usage, "ShadeOptions::method", "",
                              "polar-table needs plane geometry, directional lights and an "
                              "orthographic view (" +
                                  why + "); use tbn or auto");
     if (!in.polar && o.table_bits != PolarBits::b8 && o.table_bits != PolarBits::b10)
-        return Status::error(ErrorCode::usage, "--table-bits", "", "must be 8 or 10");
+        return Status::error(ErrorCode::usage, "ShadeOptions::table_bits", "", "must be 8 or 10");
     if (o.table_axis != 0 && (o.table_axis < 16 || o.table_axis > 4096))
-        return Status::error(ErrorCode::usage, "--table-size", "", "must be 0 or in [16, 4096]");
+        return Status::error(ErrorCode::usage, "ShadeOptions::table_axis", "",
+                             "must be 0 or in [16, 4096]");
     const std::vector<Vec3> dirs = unit_dirs(s);
     p.polar_bits = in.polar ? in.polar->layout.bits : o.table_bits;
     const bool exact = p.polar_bits == PolarBits::b8 || p.polar_bits == PolarBits::b10;

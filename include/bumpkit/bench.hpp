@@ -39,10 +39,10 @@ struct BenchMap {
 };
 
 /// The built-in corpus: flat, smooth bumps, high-frequency noise and steep
-/// normals (synthetic, `size` x `size`), plus every normal map (*.png,
-/// *.tif, *.exr, *_nm.* or named in `real_maps`) given.
-std::vector<BenchMap> bench_corpus(int size, const std::vector<std::string>& real_maps,
-                                   Status* status);
+/// normals (synthetic, `size` x `size`), then `real_maps` (normal maps the
+/// caller has read and decoded: the library reads no file; the CLI's
+/// --corpus-dir and --corpus-map).
+std::vector<BenchMap> bench_corpus(int size, std::vector<BenchMap> real_maps, Status* status);
 
 struct BenchOptions {
     std::vector<ShadeMethod> methods{ShadeMethod::tbn, ShadeMethod::polar, ShadeMethod::polar_lut};

@@ -91,6 +91,11 @@ Result<ImageInfo> read_image_info(const std::string& path, const ReadOptions& op
 /// Reads the whole image as float samples (see conventions above).
 Result<LoadedImage> read_image(const std::string& path, const ReadOptions& options = {});
 
+/// The bytes of a (text) file, with read_image's checks and limits (no
+/// such file, a folder, empty, over max_memory): how the CLI hands files
+/// that are not images (shade --auto-table) to the library as data.
+Result<std::string> read_text_file(const std::string& path, const ReadOptions& options = {});
+
 struct WriteOptions {
     /// Stored sample type. Must match the buffer: u8 and u16 buffers are
     /// written as is; f32 buffers as f32 or rounded to f16.

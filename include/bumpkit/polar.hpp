@@ -63,6 +63,11 @@ struct EnumNames<BRange> {
 };
 
 /// Everything needed to interpret a polar map's samples.
+/// The metadata key every polar map carries (its format version, "1"); a
+/// file with it is a polar map. The one spelling of it: the CLI and the
+/// library both test for it through this name.
+inline constexpr const char* kPolarVersionKey = "bumpkit:polar:version";
+
 struct PolarLayout {
     PolarBits bits = PolarBits::b16;
     BRange b_range = BRange::half;           ///< half or full, never automatic

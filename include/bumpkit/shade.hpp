@@ -126,9 +126,13 @@ struct ShadeOptions {
     int lut_size = 4096;
     LutInterp lut_interp = LutInterp::linear;
     double tolerance_levels = 0.5;  ///< auto: max error vs reference, in 8-bit levels
-    /// auto: the measurements to choose from (`bumpkit bench --save`); empty
-    /// uses the table measured for the built-in corpus (src/shade_auto_table.inc).
-    std::string auto_table;
+    /// auto: the measurements to choose from, the CSV text `bumpkit bench
+    /// --save` writes (the library reads no file: the caller passes the
+    /// contents); empty uses the table measured for the built-in corpus
+    /// (src/shade_auto_table.inc).
+    std::string auto_table_csv;
+    /// What auto_table_csv is called in errors and --explain (its file).
+    std::string auto_table_name = "auto table";
     /// polar-table, normal-map input: the polar codes it is stored at (b8 or b10).
     PolarBits table_bits = PolarBits::b10;
     /// polar-table on 12/16-bit and float maps: grid nodes per angle axis

@@ -93,6 +93,8 @@ TEST(CliBench, BadInputs) {
     const std::string out = dir + "/out";
     fs::create_directories(out);
     expect_refused({"bench"}, 2, out);  // neither a map nor --corpus
+    // The CLI reads --corpus-map files (the library takes decoded maps).
+    expect_refused({"bench", "--corpus", "--corpus-map", dir + "/missing_nm.png"}, 3, out);
     expect_refused({"bench", "--corpus", "--methods", "fancy"}, 2, out);
     expect_refused({"bench", "--corpus", "--methods", "reference"}, 2, out);
     expect_refused({"bench", "--corpus", "--lut-sizes", "1000"}, 2, out);

@@ -1106,3 +1106,25 @@ TEST(CliShade, CompressionChangesTheBytesNotThePixels) {
     EXPECT_EQ(c.exit_code, 0) << c.out << c.err;
     expect_clean_failure(r[2], {{2}, {"--compression"}, {}});
 }
+
+// Issue 17, item 13: the CLI reads --auto-table and hands the library its
+// text (the library reads no file); library errors name option fields and
+// the CLI prints the flags (--view, --auto-table).
+TEST(CliShade, TheCliReadsTheAutoTableAndNamesFlagsInLibraryErrors) {
+    const std::string dir = test::temp_dir("cli_shade_boundary");
+    const std::string n = dir + "/n.png";
+    ASSERT_EQ(test::run_bumpkit({"synth", "-o", dir + "/h.png", "--size", "16", "-q"}).exit_code,
+              0);
+    ASSERT_EQ(test::run_bumpkit({"from-height", dir + "/h.png", "-o", n, "-q"}).exit_code, 0);
+    const std::string missing = dir + "/missing.csv", bad = dir + "/bad.csv";
+    test::write_bytes(bad, "plane-dir,64,fancy,0,linear,float,1,1,1\n");
+    const std::vector<test::Args> runs{{"shade", n, "-o", dir + "/a.png", "--auto-table", missing},
+                                       {"shade", n, "-o", dir + "/b.png", "--auto-table", bad},
+                                       {"shade", n, "-o", dir + "/c.png", "--view", "0,0,0"}};
+    const auto r = test::run_all(runs);
+    test::expect_clean_failure(r[0], {{3}, {"--auto-table", missing, "no such file"}, {}});
+    test::expect_clean_failure(r[1], {{3}, {"--auto-table", bad, "line 1"}, {}});
+    test::expect_clean_failure(r[2], {{2}, {"--view needs a non-zero"}, {}});
+    for (const auto& run : r)
+        EXPECT_EQ(run.err.find("ShadeScene::"), std::string::npos) << run.err;
+}

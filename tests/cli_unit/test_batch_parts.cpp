@@ -18,11 +18,14 @@
 #include "batch_report.hpp"
 #include "batch_scheduler.hpp"
 #include "bumpkit/io.hpp"
+#include "bumpkit/shade.hpp"
+#include "common.hpp"
 #include "parse_chain.hpp"
 #include "run.hpp"
 #include "scoped_env.hpp"
 
 namespace fs = std::filesystem;
+using namespace bumpkit;
 using namespace bumpkit::cli;
 
 namespace {
@@ -428,4 +431,30 @@ TEST(StageKey, BuildIdIsTheSameBeforeAndAfterTheModuleLoads) {
     }
     const bumpkit::test::ScopedEnv none("BUMPKIT_OIIO_MODULE", dir + "/missing.so");
     EXPECT_EQ(bumpkit::codec_module_identity(), "none");
+}
+
+// Issue 17, item 13: library errors name option fields; the CLI prints the
+// flag that sets each.
+TEST(FieldFlags, LibraryFieldNamesBecomeFlags) {
+    EXPECT_EQ(flags_for_fields("shade: ShadeScene::view needs a non-zero, finite direction"),
+              "shade: --view needs a non-zero, finite direction");
+    EXPECT_EQ(flags_for_fields("ShadeScene::kd and ShadeScene::ks must be finite and >= 0"),
+              "--kd and --ks must be finite and >= 0");
+    EXPECT_EQ(flags_for_fields("x: 9x9 exceeds ReadOptions::max_pixels 80"),
+              "x: 9x9 exceeds --max-pixels 80");
+    EXPECT_EQ(flags_for_fields("no field here"), "no field here");
+    // The library's own message names the field, never a flag.
+    ShadeScene s;
+    s.view = {0, 0, 0};
+    Image n(4, 4, 3);
+    for (int i = 0; i < 16; ++i)
+        n.data()[3 * i + 2] = 1.0f;
+    ShadeInputs in;
+    in.normals = &n;
+    auto r = plan_shade(in, s, ShadeOptions{});
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("ShadeScene::view"), std::string::npos)
+        << r.status().message();
+    EXPECT_EQ(r.status().message().find("--"), std::string::npos) << r.status().message();
+    EXPECT_NE(cli_message(r.status()).find("--view needs"), std::string::npos);
 }

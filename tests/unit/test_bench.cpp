@@ -10,9 +10,24 @@ using namespace bumpkit;
 
 namespace {
 
+// The library reads no file: the table's text, named by its path.
+void use_table(ShadeOptions& o, const std::string& path) {
+    auto text = read_text_file(path);
+    ASSERT_TRUE(text.ok()) << text.status().message();
+    o.auto_table_csv = text.value();
+    o.auto_table_name = path;
+}
+
 std::vector<BenchResult> small_sweep() {
     Status st;
-    auto maps = bench_corpus(48, {test::testdata("wooden_planks_nm.png")}, &st);
+    auto planks = read_image(test::testdata("wooden_planks_nm.png"));
+    EXPECT_TRUE(planks.ok());
+    BenchMap real;
+    real.name = "wooden_planks_nm";
+    EXPECT_TRUE(
+        decode_normals(planks.value().pixels.view(), planks.value().info.type, {}, real.normals)
+            .ok());
+    auto maps = bench_corpus(48, {real}, &st);
     EXPECT_TRUE(st.ok()) << st.message();
     BenchOptions o;
     o.lut_sizes = {256, 4096};
@@ -103,7 +118,7 @@ TEST(Bench, AutoChoosesTheFastestConfigurationWithinTolerance) {
     ShadeInputs in;
     in.normals = &n;
     ShadeOptions o;
-    o.auto_table = path;
+    use_table(o, path);
     auto p = plan_shade(in, ShadeScene{}, o);
     ASSERT_TRUE(p.ok()) << p.status().message();
     EXPECT_EQ(p.value().method, ShadeMethod::polar_lut);
@@ -113,8 +128,9 @@ TEST(Bench, AutoChoosesTheFastestConfigurationWithinTolerance) {
     o.tolerance_levels = 0.001;  // tbn predicts 0.00125 (25% margin): the reference meets it
     EXPECT_EQ(plan_shade(in, ShadeScene{}, o).value().method, ShadeMethod::reference);
     ASSERT_TRUE(write_file(path, "plane-dir,fancy,0,linear,float,1,1\n").ok());
+    use_table(o, path);
     EXPECT_EQ(plan_shade(in, ShadeScene{}, o).status().code(), ErrorCode::input);
-    o.auto_table.clear();  // the built-in table always resolves
+    o.auto_table_csv.clear();  // the built-in table always resolves
     auto builtin = plan_shade(in, ShadeScene{}, o);
     ASSERT_TRUE(builtin.ok());
     EXPECT_NE(builtin.value().method, ShadeMethod::automatic);
@@ -153,6 +169,4 @@ TEST(Bench, BadSweepsAreRefused) {
     EXPECT_EQ(run_bench(maps, bench_scenes(), o).status().code(), ErrorCode::usage);
     o = {};
     EXPECT_EQ(run_bench({}, bench_scenes(), o).status().code(), ErrorCode::usage);
-    auto missing = bench_corpus(16, {"/no/such/map.png"}, &st);
-    EXPECT_EQ(st.code(), ErrorCode::input);
 }

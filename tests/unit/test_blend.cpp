@@ -160,7 +160,7 @@ TEST(Blend, TilesASmallerDetailOverTheBase) {
     Image out;
     const Status st = blend_normals(base.view(), random_normals(40, 16, 80, 5).view(), {}, out);
     EXPECT_EQ(st.code(), ErrorCode::input);
-    EXPECT_NE(st.cause().find("--detail-tile"), std::string::npos) << st.cause();
+    EXPECT_NE(st.cause().find("BlendOptions::detail_tile_u/v"), std::string::npos) << st.cause();
     BlendOptions bad;
     bad.detail_tile_u = -1, bad.detail_tile_v = 1;
     EXPECT_EQ(blend_normals(base.view(), detail.view(), bad, out).code(), ErrorCode::usage);

@@ -194,7 +194,7 @@ TEST(Io, MaxPixelsIsCheckedFromTheHeader) {
     o.max_pixels = 4999;
     auto r = read_image(path, o);
     EXPECT_EQ(r.status().code(), ErrorCode::input);
-    EXPECT_NE(r.status().message().find("max-pixels"), std::string::npos);
+    EXPECT_NE(r.status().message().find("ReadOptions::max_pixels"), std::string::npos);
     o.max_pixels = 5000;
     EXPECT_TRUE(read_image(path, o).ok());
 }

@@ -17,6 +17,14 @@ using namespace bumpkit;
 
 namespace {
 
+// The library reads no file: the table's text, named by its path.
+void use_table(ShadeOptions& o, const std::string& path) {
+    auto text = read_text_file(path);
+    ASSERT_TRUE(text.ok()) << text.status().message();
+    o.auto_table_csv = text.value();
+    o.auto_table_name = path;
+}
+
 Image crop(const Image& src, int size) {
     Image out(size, size, 3);
     const int x0 = (src.width() - size) / 2, y0 = (src.height() - size) / 2;
@@ -284,7 +292,7 @@ TEST(ShadeAuto, FallsBackToReferenceAndSaysSo) {
     ShadeInputs in;
     in.normals = &n;
     ShadeOptions o;
-    o.auto_table = path;
+    use_table(o, path);
     o.tolerance_levels = 0.0005;
     ShadePlan p;
     const Image out = render(in, ShadeScene{}, o, &p);
@@ -390,7 +398,7 @@ TEST(ShadeAuto, ReadsVersionOneAndTwoTables) {
     ShadeOptions o;
     o.tolerance_levels = 0.5;
     for (const std::string& t : {v1, v2}) {
-        o.auto_table = t;
+        use_table(o, t);
         s.shininess = 64;
         EXPECT_EQ(plan_shade(in, s, o).value().method, ShadeMethod::polar_lut) << t;
         s.shininess = 10000;  // v1: 0.01 * 10000 / 64 = 1.6; v2: 0.9 measured
@@ -403,7 +411,7 @@ TEST(ShadeAuto, ReadsVersionOneAndTwoTables) {
     ASSERT_TRUE(normals_to_polar(n.view(), po, pm, nullptr).ok());
     ShadeInputs pin;
     pin.polar = &pm;
-    o.auto_table = v2;
+    use_table(o, v2);
     o.tolerance_levels = 0.005;
     s.shininess = 64;
     EXPECT_EQ(plan_shade(pin, s, o).value().method, ShadeMethod::polar_lut);
@@ -412,7 +420,7 @@ TEST(ShadeAuto, ReadsVersionOneAndTwoTables) {
          {"plane-dir,64,fancy,0,linear,float,1,1,1\n", "plane-dir,tbn,0,linear,float,1\n",
           "plane-dir,x,tbn,0,linear,float,1,1,1\n", "plane-dir,64,tbn,0,linear,float,1,-1,1\n"}) {
         ASSERT_TRUE(write_file(bad, line).ok());
-        o.auto_table = bad;
+        use_table(o, bad);
         EXPECT_EQ(plan_shade(in, s, o).status().code(), ErrorCode::input) << line;
     }
 }

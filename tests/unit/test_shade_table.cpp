@@ -285,7 +285,7 @@ TEST(ShadeTable, ScenesThatAreNotTableAbleAreUsageErrors) {
     EXPECT_NE(why(s).find("8 or 10"), std::string::npos);
     o.table_bits = PolarBits::b10;
     o.table_axis = 5;
-    EXPECT_NE(why(s).find("--table-size"), std::string::npos);
+    EXPECT_NE(why(s).find("ShadeOptions::table_axis"), std::string::npos);  // the field
     // A plane at the defaults is table-able, and the plan says how.
     o.table_axis = 0;
     auto p = plan_shade(in, s, o);
