@@ -374,19 +374,21 @@ TEST(PipelineFast, ConvertIsTheSameForEverySetting) {
                 first = r;
                 first_px = px.value();
                 EXPECT_GT(r.zero + r.nonfinite, 0);
-                // The storage error is the reference's: the unit input (+Z for
-                // zero and non-finite texels) against the stored codes decoded.
+                // The storage error is the reference's: the input as given (+Z
+                // for zero and non-finite texels; not a float rounding of its
+                // normalization, issue 17 item 12) against the stored codes
+                // decoded.
                 Image unit(71, 53, 3), decoded;
                 for (int y = 0; y < 53; ++y)
                     for (int x = 0; x < 71; ++x) {
                         const float* p = n.view().row(y) + 3 * x;
                         const double a = p[0], b = p[1], c = p[2];
                         const double len = std::sqrt(a * a + b * b + c * c);
-                        const bool ok = std::isfinite(len) && len >= 1e-12;
+                        const bool ok = std::isfinite(len) && len > 0.0;
                         float* u = unit.view().row(y) + 3 * x;
-                        u[0] = ok ? static_cast<float>(a / len) : 0.0f;
-                        u[1] = ok ? static_cast<float>(b / len) : 0.0f;
-                        u[2] = ok ? static_cast<float>(c / len) : 1.0f;
+                        u[0] = ok ? p[0] : 0.0f;
+                        u[1] = ok ? p[1] : 0.0f;
+                        u[2] = ok ? p[2] : 1.0f;
                     }
                 ASSERT_TRUE(
                     decode_layout(stored_samples(px.value()).view(), o.type, o.to, decoded));
