@@ -19,8 +19,48 @@
 
 namespace bumpkit::cli {
 
+namespace {
+// Library errors name option fields; the CLI names the flag that sets each
+// (issue 17, item 13). Longer names first where one is a prefix of another.
+constexpr std::pair<std::string_view, std::string_view> kFieldFlags[] = {
+    {"ShadeScene::lights", "--light"},
+    {"ShadeScene::view", "--view"},
+    {"ShadeScene::kd", "--kd"},
+    {"ShadeScene::ks", "--ks"},
+    {"ShadeScene::shininess", "--shininess"},
+    {"ShadeScene::ambient", "--ambient"},
+    {"ShadeScene::tile_u/v", "--tile"},
+    {"ShadeScene::camera_distance", "--distance"},
+    {"ShadeOptions::method", "--method"},
+    {"ShadeOptions::table_bits", "--table-bits"},
+    {"ShadeOptions::table_axis", "--table-size"},
+    {"ShadeOptions::auto_table_csv", "--auto-table"},
+    {"BenchOptions::repetitions", "--repetitions"},
+    {"BlendOptions::detail_tile_u/v", "--detail-tile U,V"},
+    {"HeightToNormalOptions::channel", "--channel"},
+    {"HeightToNormalOptions::keep_alpha", "--keep-alpha"},
+    {"HeightToNormalOptions::nan_as", "--nan-as"},
+    {"MipOptions::levels", "--levels"},
+    {"ReadOptions::max_memory", "--max-memory"},
+    {"ReadOptions::max_pixels", "--max-pixels"},
+    {"WriteOptions::type", "--depth"},
+};
+}  // namespace
+
+std::string flags_for_fields(std::string text) {
+    for (const auto& [field, flag] : kFieldFlags)
+        for (std::size_t at = text.find(field); at != std::string::npos;
+             at = text.find(field, at + flag.size()))
+            text.replace(at, field.size(), flag);
+    return text;
+}
+
+std::string cli_message(const Status& status) {
+    return flags_for_fields(status.message());
+}
+
 int report(const Status& status) {
-    std::cerr << "bumpkit: error: " << status.message() << '\n';
+    std::cerr << "bumpkit: error: " << cli_message(status) << '\n';
     return static_cast<int>(status.code());
 }
 
@@ -351,6 +391,24 @@ std::string depth_label(PixelType t) {
     case PixelType::f16: return "half";
     default: return "float";
     }
+}
+
+CLI::Option* add_enum(CLI::App* app, const std::string& name, EdgeModes& value,
+                      const std::string& help) {
+    const std::string choices = enum_choices<EdgeMode>();
+    auto* opt = app->add_option_function<std::string>(
+        name, [&value](const std::string& s) { value = *parse_edge_modes(s); },
+        help + " (" + choices + " for both axes, or X,Y such as wrap,clamp; default " +
+            to_string(value) + ")");
+    opt->type_name("NAME[,NAME]");
+    opt->check(CLI::Validator(
+        [choices](std::string& s) -> std::string {
+            return parse_edge_modes(s)
+                       ? std::string()
+                       : "'" + s + "' is not one of " + choices + ", nor two of them as X,Y";
+        },
+        ""));
+    return opt;
 }
 
 }  // namespace bumpkit::cli

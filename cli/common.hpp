@@ -52,6 +52,11 @@ void add_synth(Registry& r);
 int run_batch(const std::vector<std::string>& args);
 
 /// Prints "bumpkit: error: <message>" to stderr; returns the exit code.
+/// A library message with its option-field names (ShadeScene::view, ...)
+/// replaced by the flags that set them (--view, ...).
+std::string flags_for_fields(std::string text);
+/// status.message() as the CLI prints it (flags_for_fields).
+std::string cli_message(const Status& status);
 int report(const Status& status);
 
 /// Prints a progress or result line unless --quiet: on stdout, or on
@@ -106,6 +111,12 @@ CLI::Option* add_enum(CLI::App* app, const std::string& name, E& value, const st
         ""));
     return opt;
 }
+
+/// --edge: one EdgeMode for both axes or "X,Y" (parse_edge_modes; wrap,clamp
+/// for a latitude-longitude map). An overload of add_enum so every --edge
+/// option takes the per-axis form.
+CLI::Option* add_enum(CLI::App* app, const std::string& name, EdgeModes& value,
+                      const std::string& help);
 
 /// An enum option that stays unset unless given (--depth, --output-y):
 /// `help` names what the default is.

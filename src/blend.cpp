@@ -46,8 +46,15 @@ BUMPKIT_INLINE void blend_row(const float* base, int bc, const float* detail, in
         T rx, ry, rz;
         if constexpr (M == BlendMode::rnm) {
             // t = b + (0,0,1), u = d * (-1,-1,1), r = t * dot(t,u) / t.z - u.
-            // t.z = 1 + b.z is 0 only for a base pointing straight down.
-            const T tz = std::max(bz + T(1), T(1e-6));
+            // t.z = 1 + b.z cancels for a base near -Z (1 + b.z ~ a^2 / 2 at
+            // a angle a from -Z): there it is (b.x^2 + b.y^2) / (1 - b.z),
+            // the same value for a unit b, from terms that do not cancel, so
+            // a base 0.01 degree from -Z blends as accurately as any other.
+            // It is 0 only for a base pointing straight down (where the
+            // rotation is undefined): the smallest normal T keeps k finite.
+            const T t_up = bz + T(1);
+            const T t_down = (bx * bx + by * by) / (T(1) - bz);
+            const T tz = std::max(bz < T(0) ? t_down : t_up, std::numeric_limits<T>::min());
             const T k = (-bx * dx - by * dy + tz * dz) / tz;
             rx = bx * k + dx;
             ry = by * k + dy;
@@ -156,14 +163,15 @@ Result<std::pair<double, double>> tile_counts(ConstImageView b, ConstImageView d
     double u = o.detail_tile_u, v = o.detail_tile_v;
     for (double t : {u, v})
         if (!(t >= 0 && t <= kMaxDetailTile))
-            return Status::error(ErrorCode::usage, "--detail-tile", "",
-                                 "repeat counts must be in (0, 65536]");
+            return Status::error(
+                ErrorCode::usage, "blend", "",
+                "BlendOptions::detail_tile_u/v: repeat counts must be in (0, 65536]");
     if (u > 0 && v > 0) return std::pair{u, v};
     if (b.width % d.width != 0 || b.height % d.height != 0)
         return Status::error(ErrorCode::input, "blend", "",
                              "base is " + size_text(b) + ", detail " + size_text(d) +
                                  ": the base's size is no whole multiple of the detail's; give "
-                                 "--detail-tile U,V to tile it");
+                                 "BlendOptions::detail_tile_u/v to tile it");
     if (u == 0) u = b.width / d.width;
     if (v == 0) v = b.height / d.height;
     return std::pair{u, v};

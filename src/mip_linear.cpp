@@ -10,20 +10,20 @@
 namespace bumpkit {
 namespace {
 
-// The taps of every destination index along one axis.
-std::vector<std::vector<MipTap>> axis_taps(const MipOptions& o, int src, int dst) {
+// The taps of every destination index along one axis (its own edge mode).
+std::vector<std::vector<MipTap>> axis_taps(const MipOptions& o, EdgeMode edge, int src, int dst) {
     std::vector<std::vector<MipTap>> taps(static_cast<std::size_t>(dst));
     for (int i = 0; i < dst; ++i)
         taps[static_cast<std::size_t>(i)] =
-            mip_taps(o.filter, o.edge, src, dst, i, o.kaiser_width, o.kaiser_alpha);
+            mip_taps(o.filter, edge, src, dst, i, o.kaiser_width, o.kaiser_alpha);
     return taps;
 }
 
 // One level from the previous: rows first (into float64), then columns.
 Image downsample(ConstImageView src, int dw, int dh, const MipOptions& o) {
     const int c = src.channels;
-    const auto tx = axis_taps(o, src.width, dw);
-    const auto ty = axis_taps(o, src.height, dh);
+    const auto tx = axis_taps(o, o.edge.x, src.width, dw);
+    const auto ty = axis_taps(o, o.edge.y, src.height, dh);
     // Horizontal pass of every source row: height x dw x c, in double.
     std::vector<double> rows(static_cast<std::size_t>(src.height) * static_cast<std::size_t>(dw) *
                              static_cast<std::size_t>(c));

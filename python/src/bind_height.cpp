@@ -22,7 +22,7 @@ py::array from_height(py::handle height, const std::string& kernel, std::optiona
     o.kernel = enum_arg<GradientKernel>("kernel", kernel);
     if (strength) o.strength = *strength;
     o.texel_strength = texel_strength;
-    o.edge = enum_arg<EdgeMode>("edge", edge);
+    o.edge = edge_arg(edge);
     o.y = enum_arg<YConvention>("y", y);
     o.channel = enum_arg<HeightChannel>("channel", channel);
     o.invert = invert;
@@ -55,7 +55,7 @@ py::tuple to_height(py::handle normals, std::optional<double> strength,
     NormalToHeightOptions o;
     if (strength) o.strength = *strength;
     o.texel_strength = texel_strength;
-    o.edge = enum_arg<EdgeMode>("edge", edge);
+    o.edge = edge_arg(edge);
     o.range = enum_arg<HeightRange>("range", range);
     const Execution exec = exec_arg(threads, simd);
     const PixelType type = depth ? enum_arg<PixelType>("depth", *depth) : PixelType::f32;
@@ -118,7 +118,7 @@ height: (H, W) or (H, W, C) array. float32 with packed pixels (C-contiguous
   8/16-bit file gives); copy=False refuses any conversion (UsageError).
 kernel: central|sobel|scharr|prewitt|sobel5|multiscale.  strength: height
   range / texture width (default 1/32); texel_strength: gain per texel.
-edge: wrap|clamp|mirror.  y: up|down (gl, dx, ...).  channel: r|g|b|a|luma|avg.
+edge: wrap|clamp|mirror, or x,y (wrap,clamp).  y: up|down (gl, dx, ...).  channel: r|g|b|a|luma|avg.
 invert: heights as depths.  keep_alpha: copy the input's alpha (2 or 4+
   channels) to output channel 3.  nan_as: value for NaN/Inf heights
   (default: InputError naming the first one).

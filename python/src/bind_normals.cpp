@@ -232,7 +232,7 @@ py::dict mip(py::handle normals, const std::string& filter, const std::string& e
              const std::string& simd, bool copy) {
     MipOptions o;
     o.filter = enum_arg<MipFilter>("filter", filter);
-    o.edge = enum_arg<EdgeMode>("edge", edge);
+    o.edge = edge_arg(edge);
     o.levels = levels;
     o.kaiser_width = kaiser_width;
     o.kaiser_alpha = kaiser_alpha;
@@ -343,7 +343,7 @@ depth: the base array's type by default. Returns (stored samples, report).)");
           "threads"_a = 0, "simd"_a = "auto", "copy"_a = true,
           R"(Normal-aware MIP chain (bumpkit mip).
 
-filter: box|kaiser.  edge: wrap|clamp|mirror.  levels: 0 = down to 1x1.
+filter: box|kaiser.  edge: wrap|clamp|mirror, or x,y (wrap,clamp).  levels: 0 = down to 1x1.
 Returns a dict: levels (stored normals per level, convention y; with
 length_in_alpha a fourth channel holds the length), lengths (float32 |Na|),
 gloss (Toksvig maps, when shininess is given: the CLI's --gloss), mean_length,

@@ -118,7 +118,15 @@ py::object shade(
     o.table_axis = table_size;
     if (!(tolerance >= 0 && tolerance <= 255)) raise_usage("tolerance", "needs 0 .. 255");
     o.tolerance_levels = tolerance;
-    o.auto_table = auto_table;
+    if (!auto_table.empty()) {  // a file, read here as the CLI reads --auto-table
+        Result<std::string> text = [&] {
+            py::gil_scoped_release release;
+            return read_text_file(auto_table);
+        }();
+        check(text.status());
+        o.auto_table_csv = std::move(text).value();
+        o.auto_table_name = auto_table;
+    }
     o.exec = exec_arg(threads, simd);
     // The map: a polar map (its metadata given) or a normal map decoded as the CLI does.
     Image map;

@@ -35,6 +35,12 @@ E enum_arg(const char* keyword, const std::string& name) {
     if (auto v = parse_enum<E>(name)) return *v;
     raise_usage(keyword, "'" + name + "' is not one of " + enum_choices<E>());
 }
+/// An edge argument: one name for both axes, or "x,y" ("wrap,clamp").
+inline EdgeModes edge_arg(const std::string& name) {
+    if (auto v = parse_edge_modes(name)) return *v;
+    raise_usage("edge", "'" + name + "' is not one of " + enum_choices<EdgeMode>() +
+                            " or two of them as x,y (wrap,clamp)");
+}
 template <class E>
 std::optional<E> optional_enum_arg(const char* keyword, const std::optional<std::string>& name) {
     if (!name) return std::nullopt;

@@ -18,11 +18,14 @@
 #include "batch_report.hpp"
 #include "batch_scheduler.hpp"
 #include "bumpkit/io.hpp"
+#include "bumpkit/shade.hpp"
+#include "common.hpp"
 #include "parse_chain.hpp"
 #include "run.hpp"
 #include "scoped_env.hpp"
 
 namespace fs = std::filesystem;
+using namespace bumpkit;
 using namespace bumpkit::cli;
 
 namespace {
@@ -248,6 +251,7 @@ std::vector<std::string> candidates(const std::string& file) {
             "rgb",
             "1g0r",
             "raw",
+            "wrap,clamp",  // --edge per axis (issue 17, item 10)
             "wrap",
             "files",
             "polar-lut",
@@ -346,6 +350,26 @@ TEST(StageKeys, EveryOptionOfEverySubcommandChangesTheKeyOrIsDeclaredNeutral) {
     EXPECT_GT(checked, 150u);
 }
 
+// Issue 17, item 10: the per-axis --edge form is in the key (the options as
+// given), in its order, and a bad half is refused.
+TEST(StageKeys, PerAxisEdgesAreInTheKey) {
+    const std::string dir = bumpkit::test::temp_dir("keys_edges");
+    const std::string input = dir + "/in.png", out = dir + "/o.png";
+    std::ofstream(input) << "x";
+    for (const std::string sub : {"from-height", "to-height", "mip"}) {
+        const Parsed base = key_of(sub, {}, input, out);
+        const Parsed both = key_of(sub, {"--edge", "wrap,clamp"}, input, out);
+        const Parsed flipped = key_of(sub, {"--edge", "clamp,wrap"}, input, out);
+        const Parsed clamp = key_of(sub, {"--edge", "clamp"}, input, out);
+        ASSERT_TRUE(base.ok && both.ok && flipped.ok && clamp.ok) << sub;
+        EXPECT_NE(both.key, base.key) << sub;
+        EXPECT_NE(both.key, clamp.key) << sub;
+        EXPECT_NE(both.key, flipped.key) << sub;
+        EXPECT_NE(both.key.find("wrap,clamp"), std::string::npos) << sub << ": " << both.key;
+        EXPECT_FALSE(key_of(sub, {"--edge", "wrap,bogus"}, input, out).ok) << sub;
+    }
+}
+
 TEST(StageKeys, FileOptionsAreKeyedByContentAndTheBuildIsInTheKey) {
     const std::string dir = bumpkit::test::temp_dir("keys_files");
     const std::string input = dir + "/in.png", albedo = dir + "/albedo.png";
@@ -407,4 +431,30 @@ TEST(StageKey, BuildIdIsTheSameBeforeAndAfterTheModuleLoads) {
     }
     const bumpkit::test::ScopedEnv none("BUMPKIT_OIIO_MODULE", dir + "/missing.so");
     EXPECT_EQ(bumpkit::codec_module_identity(), "none");
+}
+
+// Issue 17, item 13: library errors name option fields; the CLI prints the
+// flag that sets each.
+TEST(FieldFlags, LibraryFieldNamesBecomeFlags) {
+    EXPECT_EQ(flags_for_fields("shade: ShadeScene::view needs a non-zero, finite direction"),
+              "shade: --view needs a non-zero, finite direction");
+    EXPECT_EQ(flags_for_fields("ShadeScene::kd and ShadeScene::ks must be finite and >= 0"),
+              "--kd and --ks must be finite and >= 0");
+    EXPECT_EQ(flags_for_fields("x: 9x9 exceeds ReadOptions::max_pixels 80"),
+              "x: 9x9 exceeds --max-pixels 80");
+    EXPECT_EQ(flags_for_fields("no field here"), "no field here");
+    // The library's own message names the field, never a flag.
+    ShadeScene s;
+    s.view = {0, 0, 0};
+    Image n(4, 4, 3);
+    for (int i = 0; i < 16; ++i)
+        n.data()[3 * i + 2] = 1.0f;
+    ShadeInputs in;
+    in.normals = &n;
+    auto r = plan_shade(in, s, ShadeOptions{});
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("ShadeScene::view"), std::string::npos)
+        << r.status().message();
+    EXPECT_EQ(r.status().message().find("--"), std::string::npos) << r.status().message();
+    EXPECT_NE(cli_message(r.status()).find("--view needs"), std::string::npos);
 }
