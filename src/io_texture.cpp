@@ -51,6 +51,7 @@ private:
         h_.width = l.width;
         h_.height = l.height;
         h_.channels = texture_channels(t.format);
+        h_.mip_levels = static_cast<int>(t.levels.size());
         switch (t.format) {
         case TextureFormat::r16:
         case TextureFormat::rg16:

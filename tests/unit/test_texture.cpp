@@ -182,6 +182,10 @@ TEST(Texture, WriteImagesStoresMipLevelsReadBackAsSubimages) {
         ASSERT_TRUE(info.ok()) << info.status().message();
         EXPECT_EQ(info.value().width, 16);
         EXPECT_EQ(info.value().attribute("bumpkit:hash"), "fedcba9876543210") << ext;
+        EXPECT_EQ(info.value().mip_levels, 5) << ext;  // 16x16 .. 1x1, both readers
+        auto levels = read_image_subimages(file.path);
+        ASSERT_TRUE(levels.ok()) << ext;
+        EXPECT_EQ(levels.value().size(), 5u) << ext;
         if (ext == ".ktx2") {
             EXPECT_EQ(info.value().channels, 2);
             auto all = read_image_subimages(file.path);
