@@ -220,14 +220,30 @@ bool outputs_hold_key(const std::vector<std::unique_ptr<Stage>>& stages, const s
 
 namespace {
 
-// --timings: one line on stderr, seconds, parsed by scripts/bench-e2e.sh.
+// The process's peak resident memory so far in MiB (VmHWM of
+// /proc/self/status), 0 where it cannot be read.
+double peak_rss_mib() {
+    std::FILE* f = std::fopen("/proc/self/status", "r");
+    if (f == nullptr) return 0;
+    char line[256];
+    long kib = 0;
+    while (std::fgets(line, sizeof line, f) != nullptr)
+        if (std::sscanf(line, "VmHWM: %ld kB", &kib) == 1) break;
+    std::fclose(f);
+    return static_cast<double>(kib) / 1024.0;
+}
+
+// --timings: one line on stderr, seconds and the peak resident memory,
+// parsed by scripts/bench-e2e.sh and the memory-estimate test.
 void print_timings(std::chrono::steady_clock::time_point start) {
     const double total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const IoTimings io = io_timings();
-    std::fprintf(stderr, "bumpkit: timings: read=%.4f write=%.4f other=%.4f total=%.4f\n",
+    std::fprintf(stderr,
+                 "bumpkit: timings: read=%.4f write=%.4f other=%.4f total=%.4f "
+                 "peak_rss_mib=%.1f\n",
                  io.read_seconds, io.write_seconds,
-                 std::max(0.0, total - io.read_seconds - io.write_seconds), total);
+                 std::max(0.0, total - io.read_seconds - io.write_seconds), total, peak_rss_mib());
 }
 
 int run_chain_untimed(std::vector<std::unique_ptr<Stage>>& stages) {

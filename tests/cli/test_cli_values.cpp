@@ -80,9 +80,7 @@ const std::string& steep_map() {
     return p;
 }
 
-struct Spawned : RunResult {
-    long peak_rss_kib = 0;  ///< the child's ru_maxrss
-};
+struct Spawned : RunResult {};
 
 // Runs bumpkit with extra environment variables and, when `as_limit` is not
 // 0, under `prlimit --as` (the limit applies to the bumpkit process only, not
@@ -121,9 +119,7 @@ Spawned spawn(const Args& args, const std::vector<std::string>& env = {},
     Spawned r;
     if (rc != 0) return r;
     int status = 0;
-    rusage usage{};
-    ::wait4(pid, &status, 0, &usage);
-    r.peak_rss_kib = usage.ru_maxrss;
+    ::waitpid(pid, &status, 0);
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     r.out = read_bytes(out);
     r.err = read_bytes(err);
@@ -313,8 +309,21 @@ TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
     }
     // The start-up RSS: the 256x256 run's peak (16x16 runs are within 2 MiB
     // of one another for every subcommand here). The large runs two at a time (two cores).
-    const Spawned start = spawn(small);
+    // Peak RSS as bumpkit reports it (--timings: VmHWM of its own memory
+    // after exec). wait4's ru_maxrss is no use here: posix_spawn's child
+    // shares this test's memory until it execs, and Linux keeps that larger
+    // peak in the child's maxrss, so every run measured the same.
+    const auto peak_mib = [](const Spawned& r) {
+        std::smatch m;
+        return std::regex_search(r.err, m, std::regex("peak_rss_mib=([0-9.]+)"))
+                   ? std::stod(m[1].str())
+                   : -1.0;
+    };
+    Args small_timed = small;
+    small_timed.push_back("--timings");
+    const Spawned start = spawn(small_timed);
     ASSERT_EQ(start.exit_code, 0) << start.err;
+    ASSERT_GT(peak_mib(start), 0.0) << start.err;
     // The estimate is of resident memory; address space also holds each
     // worker thread's stack (8 MiB) and glibc malloc arena (up to 64 MiB
     // reserved), and how many are alive at once depends on the machine's
@@ -326,7 +335,9 @@ TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
         std::vector<std::future<Spawned>> runs;
         for (std::size_t k = i; k < std::min(i + 2, subs.size()); ++k)
             runs.push_back(std::async(std::launch::async, [&, k] {
-                return spawn(command(subs[k], ""), {},
+                Args timed = command(subs[k], "");
+                timed.push_back("--timings");
+                return spawn(timed, {},
                              (hi + kThreadAllowance + static_cast<unsigned long long>(need[k]))
                                  << 20);
             }));
@@ -335,8 +346,10 @@ TEST(CliValues, MemoryEstimateHoldsForEverySubcommand) {
             SCOPED_TRACE(subs[k] + ": estimate " + std::to_string(need[k]) + " MiB, start-up " +
                          std::to_string(hi) + " MiB of address space");
             EXPECT_EQ(big.exit_code, 0) << big.err;
-            const long grown_mib = (big.peak_rss_kib - start.peak_rss_kib) / 1024;
-            EXPECT_LE(grown_mib, need[k]) << "peak RSS " << big.peak_rss_kib / 1024 << " MiB";
+            ASSERT_GT(peak_mib(big), 0.0) << big.err;
+            const long grown_mib = std::lround(peak_mib(big) - peak_mib(start));
+            EXPECT_GT(grown_mib, 0) << "a 1024x1024 run holds more than a 256x256 one";
+            EXPECT_LE(grown_mib, need[k]) << "peak RSS " << peak_mib(big) << " MiB";
             std::cout << "[memory] " << subs[k] << " 1024x1024: peak RSS over start-up "
                       << grown_mib << " MiB, estimate " << need[k] << " MiB\n";
         }
