@@ -26,6 +26,7 @@ add_executable(bumpkit_unit_tests
   unit/test_io.cpp
   unit/test_io_reliability.cpp
   unit/test_io_exr.cpp
+  unit/test_json_writer.cpp
   unit/test_lut.cpp
   unit/test_mip.cpp
   unit/test_png_codec.cpp
