@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "json_writer.hpp"
 
 namespace bumpkit::cli {
 
@@ -48,27 +49,28 @@ void Progress::done(const ManifestEntry& e, const Outcome& o) {
 
 std::string json_report(const std::vector<ManifestEntry>& entries,
                         const std::vector<Outcome>& outcomes, double seconds) {
-    std::ostringstream s;
-    s << "{\"seconds\": " << number(seconds) << ", \"files\": [\n";
+    json::Array files;
+    files.one_per_line();
     for (std::size_t i = 0; i < entries.size(); ++i) {
         const Outcome& o = outcomes[i];
         const char* state = o.state == Outcome::State::done      ? "done"
                             : o.state == Outcome::State::skipped ? "skipped"
                             : o.state == Outcome::State::failed  ? "failed"
                                                                  : "not run";
-        s << "  {\"input\": " << json_string(entries[i].input)
-          << ", \"output\": " << json_string(entries[i].output) << ", \"status\": \"" << state
-          << "\", \"seconds\": " << number(o.seconds);
+        json::Object f;
+        f.string("input", entries[i].input)
+            .string("output", entries[i].output)
+            .string("status", state)
+            .number("seconds", o.seconds);
         if (o.state == Outcome::State::failed)
-            s << ", \"error\": " << json_string(cli_message(o.status))
-              << ", \"exit_code\": " << static_cast<int>(o.status.code());
-        s << ", \"reports\": [";
-        for (std::size_t k = 0; k < o.summaries.size(); ++k)
-            s << (k ? ", " : "") << json_string(o.summaries[k]);
-        s << "]}" << (i + 1 < entries.size() ? ",\n" : "\n");
+            f.string("error", cli_message(o.status))
+                .integer("exit_code", static_cast<int>(o.status.code()));
+        json::Array reports;
+        for (const std::string& r : o.summaries)
+            reports.string(r);
+        files.raw(f.array("reports", reports).str());
     }
-    s << "]}\n";
-    return s.str();
+    return json::Object().number("seconds", seconds).array("files", files).line();
 }
 
 std::string shell_quote(const std::string& s) {

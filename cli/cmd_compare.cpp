@@ -2,6 +2,7 @@
 // in levels between images; exit 1 when outside --tolerance (for scripts and
 // CI), --heatmap OUT of the per-texel error. A check stage: in a chain the
 // previous stage's result is A (`from-height h.png then compare golden.png`).
+#include "json_writer.hpp"
 #include "stage.hpp"
 
 namespace bumpkit::cli {
@@ -23,26 +24,28 @@ struct CompareArgs {
 };
 
 std::string report_json(const CompareArgs& a, const CompareResult& r, bool pass) {
-    std::string s = "{\"a\": " + json_string(a.a) + ", \"b\": " + json_string(a.b) +
-                    ", \"as\": " + json_string(std::string(to_string(r.as)));
+    json::Object o;
+    o.string("a", a.a).string("b", a.b).string("as", to_string(r.as));
     if (r.as == CompareAs::normals) {
         const AngularError& e = r.angular;
-        s += ", \"texels\": " + std::to_string(e.texels) +
-             ", \"skipped\": " + std::to_string(e.skipped) + ", \"max_deg\": " + number(e.max_deg) +
-             ", \"mean_deg\": " + number(e.mean_deg) + ", \"rms_deg\": " + number(e.rms_deg) +
-             ", \"p99_deg\": " + number(e.p99_deg);
+        o.integer("texels", e.texels)
+            .integer("skipped", e.skipped)
+            .number("max_deg", e.max_deg)
+            .number("mean_deg", e.mean_deg)
+            .number("rms_deg", e.rms_deg)
+            .number("p99_deg", e.p99_deg);
     } else {
-        s += ", \"max_levels\": " + number(r.max_levels) + ", \"channels\": [";
-        for (std::size_t k = 0; k < r.channels.size(); ++k)
-            s += std::string(k ? ", " : "") +
-                 "{\"max_levels\": " + number(r.channels[k].max_levels) +
-                 ", \"mean_levels\": " + number(r.channels[k].mean_levels) +
-                 ", \"rms_levels\": " + number(r.channels[k].rms_levels) + "}";
-        s += "]";
+        json::Array channels;
+        for (const auto& c : r.channels)
+            channels.raw(json::Object()
+                             .number("max_levels", c.max_levels)
+                             .number("mean_levels", c.mean_levels)
+                             .number("rms_levels", c.rms_levels)
+                             .str());
+        o.number("max_levels", r.max_levels).array("channels", channels);
     }
-    if (a.tolerance) s += ", \"tolerance\": " + number(*a.tolerance);
-    s += std::string(", \"pass\": ") + (pass ? "true" : "false") + "}\n";
-    return s;
+    if (a.tolerance) o.number("tolerance", *a.tolerance);
+    return o.boolean("pass", pass).line();
 }
 
 // The heatmap: float EXR of the values themselves, else 8-bit grey with 255

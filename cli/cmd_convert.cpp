@@ -1,6 +1,7 @@
 // bumpkit convert IN -o OUT: a normal map from one encoding, Y convention, Z
 // range, depth and channel order into another (or into a polar map). A
 // chainable stage.
+#include "json_writer.hpp"
 #include "stage.hpp"
 
 namespace bumpkit::cli {
@@ -126,31 +127,38 @@ public:
 
     std::string report_json(const StageData& d) const {
         const ConvertReport& r = report_;
-        return "{\"input\": " + json_string(d.origin) + ", \"output\": " + json_string(output) +
-               ", \"to\": " + json_string(to) +
-               ", \"y\": " + json_string(std::string(to_string(y_out))) +
-               ", \"depth\": " + json_string(std::string(to_string(type))) +
-               ", \"texels\": " + std::to_string(r.texels) +
-               ", \"renormalized\": " + std::to_string(r.renormalized) +
-               ", \"fallback_zero\": " + std::to_string(r.zero) +
-               ", \"fallback_nonfinite\": " + std::to_string(r.nonfinite) +
-               ", \"below_horizon\": " + std::to_string(r.below_horizon) +
-               ", \"clamped_to_largest\": " + std::to_string(clamped_.clamped) +
-               ", \"max_deg\": " + number(r.error.max_deg) +
-               ", \"mean_deg\": " + number(r.error.mean_deg) +
-               ", \"p99_deg\": " + number(r.error.p99_deg) + "}\n";
+        return json::Object()
+            .string("input", d.origin)
+            .string("output", output)
+            .string("to", to)
+            .string("y", to_string(y_out))
+            .string("depth", to_string(type))
+            .integer("texels", r.texels)
+            .integer("renormalized", r.renormalized)
+            .integer("fallback_zero", r.zero)
+            .integer("fallback_nonfinite", r.nonfinite)
+            .integer("below_horizon", r.below_horizon)
+            .integer("clamped_to_largest", clamped_.clamped)
+            .number("max_deg", r.error.max_deg)
+            .number("mean_deg", r.error.mean_deg)
+            .number("p99_deg", r.error.p99_deg)
+            .line();
     }
 
     Result<std::string> write(const StageData& d) override {
         if (to == kPolar) {
             if (Status s = write_polar_map(*this, d); !s) return s;
             const PolarReport& r = polar_report;
-            const std::string text =
-                "{\"input\": " + json_string(d.origin) + ", \"output\": " + json_string(output) +
-                ", \"to\": \"polar\", \"bits\": " + json_string(std::string(to_string(bits))) +
-                ", \"texels\": " + std::to_string(r.texels) +
-                ", \"max_deg\": " + number(r.max_deg) + ", \"mean_deg\": " + number(r.mean_deg) +
-                ", \"p99_deg\": " + number(r.p99_deg) + "}\n";
+            const std::string text = json::Object()
+                                         .string("input", d.origin)
+                                         .string("output", output)
+                                         .string("to", "polar")
+                                         .string("bits", to_string(bits))
+                                         .integer("texels", r.texels)
+                                         .number("max_deg", r.max_deg)
+                                         .number("mean_deg", r.mean_deg)
+                                         .number("p99_deg", r.p99_deg)
+                                         .line();
             if (Status s = write_report(json, text, output, {d.origin}); !s) return s;
             return "bumpkit: convert: wrote " + output + " (polar, " +
                    std::string(to_string(bits)) + "+" + std::string(to_string(bits)) +

@@ -4,6 +4,7 @@
 // optionally with a Toksvig gloss chain (--gloss). A chainable stage (last).
 #include <filesystem>
 
+#include "json_writer.hpp"
 #include "stage.hpp"
 
 namespace bumpkit {
@@ -236,22 +237,28 @@ public:
     }
 
     std::string report_json(const StageData& d, const std::vector<ImageFile>& written) const {
-        std::string s = "{\"input\": " + json_string(d.origin) +
-                        ", \"filter\": " + json_string(std::string(to_string(options.filter))) +
-                        ", \"edge\": " + json_string(std::string(to_string(options.edge))) +
-                        ", \"replaced\": " + std::to_string(chain->replaced) + ", \"files\": [";
-        for (std::size_t i = 0; i < written.size(); ++i)
-            s += std::string(i ? ", " : "") + json_string(written[i].path);
-        s += "], \"levels\": [";
+        json::Array files;
+        for (const ImageFile& f : written)
+            files.string(f.path);
+        json::Array levels;
         for (std::size_t k = 0; k < chain->levels.size(); ++k) {
             const MipLevel& l = chain->levels[k];
-            s += std::string(k ? ", " : "") + "{\"level\": " + std::to_string(k) +
-                 ", \"width\": " + std::to_string(l.normals.width()) +
-                 ", \"height\": " + std::to_string(l.normals.height()) +
-                 ", \"mean_length\": " + number(l.mean_length) +
-                 ", \"min_length\": " + number(l.min_length) + "}";
+            levels.raw(json::Object()
+                           .integer("level", k)
+                           .integer("width", l.normals.width())
+                           .integer("height", l.normals.height())
+                           .number("mean_length", l.mean_length)
+                           .number("min_length", l.min_length)
+                           .str());
         }
-        return s + "]}\n";
+        return json::Object()
+            .string("input", d.origin)
+            .string("filter", to_string(options.filter))
+            .string("edge", to_string(options.edge))
+            .integer("replaced", chain->replaced)
+            .array("files", files)
+            .array("levels", levels)
+            .line();
     }
 
     // Where the normal chain went: the one file, or the per-level files by

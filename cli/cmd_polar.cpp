@@ -1,5 +1,6 @@
 // bumpkit polar IN -o OUT: normal map -> polar map (per-texel angles), and
 // bumpkit polar --inverse IN -o OUT: polar map -> normal map. A chainable stage.
+#include "json_writer.hpp"
 #include "stage.hpp"
 
 namespace bumpkit::cli {
@@ -107,15 +108,20 @@ public:
 
     std::string report_json(const StageData& d) const {
         const PolarReport& r = report_;
-        return "{\"input\": " + json_string(d.origin) + ", \"output\": " + json_string(output) +
-               ", \"bits\": " + json_string(std::string(to_string(options.bits))) +
-               ", \"b_range\": " + json_string(std::string(to_string(r.b_range))) +
-               ", \"texels\": " + std::to_string(r.texels) + ", \"max_deg\": " + number(r.max_deg) +
-               ", \"mean_deg\": " + number(r.mean_deg) + ", \"p99_deg\": " + number(r.p99_deg) +
-               ", \"fallback_zero\": " + std::to_string(r.zero) +
-               ", \"fallback_nonfinite\": " + std::to_string(r.nonfinite) +
-               ", \"below_horizon\": " + std::to_string(r.below_horizon) +
-               ", \"moved_to_horizon\": " + std::to_string(r.clamped) + "}\n";
+        return json::Object()
+            .string("input", d.origin)
+            .string("output", output)
+            .string("bits", to_string(options.bits))
+            .string("b_range", to_string(r.b_range))
+            .integer("texels", r.texels)
+            .number("max_deg", r.max_deg)
+            .number("mean_deg", r.mean_deg)
+            .number("p99_deg", r.p99_deg)
+            .integer("fallback_zero", r.zero)
+            .integer("fallback_nonfinite", r.nonfinite)
+            .integer("below_horizon", r.below_horizon)
+            .integer("moved_to_horizon", r.clamped)
+            .line();
     }
 
     Result<std::string> write(const StageData& d) override {

@@ -2,6 +2,7 @@
 // Poisson solve (a chainable stage; from-height can follow it).
 #include <algorithm>
 
+#include "json_writer.hpp"
 #include "stage.hpp"
 
 namespace bumpkit::cli {
@@ -65,19 +66,22 @@ public:
     std::string report_json(const StageData& d) const {
         const NormalToHeightReport& r = report_;
         const Image& heights = d.get<Samples>().image;
-        return "{\"input\": " + json_string(d.origin) + ", \"output\": " + json_string(output) +
-               ", \"width\": " + std::to_string(heights.width()) +
-               ", \"height\": " + std::to_string(heights.height()) +
-               ", \"solver\": " + json_string(r.solver) +
-               ", \"edge\": " + json_string(std::string(to_string(options.edge))) +
-               ", \"range\": " + json_string(std::string(to_string(options.range))) +
-               ", \"gain\": " + number(to_height_gain(resolved(), heights.width())) +
-               ", \"residual_rms\": " + number(r.residual_rms) +
-               ", \"residual_relative\": " + number(r.residual_relative) +
-               ", \"raw_range\": " + number(r.raw_range) +
-               ", \"clamped_nz\": " + std::to_string(r.clamped_nz) +
-               ", \"flat_fallback\": " + std::to_string(r.flat_fallback) +
-               ", \"clamped_to_largest\": " + std::to_string(clamped_.clamped) + "}\n";
+        return json::Object()
+            .string("input", d.origin)
+            .string("output", output)
+            .integer("width", heights.width())
+            .integer("height", heights.height())
+            .string("solver", r.solver)
+            .string("edge", to_string(options.edge))
+            .string("range", to_string(options.range))
+            .number("gain", to_height_gain(resolved(), heights.width()))
+            .number("residual_rms", r.residual_rms)
+            .number("residual_relative", r.residual_relative)
+            .number("raw_range", r.raw_range)
+            .integer("clamped_nz", r.clamped_nz)
+            .integer("flat_fallback", r.flat_fallback)
+            .integer("clamped_to_largest", clamped_.clamped)
+            .line();
     }
 
     Result<std::string> write(const StageData& d) override {

@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "json_writer.hpp"
 #include "stage.hpp"
 
 namespace bumpkit::cli {
@@ -27,22 +28,27 @@ std::string y_name(YConvention y) {
 
 std::string report_json(const ValidateArgs& a, const ValidateReport& r,
                         const std::vector<std::string>& failed) {
-    std::string reasons;
+    json::Array reasons;
     for (const std::string& f : failed)
-        reasons += (reasons.empty() ? "" : ", ") + json_string(f);
-    return "{\"input\": " + json_string(a.input) +
-           ", \"kind\": " + json_string(std::string(to_string(r.kind))) +
-           ", \"texels\": " + std::to_string(r.texels) + ", \"zero\": " + std::to_string(r.zero) +
-           ", \"nonfinite\": " + std::to_string(r.nonfinite) +
-           ", \"negative_z\": " + std::to_string(r.negative_z) +
-           ", \"non_unit\": " + std::to_string(r.non_unit) +
-           ", \"unit_tolerance\": " + number(r.unit_tolerance) +
-           ", \"data_bits\": " + std::to_string(r.data_bits) +
-           ", \"median_length\": " + number(r.median_length) +
-           ", \"y_guess\": " + json_string(std::string(to_string(r.y_guess))) +
-           ", \"y_confidence\": " + number(r.y_confidence) + ", \"curl_up\": " + number(r.curl_up) +
-           ", \"curl_down\": " + number(r.curl_down) + std::string(", \"pass\": ") +
-           (failed.empty() ? "true" : "false") + ", \"failed\": [" + reasons + "]}\n";
+        reasons.string(f);
+    return json::Object()
+        .string("input", a.input)
+        .string("kind", to_string(r.kind))
+        .integer("texels", r.texels)
+        .integer("zero", r.zero)
+        .integer("nonfinite", r.nonfinite)
+        .integer("negative_z", r.negative_z)
+        .integer("non_unit", r.non_unit)
+        .number("unit_tolerance", r.unit_tolerance)
+        .integer("data_bits", r.data_bits)
+        .number("median_length", r.median_length)
+        .string("y_guess", to_string(r.y_guess))
+        .number("y_confidence", r.y_confidence)
+        .number("curl_up", r.curl_up)
+        .number("curl_down", r.curl_down)
+        .boolean("pass", failed.empty())
+        .array("failed", reasons)
+        .line();
 }
 
 // Bad texels in colour: red zero, magenta non-finite, blue Z < 0, yellow

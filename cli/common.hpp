@@ -252,10 +252,8 @@ Status check_report_path(const std::string& report, const std::string& output,
 Status write_report(const std::string& report, const std::string& text, const std::string& output,
                     const std::vector<std::string>& inputs);
 
-/// A JSON string literal (quotes and escapes included).
-std::string json_string(const std::string& s);
-
-/// A number for reports: round-trip formatting, e.g. 0.25, 1e-07.
+/// A number for progress and summary lines (%.6g, e.g. 0.25, 1e-07); JSON
+/// reports use src/json_writer.hpp.
 std::string number(double v);
 
 /// "8-bit", "16-bit", "half", "float".
