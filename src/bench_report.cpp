@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "bumpkit/bench.hpp"
+#include "json_writer.hpp"
 
 namespace bumpkit {
 namespace {
@@ -38,15 +39,6 @@ std::string ops_text(const OpCounts& o) {
     return std::to_string(o.mul) + "m " + std::to_string(o.add) + "a " + std::to_string(o.lookups) +
            "lut " + std::to_string(o.sqrt) + "sqrt " + std::to_string(o.div) + "div " +
            std::to_string(o.trig) + "trig";
-}
-
-std::string json_str(const std::string& s) {
-    std::string o = "\"";
-    for (char c : s) {
-        if (c == '"' || c == '\\') o += '\\';
-        o += c;
-    }
-    return o + "\"";
 }
 
 std::string xml(const std::string& s) {
@@ -91,36 +83,43 @@ std::string bench_table(const std::vector<BenchResult>& results, bool aggregated
 }
 
 std::string bench_json(const std::vector<BenchResult>& results, const std::string& machine) {
-    std::ostringstream s;
-    s << "{\"machine\": " << json_str(machine) << ", \"results\": [\n";
-    for (std::size_t i = 0; i < results.size(); ++i) {
-        const BenchResult& r = results[i];
-        s << "  {\"scene\": " << json_str(r.scene)
-          << ", \"shininess\": " << fmt("%.6g", r.shininess) << ", \"map\": " << json_str(r.map)
-          << ", \"config\": " << json_str(r.config.name())
-          << ", \"method\": " << json_str(std::string(to_string(r.config.method)))
-          << ", \"lut_size\": " << r.config.lut_size
-          << ", \"interp\": " << json_str(std::string(to_string(r.config.interp)))
-          << ", \"bits\": " << json_str(std::string(to_string(r.config.bits)))
-          << ", \"ns_per_pixel\": " << fmt("%.6g", r.ns_per_pixel)
-          << ", \"spread\": " << fmt("%.4g", r.ns_spread) << ", \"speed_vs_tbn\": "
-          << (r.speed_vs_tbn > 0 ? fmt("%.4g", r.speed_vs_tbn) : std::string("null"))
-          << ", \"err8_max\": " << fmt("%.6g", r.err8_max)
-          << ", \"err8_mean\": " << fmt("%.6g", r.err8_mean)
-          << ", \"err8_p999\": " << fmt("%.6g", r.err8_p999)
-          << ", \"err16_max\": " << fmt("%.6g", r.err16_max)
-          << ", \"err8_codes\": " << fmt("%.6g", r.err8_codes)
-          << ", \"transform_deg_l\": " << fmt("%.6g", r.transform_deg_l)
-          << ", \"transform_deg_h\": " << fmt("%.6g", r.transform_deg_h)
-          << ", \"nonfinite\": " << r.nonfinite << ", \"pareto\": " << (r.pareto ? "true" : "false")
-          << ", \"ops\": {"
-          << "\"mul\": " << r.ops.mul << ", \"add\": " << r.ops.add
-          << ", \"lookups\": " << r.ops.lookups << ", \"sqrt\": " << r.ops.sqrt
-          << ", \"div\": " << r.ops.div << ", \"trig\": " << r.ops.trig << "}}"
-          << (i + 1 < results.size() ? ",\n" : "\n");
+    json::Array rows;
+    rows.one_per_line();
+    for (const BenchResult& r : results) {
+        json::Object row;
+        row.string("scene", r.scene)
+            .number("shininess", r.shininess)
+            .string("map", r.map)
+            .string("config", r.config.name())
+            .string("method", to_string(r.config.method))
+            .integer("lut_size", r.config.lut_size)
+            .string("interp", to_string(r.config.interp))
+            .string("bits", to_string(r.config.bits))
+            .number("ns_per_pixel", r.ns_per_pixel)
+            .number("spread", r.ns_spread, 4);
+        if (r.speed_vs_tbn > 0)
+            row.number("speed_vs_tbn", r.speed_vs_tbn, 4);
+        else
+            row.null("speed_vs_tbn");
+        row.number("err8_max", r.err8_max)
+            .number("err8_mean", r.err8_mean)
+            .number("err8_p999", r.err8_p999)
+            .number("err16_max", r.err16_max)
+            .number("err8_codes", r.err8_codes)
+            .number("transform_deg_l", r.transform_deg_l)
+            .number("transform_deg_h", r.transform_deg_h)
+            .integer("nonfinite", r.nonfinite)
+            .boolean("pareto", r.pareto)
+            .object("ops", json::Object()
+                               .integer("mul", r.ops.mul)
+                               .integer("add", r.ops.add)
+                               .integer("lookups", r.ops.lookups)
+                               .integer("sqrt", r.ops.sqrt)
+                               .integer("div", r.ops.div)
+                               .integer("trig", r.ops.trig));
+        rows.raw(row.str());
     }
-    s << "]}\n";
-    return s.str();
+    return json::Object().string("machine", machine).array("results", rows).line();
 }
 
 std::string bench_csv(const std::vector<BenchResult>& results) {

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "bumpkit/polar_transform.hpp"
+#include "json_writer.hpp"
 #include "turn.hpp"
 
 namespace bumpkit {
@@ -130,15 +131,20 @@ std::string serialize_lut(const SinCosTable& t, LutInterp interp, LutFormat form
         return out;
     }
     case LutFormat::json:
-    default:
-        out = "{\"size\": " + std::to_string(t.size()) + ", \"interp\": \"" + interp_name +
-              "\", \"mapping\": \"entry i = angle i * 2pi / size; entry size repeats entry 0\", "
-              "\"sin\": [";
-        append_floats(out, t.sin_data(), n);
-        out += "], \"cos\": [";
-        append_floats(out, t.cos_data(), n);
-        out += "]}\n";
-        return out;
+    default: {
+        json::Array sines, cosines;
+        for (int i = 0; i < n; ++i) {
+            sines.number(static_cast<double>(t.sin_data()[i]), 9);
+            cosines.number(static_cast<double>(t.cos_data()[i]), 9);
+        }
+        return json::Object()
+            .integer("size", t.size())
+            .string("interp", interp_name)
+            .string("mapping", "entry i = angle i * 2pi / size; entry size repeats entry 0")
+            .array("sin", sines)
+            .array("cos", cosines)
+            .line();
+    }
     }
 }
 
