@@ -287,26 +287,38 @@ struct Fit {
     std::uint32_t err = 0xffffffffu;
 };
 
+// 65536 / k for the doubled scaled steps k = 2 d (d at most 7 * 255), so
+// that no evaluation waits on an integer division.
+struct Reciprocals {
+    std::uint16_t r[2 * 7 * 255 + 1];
+    constexpr Reciprocals() : r() {
+        for (int k = 2; k <= 2 * 7 * 255; ++k)
+            r[k] = static_cast<std::uint16_t>(65536 / k);
+    }
+};
+constexpr Reciprocals kReciprocals{};
+
 // Each texel's nearest position for endpoints a <= b: t = floor((2 (X - Sa)
 // + d - 1) / 2d) for the scaled step d (ties to the lower value), by a
 // multiply with the 16-bit reciprocal, which is at most one low, and one
-// correction; then 0 or 255 where nearer.
+// correction; then 0 or 255 where nearer. Returns the texels' differences
+// to their palette values (scaled), whose squares sum to the error.
 template <class M>
-BUMPKIT_INLINE std::uint32_t assign(const Block& x, int a, int b, V& t) {
+BUMPKIT_INLINE V assign_diff(const Block& x, int a, int b, V& t) {
     const int va = M::value(a), vb = M::value(b);
     const int d = (M::S / M::N) * (vb - va);  // scaled step
     V n = splat(0);
     if (d > 0) {
         const V num = vmax(sub(x.x2, splat(2 * M::S * va - d + 1)), splat(0));
         const V d2 = splat(2 * d);
-        const V t0 = mulhi_u(num, splat(65536 / (2 * d)));
+        const V t0 = mulhi_u(num, splat(kReciprocals.r[2 * d]));
         const V one = splat(1);
         n = vmin(sub(t0, gt(add(num, one), mul(add(t0, one), d2))), splat(M::N));
     }
     const V diff = sub(x.x, add(splat(M::S * va), mul(n, splat(d))));
     if constexpr (!M::kExtras) {
         t = n;
-        return sum_squares(diff);
+        return diff;
     } else {
         const V ramp = vmax(diff, sub(splat(0), diff));
         const V to_top = sub(splat(M::S * 255), x.x);
@@ -315,8 +327,32 @@ BUMPKIT_INLINE std::uint32_t assign(const Block& x, int a, int b, V& t) {
         // N + 1: the value 0 (nearer than 255), N + 2: 255
         const V which = add(splat(M::N + 1), bandnot(gt(to_top, x.x), splat(1)));
         t = select(use, which, n);
-        return sum_squares(vmin(ramp, extra));
+        return vmin(ramp, extra);
     }
+}
+
+template <class M>
+BUMPKIT_INLINE std::uint32_t assign(const Block& x, int a, int b, V& t) {
+    return sum_squares(assign_diff<M>(x, a, b, t));
+}
+
+// Four pairs (clamped, ordered) at once: one reduction for the four errors.
+template <class M>
+BUMPKIT_BCN_CALL void evaluate4(const Block& x, const int* as, const int* bs, Fit* out,
+                                 V* ts = nullptr) {
+    V d[4], t;
+    for (int i = 0; i < 4; ++i) {
+        int a = std::clamp(as[i], 0, M::kMax), b = std::clamp(bs[i], 0, M::kMax);
+        if (a > b) std::swap(a, b);
+        out[i].a = a;
+        out[i].b = b;
+        d[i] = assign_diff<M>(x, a, b, t);
+        if (ts) ts[i] = t;
+    }
+    std::int32_t e[4];
+    dot4(d[0], d[0], d[1], d[1], d[2], d[2], d[3], d[3], e);
+    for (int i = 0; i < 4; ++i)
+        out[i].err = static_cast<std::uint32_t>(e[i]);
 }
 
 template <class M>
@@ -340,6 +376,15 @@ BUMPKIT_INLINE bool consider(const Block& x, int a, int b, Fit& best) {
 
 // The first of `n` candidates with the lowest error, if below best's
 // (evaluated before any is compared, so the evaluations overlap).
+BUMPKIT_INLINE int take_best_index(const Fit* f, int n, std::uint32_t e) {
+    int k = -1;
+    for (int i = 0; i < n; ++i)
+        if (f[i].err < e) {
+            e = f[i].err;
+            k = i;
+        }
+    return k;
+}
 BUMPKIT_INLINE bool take_best(const Fit* f, int n, Fit& best) {
     int k = -1;
     std::uint32_t e = best.err;
@@ -374,9 +419,7 @@ constexpr Effort kDefault{1, 4, 2};
 constexpr int kGate = 32;  ///< six-value mode for blocks within this of 0 or 255
 
 template <class M>
-BUMPKIT_BCN_CALL bool least_squares(const Block& x, const Fit& f, double& fa, double& fb) {
-    V ft;
-    assign<M>(x, f.a, f.b, ft);
+BUMPKIT_BCN_CALL bool least_squares_t(const Block& x, const V& ft, double& fa, double& fb) {
     V on = splat(-1);
     if constexpr (M::kExtras) on = gt(splat(M::N + 1), ft);
     const V t = band(ft, on), xs = band(x.x, on);
@@ -394,6 +437,13 @@ BUMPKIT_BCN_CALL bool least_squares(const Block& x, const Fit& f, double& fa, do
     return std::isfinite(fa) && std::isfinite(fb);
 }
 
+template <class M>
+BUMPKIT_INLINE bool least_squares(const Block& x, const Fit& f, double& fa, double& fb) {
+    V ft;
+    assign<M>(x, f.a, f.b, ft);
+    return least_squares_t<M>(x, ft, fa, fb);
+}
+
 // Re-fits the endpoints to the positions they give and tries the four
 // roundings, until nothing improves.
 template <class M>
@@ -402,14 +452,57 @@ BUMPKIT_BCN_CALL void refine(const Block& x, Fit& best, int iterations) {
         double fa = 0, fb = 0;
         if (!least_squares<M>(x, best, fa, fb)) return;
         const int a0 = code_floor<M>(fa), b0 = code_floor<M>(fb);
+        // The four roundings (the present pair among them cannot beat itself).
+        const int as[4] = {a0, a0, a0 + 1, a0 + 1}, bs[4] = {b0, b0 + 1, b0, b0 + 1};
         Fit f[4];
-        for (int i = 0; i < 4; ++i) {
-            int a = std::clamp(a0 + i / 2, 0, M::kMax), b = std::clamp(b0 + i % 2, 0, M::kMax);
-            if (a > b) std::swap(a, b);
-            // The present pair cannot improve on itself.
-            f[i] = a == best.a && b == best.b ? Fit{} : evaluate<M>(x, a, b);
-        }
+        evaluate4<M>(x, as, bs, f);
         if (!take_best(f, 4, best)) return;
+    }
+}
+
+// refine for `n` starts at once, in lockstep (each start's result as if
+// refined alone; the independent rounds overlap).
+template <class M>
+BUMPKIT_BCN_CALL void refine_many(const Block& x, Fit* starts, V* ts, int n, int iterations) {
+    bool live[4];
+    int prev[4][2];  // the last round's roundings (floors), per start
+    for (int i = 0; i < n; ++i) {
+        live[i] = true;
+        prev[i][0] = prev[i][1] = -1;
+    }
+    for (int it = 0; it < iterations; ++it) {
+        bool any = false;
+        for (int i = 0; i < n; ++i) {
+            if (!live[i] || starts[i].err == 0) {
+                live[i] = false;
+                continue;
+            }
+            double fa = 0, fb = 0;
+            if (!least_squares_t<M>(x, ts[i], fa, fb)) {
+                live[i] = false;
+                continue;
+            }
+            const int a0 = code_floor<M>(fa), b0 = code_floor<M>(fb);
+            if (a0 == prev[i][0] && b0 == prev[i][1]) {
+                // The same four pairs as the last round, whose best this is.
+                live[i] = false;
+                continue;
+            }
+            prev[i][0] = a0;
+            prev[i][1] = b0;
+            const int as[4] = {a0, a0, a0 + 1, a0 + 1}, bs[4] = {b0, b0 + 1, b0, b0 + 1};
+            Fit f[4];
+            V t[4];
+            evaluate4<M>(x, as, bs, f, t);
+            const int k = take_best_index(f, 4, starts[i].err);
+            live[i] = k >= 0;
+            if (k >= 0) {
+                starts[i] = f[k];
+                ts[i] = t[k];
+            }
+            any = any || live[i];
+        }
+        if (!any) return;
     }
 }
 
@@ -419,16 +512,16 @@ BUMPKIT_BCN_CALL void climb(const Block& x, Fit& best, int rounds) {
     int pa = -1000, pb = -1000;  // the previous round's centre
     for (int r = 0; r < rounds && best.err > 0; ++r) {
         const int a = best.a, b = best.b;
+        // The eight neighbours; those next to the previous centre were
+        // evaluated in the previous round and none beat the present best.
+        const int as[8] = {a - 1, a - 1, a - 1, a, a, a + 1, a + 1, a + 1};
+        const int bs[8] = {b - 1, b, b + 1, b - 1, b + 1, b - 1, b, b + 1};
+        bool fresh[2] = {false, false};
+        for (int i = 0; i < 8; ++i)
+            if (std::abs(as[i] - pa) > 1 || std::abs(bs[i] - pb) > 1) fresh[i / 4] = true;
         Fit f[8];
-        int n = 0;
-        for (int da = -1; da <= 1; ++da)
-            for (int db = -1; db <= 1; ++db) {
-                if (da == 0 && db == 0) continue;
-                // Pairs next to the previous centre were evaluated in the
-                // previous round, and none beat the present best.
-                const bool seen = std::abs(a + da - pa) <= 1 && std::abs(b + db - pb) <= 1;
-                f[n++] = seen ? Fit{} : evaluate<M>(x, a + da, b + db);
-            }
+        for (int h = 0; h < 2; ++h)
+            if (fresh[h]) evaluate4<M>(x, as + 4 * h, bs + 4 * h, f + 4 * h);
         pa = a;
         pb = b;
         if (!take_best(f, 8, best)) return;
@@ -439,23 +532,26 @@ BUMPKIT_BCN_CALL void climb(const Block& x, Fit& best, int rounds) {
 // m = N - k1 - k2 steps apart (the centred split only, for spare > 1).
 template <class M>
 BUMPKIT_BCN_CALL Fit all_starts(const Block& x, int lo, int hi, const Effort& e) {
-    Fit best;
     const double vlo = M::value(lo), vhi = M::value(hi);
     const int min_m = std::max(1, M::N - e.reach);
-    for (int m = M::N; m >= min_m; --m) {
+    int as[4] = {}, bs[4] = {}, n = 0;
+    for (int m = M::N; m >= min_m && n < 4; --m) {
         const int spare = M::N - m;
-        for (int k1 = 0; k1 <= spare; ++k1) {
+        for (int k1 = 0; k1 <= spare && n < 4; ++k1) {
             if (spare > 1 && k1 != spare / 2) continue;
             const int k2 = spare - k1;
             const double d = (vhi - vlo) / m;
-            Fit start;
-            consider<M>(x, code_floor<M>(vlo - k1 * d + 0.5 * 255.0 / M::kMax),
-                        code_floor<M>(vhi + k2 * d + 0.5 * 255.0 / M::kMax), start);
-            refine<M>(x, start, e.iterations);
-            if (start.err < best.err) best = start;
-            if (best.err == 0) return best;
+            as[n] = code_floor<M>(vlo - k1 * d + 0.5 * 255.0 / M::kMax);
+            bs[n++] = code_floor<M>(vhi + k2 * d + 0.5 * 255.0 / M::kMax);
         }
     }
+    Fit starts[4];
+    V ts[4];
+    evaluate4<M>(x, as, bs, starts, ts);
+    refine_many<M>(x, starts, ts, n, e.iterations);
+    Fit best;
+    for (int i = 0; i < n; ++i)
+        if (starts[i].err < best.err) best = starts[i];
     climb<M>(x, best, e.rounds);
     return best;
 }
@@ -509,8 +605,7 @@ BUMPKIT_BCN_CALL Fit six_search(const Block& x, const V& v, const Effort& e) {
         }
     // Each cut's ramp probed by its range and one least-squares round; the
     // full search for the most promising.
-    int los[4], his[4], count = 0;
-    std::uint32_t probe[4];
+    int los[4] = {}, his[4] = {}, count = 0;
     for (int i = 0; i < nb; ++i)
         for (int j = 0; j < nt; ++j) {
             if (bottom[i] + top[j] >= 16) continue;
@@ -525,16 +620,16 @@ BUMPKIT_BCN_CALL Fit six_search(const Block& x, const V& v, const Effort& e) {
                 lo = s[k0];
                 hi = s[k1];
             }
-            Fit f;
-            consider<Six>(x, lo, hi, f);
-            refine<Six>(x, f, 1);
             los[count] = lo;
-            his[count] = hi;
-            probe[count++] = f.err;
+            his[count++] = hi;
         }
+    Fit probe[4];
+    V ts[4];
+    evaluate4<Six>(x, los, his, probe, ts);
+    refine_many<Six>(x, probe, ts, count, 1);
     int c = 0;
     for (int k = 1; k < count; ++k)
-        if (probe[k] < probe[c]) c = k;
+        if (probe[k].err < probe[c].err) c = k;
     return all_starts<Six>(x, los[c], his[c], e);
 }
 
