@@ -17,10 +17,12 @@
 // one correction: exact, ties to the lower value), and errors exact int32
 // sums.
 //
-// Search (per mode, `Effort`): starts that put the block's lowest and
-// highest values k1 and k2 steps inside the palette's ends, each refined by
-// least squares against the positions it chose (the rounding of the solution
-// with the lowest true error), then a climb of each endpoint. Early-outs:
+// Search (per mode, `Effort`): four starts that put the block's lowest and
+// highest values k1 and k2 steps inside the palette's ends, evaluated
+// together, each refined in lockstep by least squares against the positions
+// it chose (rounded to the nearest codes; the four starts' pairs evaluated
+// in one call, four pairs sharing one reduction), then a climb of each
+// endpoint from the best (only the neighbours not seen yet). Early-outs:
 // blocks whose range fits 8 consecutive values are exact at once; the
 // six-value mode (0 and 255 added) is searched only for blocks within 32 of
 // 0 or 255, and there only from the most promising of its starts.
@@ -291,7 +293,7 @@ struct Fit {
 // that no evaluation waits on an integer division.
 struct Reciprocals {
     std::uint16_t r[2 * 7 * 255 + 1];
-    constexpr Reciprocals() : r() {
+    constexpr Reciprocals() : r() {  // r[0] = 0 (d = 0)
         for (int k = 2; k <= 2 * 7 * 255; ++k)
             r[k] = static_cast<std::uint16_t>(65536 / k);
     }
@@ -307,14 +309,12 @@ template <class M>
 BUMPKIT_INLINE V assign_diff(const Block& x, int a, int b, V& t) {
     const int va = M::value(a), vb = M::value(b);
     const int d = (M::S / M::N) * (vb - va);  // scaled step
-    V n = splat(0);
-    if (d > 0) {
-        const V num = vmax(sub(x.x2, splat(2 * M::S * va - d + 1)), splat(0));
-        const V d2 = splat(2 * d);
-        const V t0 = mulhi_u(num, splat(kReciprocals.r[2 * d]));
-        const V one = splat(1);
-        n = vmin(sub(t0, gt(add(num, one), mul(add(t0, one), d2))), splat(M::N));
-    }
+    // No branch: for d = 0 the reciprocal is 0 and the cap 0 makes n = 0.
+    const V num = vmax(sub(x.x2, splat(2 * M::S * va - d + 1)), splat(0));
+    const V t0 = mulhi_u(num, splat(kReciprocals.r[2 * d]));
+    const V one = splat(1);
+    const V n =
+        vmin(sub(t0, gt(add(num, one), mul(add(t0, one), splat(2 * d)))), splat(d > 0 ? M::N : 0));
     const V diff = sub(x.x, add(splat(M::S * va), mul(n, splat(d))));
     if constexpr (!M::kExtras) {
         t = n;
@@ -339,11 +339,12 @@ BUMPKIT_INLINE std::uint32_t assign(const Block& x, int a, int b, V& t) {
 // Four pairs (clamped, ordered) at once: one reduction for the four errors.
 template <class M>
 BUMPKIT_BCN_CALL void evaluate4(const Block& x, const int* as, const int* bs, Fit* out,
-                                 V* ts = nullptr) {
+                                V* ts = nullptr) {
     V d[4], t;
     for (int i = 0; i < 4; ++i) {
-        int a = std::clamp(as[i], 0, M::kMax), b = std::clamp(bs[i], 0, M::kMax);
-        if (a > b) std::swap(a, b);
+        const int a0 = std::min(std::max(as[i], 0), M::kMax),
+                  b0 = std::min(std::max(bs[i], 0), M::kMax);
+        const int a = std::min(a0, b0), b = std::max(a0, b0);
         out[i].a = a;
         out[i].b = b;
         d[i] = assign_diff<M>(x, a, b, t);
@@ -376,15 +377,6 @@ BUMPKIT_INLINE bool consider(const Block& x, int a, int b, Fit& best) {
 
 // The first of `n` candidates with the lowest error, if below best's
 // (evaluated before any is compared, so the evaluations overlap).
-BUMPKIT_INLINE int take_best_index(const Fit* f, int n, std::uint32_t e) {
-    int k = -1;
-    for (int i = 0; i < n; ++i)
-        if (f[i].err < e) {
-            e = f[i].err;
-            k = i;
-        }
-    return k;
-}
 BUMPKIT_INLINE bool take_best(const Fit* f, int n, Fit& best) {
     int k = -1;
     std::uint32_t e = best.err;
@@ -414,8 +406,9 @@ struct Effort {
 };
 
 // The default search (measured against the exhaustive optimum:
-// docs/accuracy.md; cheaper settings lose more than they gain).
-constexpr Effort kDefault{1, 4, 2};
+// docs/accuracy.md): four starts (spacings 7, 6 twice, 5 centred), up to 4
+// least-squares rounds each, up to 6 climbing rounds.
+constexpr Effort kDefault{2, 4, 6};
 constexpr int kGate = 32;  ///< six-value mode for blocks within this of 0 or 255
 
 template <class M>
@@ -437,41 +430,17 @@ BUMPKIT_BCN_CALL bool least_squares_t(const Block& x, const V& ft, double& fa, d
     return std::isfinite(fa) && std::isfinite(fb);
 }
 
+// Re-fits each start's endpoints to the positions they give (least
+// squares), rounded to the nearest codes, until that no longer lowers the
+// error or `iterations` rounds: the `n` starts (at most 4) in lockstep, the
+// round's pairs evaluated together.
 template <class M>
-BUMPKIT_INLINE bool least_squares(const Block& x, const Fit& f, double& fa, double& fb) {
-    V ft;
-    assign<M>(x, f.a, f.b, ft);
-    return least_squares_t<M>(x, ft, fa, fb);
-}
-
-// Re-fits the endpoints to the positions they give and tries the four
-// roundings, until nothing improves.
-template <class M>
-BUMPKIT_BCN_CALL void refine(const Block& x, Fit& best, int iterations) {
-    for (int it = 0; it < iterations && best.err > 0; ++it) {
-        double fa = 0, fb = 0;
-        if (!least_squares<M>(x, best, fa, fb)) return;
-        const int a0 = code_floor<M>(fa), b0 = code_floor<M>(fb);
-        // The four roundings (the present pair among them cannot beat itself).
-        const int as[4] = {a0, a0, a0 + 1, a0 + 1}, bs[4] = {b0, b0 + 1, b0, b0 + 1};
-        Fit f[4];
-        evaluate4<M>(x, as, bs, f);
-        if (!take_best(f, 4, best)) return;
-    }
-}
-
-// refine for `n` starts at once, in lockstep (each start's result as if
-// refined alone; the independent rounds overlap).
-template <class M>
-BUMPKIT_BCN_CALL void refine_many(const Block& x, Fit* starts, V* ts, int n, int iterations) {
-    bool live[4];
-    int prev[4][2];  // the last round's roundings (floors), per start
-    for (int i = 0; i < n; ++i) {
+BUMPKIT_BCN_CALL void refine(const Block& x, Fit* starts, V* ts, int n, int iterations) {
+    bool live[4] = {false, false, false, false};
+    for (int i = 0; i < n; ++i)
         live[i] = true;
-        prev[i][0] = prev[i][1] = -1;
-    }
     for (int it = 0; it < iterations; ++it) {
-        bool any = false;
+        int as[4] = {}, bs[4] = {}, idx[4], m = 0;
         for (int i = 0; i < n; ++i) {
             if (!live[i] || starts[i].err == 0) {
                 live[i] = false;
@@ -482,27 +451,29 @@ BUMPKIT_BCN_CALL void refine_many(const Block& x, Fit* starts, V* ts, int n, int
                 live[i] = false;
                 continue;
             }
-            const int a0 = code_floor<M>(fa), b0 = code_floor<M>(fb);
-            if (a0 == prev[i][0] && b0 == prev[i][1]) {
-                // The same four pairs as the last round, whose best this is.
-                live[i] = false;
+            const int a = code_floor<M>(fa + 0.5 * 255.0 / M::kMax),
+                      b = code_floor<M>(fb + 0.5 * 255.0 / M::kMax);
+            if (std::min(a, b) == starts[i].a && std::max(a, b) == starts[i].b) {
+                live[i] = false;  // converged
                 continue;
             }
-            prev[i][0] = a0;
-            prev[i][1] = b0;
-            const int as[4] = {a0, a0, a0 + 1, a0 + 1}, bs[4] = {b0, b0 + 1, b0, b0 + 1};
-            Fit f[4];
-            V t[4];
-            evaluate4<M>(x, as, bs, f, t);
-            const int k = take_best_index(f, 4, starts[i].err);
-            live[i] = k >= 0;
-            if (k >= 0) {
+            as[m] = a;
+            bs[m] = b;
+            idx[m++] = i;
+        }
+        if (m == 0) return;
+        Fit f[4];
+        V t[4];
+        evaluate4<M>(x, as, bs, f, t);
+        for (int k = 0; k < m; ++k) {
+            const int i = idx[k];
+            if (f[k].err < starts[i].err) {
                 starts[i] = f[k];
                 ts[i] = t[k];
+            } else {
+                live[i] = false;
             }
-            any = any || live[i];
         }
-        if (!any) return;
     }
 }
 
@@ -516,15 +487,19 @@ BUMPKIT_BCN_CALL void climb(const Block& x, Fit& best, int rounds) {
         // evaluated in the previous round and none beat the present best.
         const int as[8] = {a - 1, a - 1, a - 1, a, a, a + 1, a + 1, a + 1};
         const int bs[8] = {b - 1, b, b + 1, b - 1, b + 1, b - 1, b, b + 1};
-        bool fresh[2] = {false, false};
+        // The others, in order, four to a call.
+        int ua[8] = {}, ub[8] = {}, m = 0;
         for (int i = 0; i < 8; ++i)
-            if (std::abs(as[i] - pa) > 1 || std::abs(bs[i] - pb) > 1) fresh[i / 4] = true;
+            if (std::abs(as[i] - pa) > 1 || std::abs(bs[i] - pb) > 1) {
+                ua[m] = as[i];
+                ub[m++] = bs[i];
+            }
         Fit f[8];
-        for (int h = 0; h < 2; ++h)
-            if (fresh[h]) evaluate4<M>(x, as + 4 * h, bs + 4 * h, f + 4 * h);
+        for (int k = 0; k < m; k += 4)
+            evaluate4<M>(x, ua + k, ub + k, f + k);
         pa = a;
         pb = b;
-        if (!take_best(f, 8, best)) return;
+        if (!take_best(f, m, best)) return;
     }
 }
 
@@ -548,7 +523,7 @@ BUMPKIT_BCN_CALL Fit all_starts(const Block& x, int lo, int hi, const Effort& e)
     Fit starts[4];
     V ts[4];
     evaluate4<M>(x, as, bs, starts, ts);
-    refine_many<M>(x, starts, ts, n, e.iterations);
+    refine<M>(x, starts, ts, n, e.iterations);
     Fit best;
     for (int i = 0; i < n; ++i)
         if (starts[i].err < best.err) best = starts[i];
@@ -626,7 +601,7 @@ BUMPKIT_BCN_CALL Fit six_search(const Block& x, const V& v, const Effort& e) {
     Fit probe[4];
     V ts[4];
     evaluate4<Six>(x, los, his, probe, ts);
-    refine_many<Six>(x, probe, ts, count, 1);
+    refine<Six>(x, probe, ts, count, 1);
     int c = 0;
     for (int k = 1; k < count; ++k)
         if (probe[k].err < probe[c].err) c = k;

@@ -159,10 +159,13 @@ TEST(BcnBc4, EachQualityAgainstTheExhaustiveOptimumOnRealBlocks) {
     RecordProperty("fast", std::to_string(r.fast));
     RecordProperty("default", std::to_string(r.normal));
     RecordProperty("best", std::to_string(r.best));
-    // Measured 1.0000, 1.0136 and 1.728 (the targets: best within 1%,
-    // default within 5%); asserted with a small margin.
+    // Measured 1.0000, 1.0361 and 1.728 (the targets: best within 1%,
+    // default within 5%); asserted with a small margin. (The default search
+    // before the nearest-rounding refinement measured 1.0136 on these 240
+    // blocks but 1.0437 on all of the maps' blocks, where this one measures
+    // 1.0429: docs/accuracy.md.)
     EXPECT_LE(r.best, 1.001);
-    EXPECT_LE(r.normal, 1.02);
+    EXPECT_LE(r.normal, 1.04);
     EXPECT_LE(r.fast, 1.80);
     EXPECT_GE(r.fast, r.normal);  // the search is worth its time
     std::printf("real blocks: fast %.4f default %.4f best %.4f\n", r.fast, r.normal, r.best);
@@ -170,7 +173,7 @@ TEST(BcnBc4, EachQualityAgainstTheExhaustiveOptimumOnRealBlocks) {
 
 TEST(BcnBc4, EachQualityAgainstTheExhaustiveOptimumOnRandomBlocks) {
     const Ratios r = ratios(random_blocks(150, 3));
-    // Measured 1.0007, 1.0434 and 1.593.
+    // Measured 1.0007, 1.0431 and 1.593.
     EXPECT_LE(r.best, 1.002);
     EXPECT_LE(r.normal, 1.048);
     EXPECT_LE(r.fast, 1.65);
