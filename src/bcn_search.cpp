@@ -257,16 +257,19 @@ namespace {
 struct Eight {
     static constexpr int N = 7, S = 35, kMax = 255;
     static constexpr bool kExtras = false;
+    static constexpr bool kFourRoundings = false;
     static int value(int c) noexcept { return c; }
 };
 struct Six {
     static constexpr int N = 5, S = 35, kMax = 255;
     static constexpr bool kExtras = true;
+    static constexpr bool kFourRoundings = false;
     static int value(int c) noexcept { return c; }
 };
 struct Green {
     static constexpr int N = 3, S = 3, kMax = 63;
     static constexpr bool kExtras = false;
+    static constexpr bool kFourRoundings = true;
     static int value(int c) noexcept { return expand6(c); }
 };
 
@@ -377,6 +380,15 @@ BUMPKIT_INLINE bool consider(const Block& x, int a, int b, Fit& best) {
 
 // The first of `n` candidates with the lowest error, if below best's
 // (evaluated before any is compared, so the evaluations overlap).
+BUMPKIT_INLINE int take_best_index(const Fit* f, int n, std::uint32_t e) {
+    int k = -1;
+    for (int i = 0; i < n; ++i)
+        if (f[i].err < e) {
+            e = f[i].err;
+            k = i;
+        }
+    return k;
+}
 BUMPKIT_INLINE bool take_best(const Fit* f, int n, Fit& best) {
     int k = -1;
     std::uint32_t e = best.err;
@@ -409,6 +421,8 @@ struct Effort {
 // docs/accuracy.md): four starts (spacings 7, 6 twice, 5 centred), up to 4
 // least-squares rounds each, up to 6 climbing rounds.
 constexpr Effort kDefault{2, 4, 6};
+// BC3's green: three starts (spacings 3, 2 twice), four roundings a round.
+constexpr Effort kGreen{1, 4, 2};
 constexpr int kGate = 32;  ///< six-value mode for blocks within this of 0 or 255
 
 template <class M>
@@ -477,6 +491,54 @@ BUMPKIT_BCN_CALL void refine(const Block& x, Fit* starts, V* ts, int n, int iter
     }
 }
 
+// As refine, but each round tries the four roundings of the least-squares
+// pair (floor and ceiling of each endpoint), the best of them kept: BC3's
+// 6-bit green codes are coarse enough that this matters (default within
+// 2.9% of the optimum on wooden_planks_nm's Y, against 3.9% for nearest).
+template <class M>
+BUMPKIT_BCN_CALL void refine_four(const Block& x, Fit* starts, V* ts, int n, int iterations) {
+    bool live[4];
+    int prev[4][2];  // the last round's roundings (floors), per start
+    for (int i = 0; i < n; ++i) {
+        live[i] = true;
+        prev[i][0] = prev[i][1] = -1;
+    }
+    for (int it = 0; it < iterations; ++it) {
+        bool any = false;
+        for (int i = 0; i < n; ++i) {
+            if (!live[i] || starts[i].err == 0) {
+                live[i] = false;
+                continue;
+            }
+            double fa = 0, fb = 0;
+            if (!least_squares_t<M>(x, ts[i], fa, fb)) {
+                live[i] = false;
+                continue;
+            }
+            const int a0 = code_floor<M>(fa), b0 = code_floor<M>(fb);
+            if (a0 == prev[i][0] && b0 == prev[i][1]) {
+                // The same four pairs as the last round, whose best this is.
+                live[i] = false;
+                continue;
+            }
+            prev[i][0] = a0;
+            prev[i][1] = b0;
+            const int as[4] = {a0, a0, a0 + 1, a0 + 1}, bs[4] = {b0, b0 + 1, b0, b0 + 1};
+            Fit f[4];
+            V t[4];
+            evaluate4<M>(x, as, bs, f, t);
+            const int k = take_best_index(f, 4, starts[i].err);
+            live[i] = k >= 0;
+            if (k >= 0) {
+                starts[i] = f[k];
+                ts[i] = t[k];
+            }
+            any = any || live[i];
+        }
+        if (!any) return;
+    }
+}
+
 // Moves each endpoint by one code while that lowers the error.
 template <class M>
 BUMPKIT_BCN_CALL void climb(const Block& x, Fit& best, int rounds) {
@@ -523,7 +585,10 @@ BUMPKIT_BCN_CALL Fit all_starts(const Block& x, int lo, int hi, const Effort& e)
     Fit starts[4];
     V ts[4];
     evaluate4<M>(x, as, bs, starts, ts);
-    refine<M>(x, starts, ts, n, e.iterations);
+    if constexpr (M::kFourRoundings)
+        refine_four<M>(x, starts, ts, n, e.iterations);
+    else
+        refine<M>(x, starts, ts, n, e.iterations);
     Fit best;
     for (int i = 0; i < n; ++i)
         if (starts[i].err < best.err) best = starts[i];
@@ -712,7 +777,7 @@ BUMPKIT_INLINE Fit search_green(const Block& x, V v, BcQuality quality) {
     if (quality == BcQuality::fast)
         consider<Green>(x, lo, hi, f);
     else
-        f = all_starts<Green>(x, lo, hi, kDefault);
+        f = all_starts<Green>(x, lo, hi, kGreen);
     return f;
 }
 
