@@ -17,10 +17,12 @@
 // one correction: exact, ties to the lower value), and errors exact int32
 // sums.
 //
-// Search (per mode, `Effort`): starts that put the block's lowest and
-// highest values k1 and k2 steps inside the palette's ends, each refined by
-// least squares against the positions it chose (the rounding of the solution
-// with the lowest true error), then a climb of each endpoint. Early-outs:
+// Search (per mode, `Effort`): four starts that put the block's lowest and
+// highest values k1 and k2 steps inside the palette's ends, evaluated
+// together, each refined in lockstep by least squares against the positions
+// it chose (rounded to the nearest codes; the four starts' pairs evaluated
+// in one call, four pairs sharing one reduction), then a climb of each
+// endpoint from the best (only the neighbours not seen yet). Early-outs:
 // blocks whose range fits 8 consecutive values are exact at once; the
 // six-value mode (0 and 255 added) is searched only for blocks within 32 of
 // 0 or 255, and there only from the most promising of its starts.
@@ -255,16 +257,19 @@ namespace {
 struct Eight {
     static constexpr int N = 7, S = 35, kMax = 255;
     static constexpr bool kExtras = false;
+    static constexpr bool kFourRoundings = false;
     static int value(int c) noexcept { return c; }
 };
 struct Six {
     static constexpr int N = 5, S = 35, kMax = 255;
     static constexpr bool kExtras = true;
+    static constexpr bool kFourRoundings = false;
     static int value(int c) noexcept { return c; }
 };
 struct Green {
     static constexpr int N = 3, S = 3, kMax = 63;
     static constexpr bool kExtras = false;
+    static constexpr bool kFourRoundings = true;
     static int value(int c) noexcept { return expand6(c); }
 };
 
@@ -287,26 +292,36 @@ struct Fit {
     std::uint32_t err = 0xffffffffu;
 };
 
+// 65536 / k for the doubled scaled steps k = 2 d (d at most 7 * 255), so
+// that no evaluation waits on an integer division.
+struct Reciprocals {
+    std::uint16_t r[2 * 7 * 255 + 1];
+    constexpr Reciprocals() : r() {  // r[0] = 0 (d = 0)
+        for (int k = 2; k <= 2 * 7 * 255; ++k)
+            r[k] = static_cast<std::uint16_t>(65536 / k);
+    }
+};
+constexpr Reciprocals kReciprocals{};
+
 // Each texel's nearest position for endpoints a <= b: t = floor((2 (X - Sa)
 // + d - 1) / 2d) for the scaled step d (ties to the lower value), by a
 // multiply with the 16-bit reciprocal, which is at most one low, and one
-// correction; then 0 or 255 where nearer.
+// correction; then 0 or 255 where nearer. Returns the texels' differences
+// to their palette values (scaled), whose squares sum to the error.
 template <class M>
-BUMPKIT_INLINE std::uint32_t assign(const Block& x, int a, int b, V& t) {
+BUMPKIT_INLINE V assign_diff(const Block& x, int a, int b, V& t) {
     const int va = M::value(a), vb = M::value(b);
     const int d = (M::S / M::N) * (vb - va);  // scaled step
-    V n = splat(0);
-    if (d > 0) {
-        const V num = vmax(sub(x.x2, splat(2 * M::S * va - d + 1)), splat(0));
-        const V d2 = splat(2 * d);
-        const V t0 = mulhi_u(num, splat(65536 / (2 * d)));
-        const V one = splat(1);
-        n = vmin(sub(t0, gt(add(num, one), mul(add(t0, one), d2))), splat(M::N));
-    }
+    // No branch: for d = 0 the reciprocal is 0 and the cap 0 makes n = 0.
+    const V num = vmax(sub(x.x2, splat(2 * M::S * va - d + 1)), splat(0));
+    const V t0 = mulhi_u(num, splat(kReciprocals.r[2 * d]));
+    const V one = splat(1);
+    const V n =
+        vmin(sub(t0, gt(add(num, one), mul(add(t0, one), splat(2 * d)))), splat(d > 0 ? M::N : 0));
     const V diff = sub(x.x, add(splat(M::S * va), mul(n, splat(d))));
     if constexpr (!M::kExtras) {
         t = n;
-        return sum_squares(diff);
+        return diff;
     } else {
         const V ramp = vmax(diff, sub(splat(0), diff));
         const V to_top = sub(splat(M::S * 255), x.x);
@@ -315,8 +330,33 @@ BUMPKIT_INLINE std::uint32_t assign(const Block& x, int a, int b, V& t) {
         // N + 1: the value 0 (nearer than 255), N + 2: 255
         const V which = add(splat(M::N + 1), bandnot(gt(to_top, x.x), splat(1)));
         t = select(use, which, n);
-        return sum_squares(vmin(ramp, extra));
+        return vmin(ramp, extra);
     }
+}
+
+template <class M>
+BUMPKIT_INLINE std::uint32_t assign(const Block& x, int a, int b, V& t) {
+    return sum_squares(assign_diff<M>(x, a, b, t));
+}
+
+// Four pairs (clamped, ordered) at once: one reduction for the four errors.
+template <class M>
+BUMPKIT_BCN_CALL void evaluate4(const Block& x, const int* as, const int* bs, Fit* out,
+                                V* ts = nullptr) {
+    V d[4], t;
+    for (int i = 0; i < 4; ++i) {
+        const int a0 = std::min(std::max(as[i], 0), M::kMax),
+                  b0 = std::min(std::max(bs[i], 0), M::kMax);
+        const int a = std::min(a0, b0), b = std::max(a0, b0);
+        out[i].a = a;
+        out[i].b = b;
+        d[i] = assign_diff<M>(x, a, b, t);
+        if (ts) ts[i] = t;
+    }
+    std::int32_t e[4];
+    dot4(d[0], d[0], d[1], d[1], d[2], d[2], d[3], d[3], e);
+    for (int i = 0; i < 4; ++i)
+        out[i].err = static_cast<std::uint32_t>(e[i]);
 }
 
 template <class M>
@@ -340,6 +380,15 @@ BUMPKIT_INLINE bool consider(const Block& x, int a, int b, Fit& best) {
 
 // The first of `n` candidates with the lowest error, if below best's
 // (evaluated before any is compared, so the evaluations overlap).
+BUMPKIT_INLINE int take_best_index(const Fit* f, int n, std::uint32_t e) {
+    int k = -1;
+    for (int i = 0; i < n; ++i)
+        if (f[i].err < e) {
+            e = f[i].err;
+            k = i;
+        }
+    return k;
+}
 BUMPKIT_INLINE bool take_best(const Fit* f, int n, Fit& best) {
     int k = -1;
     std::uint32_t e = best.err;
@@ -369,14 +418,15 @@ struct Effort {
 };
 
 // The default search (measured against the exhaustive optimum:
-// docs/accuracy.md; cheaper settings lose more than they gain).
-constexpr Effort kDefault{1, 4, 2};
+// docs/accuracy.md): four starts (spacings 7, 6 twice, 5 centred), up to 4
+// least-squares rounds each, up to 6 climbing rounds.
+constexpr Effort kDefault{2, 4, 6};
+// BC3's green: three starts (spacings 3, 2 twice), four roundings a round.
+constexpr Effort kGreen{1, 4, 2};
 constexpr int kGate = 32;  ///< six-value mode for blocks within this of 0 or 255
 
 template <class M>
-BUMPKIT_BCN_CALL bool least_squares(const Block& x, const Fit& f, double& fa, double& fb) {
-    V ft;
-    assign<M>(x, f.a, f.b, ft);
+BUMPKIT_BCN_CALL bool least_squares_t(const Block& x, const V& ft, double& fa, double& fb) {
     V on = splat(-1);
     if constexpr (M::kExtras) on = gt(splat(M::N + 1), ft);
     const V t = band(ft, on), xs = band(x.x, on);
@@ -394,22 +444,98 @@ BUMPKIT_BCN_CALL bool least_squares(const Block& x, const Fit& f, double& fa, do
     return std::isfinite(fa) && std::isfinite(fb);
 }
 
-// Re-fits the endpoints to the positions they give and tries the four
-// roundings, until nothing improves.
+// Re-fits each start's endpoints to the positions they give (least
+// squares), rounded to the nearest codes, until that no longer lowers the
+// error or `iterations` rounds: the `n` starts (at most 4) in lockstep, the
+// round's pairs evaluated together.
 template <class M>
-BUMPKIT_BCN_CALL void refine(const Block& x, Fit& best, int iterations) {
-    for (int it = 0; it < iterations && best.err > 0; ++it) {
-        double fa = 0, fb = 0;
-        if (!least_squares<M>(x, best, fa, fb)) return;
-        const int a0 = code_floor<M>(fa), b0 = code_floor<M>(fb);
-        Fit f[4];
-        for (int i = 0; i < 4; ++i) {
-            int a = std::clamp(a0 + i / 2, 0, M::kMax), b = std::clamp(b0 + i % 2, 0, M::kMax);
-            if (a > b) std::swap(a, b);
-            // The present pair cannot improve on itself.
-            f[i] = a == best.a && b == best.b ? Fit{} : evaluate<M>(x, a, b);
+BUMPKIT_BCN_CALL void refine(const Block& x, Fit* starts, V* ts, int n, int iterations) {
+    bool live[4] = {false, false, false, false};
+    for (int i = 0; i < n; ++i)
+        live[i] = true;
+    for (int it = 0; it < iterations; ++it) {
+        int as[4] = {}, bs[4] = {}, idx[4], m = 0;
+        for (int i = 0; i < n; ++i) {
+            if (!live[i] || starts[i].err == 0) {
+                live[i] = false;
+                continue;
+            }
+            double fa = 0, fb = 0;
+            if (!least_squares_t<M>(x, ts[i], fa, fb)) {
+                live[i] = false;
+                continue;
+            }
+            const int a = code_floor<M>(fa + 0.5 * 255.0 / M::kMax),
+                      b = code_floor<M>(fb + 0.5 * 255.0 / M::kMax);
+            if (std::min(a, b) == starts[i].a && std::max(a, b) == starts[i].b) {
+                live[i] = false;  // converged
+                continue;
+            }
+            as[m] = a;
+            bs[m] = b;
+            idx[m++] = i;
         }
-        if (!take_best(f, 4, best)) return;
+        if (m == 0) return;
+        Fit f[4];
+        V t[4];
+        evaluate4<M>(x, as, bs, f, t);
+        for (int k = 0; k < m; ++k) {
+            const int i = idx[k];
+            if (f[k].err < starts[i].err) {
+                starts[i] = f[k];
+                ts[i] = t[k];
+            } else {
+                live[i] = false;
+            }
+        }
+    }
+}
+
+// As refine, but each round tries the four roundings of the least-squares
+// pair (floor and ceiling of each endpoint), the best of them kept: BC3's
+// 6-bit green codes are coarse enough that this matters (default within
+// 2.9% of the optimum on wooden_planks_nm's Y, against 3.9% for nearest).
+template <class M>
+BUMPKIT_BCN_CALL void refine_four(const Block& x, Fit* starts, V* ts, int n, int iterations) {
+    bool live[4];
+    int prev[4][2];  // the last round's roundings (floors), per start
+    for (int i = 0; i < n; ++i) {
+        live[i] = true;
+        prev[i][0] = prev[i][1] = -1;
+    }
+    for (int it = 0; it < iterations; ++it) {
+        bool any = false;
+        for (int i = 0; i < n; ++i) {
+            if (!live[i] || starts[i].err == 0) {
+                live[i] = false;
+                continue;
+            }
+            double fa = 0, fb = 0;
+            if (!least_squares_t<M>(x, ts[i], fa, fb)) {
+                live[i] = false;
+                continue;
+            }
+            const int a0 = code_floor<M>(fa), b0 = code_floor<M>(fb);
+            if (a0 == prev[i][0] && b0 == prev[i][1]) {
+                // The same four pairs as the last round, whose best this is.
+                live[i] = false;
+                continue;
+            }
+            prev[i][0] = a0;
+            prev[i][1] = b0;
+            const int as[4] = {a0, a0, a0 + 1, a0 + 1}, bs[4] = {b0, b0 + 1, b0, b0 + 1};
+            Fit f[4];
+            V t[4];
+            evaluate4<M>(x, as, bs, f, t);
+            const int k = take_best_index(f, 4, starts[i].err);
+            live[i] = k >= 0;
+            if (k >= 0) {
+                starts[i] = f[k];
+                ts[i] = t[k];
+            }
+            any = any || live[i];
+        }
+        if (!any) return;
     }
 }
 
@@ -419,19 +545,23 @@ BUMPKIT_BCN_CALL void climb(const Block& x, Fit& best, int rounds) {
     int pa = -1000, pb = -1000;  // the previous round's centre
     for (int r = 0; r < rounds && best.err > 0; ++r) {
         const int a = best.a, b = best.b;
-        Fit f[8];
-        int n = 0;
-        for (int da = -1; da <= 1; ++da)
-            for (int db = -1; db <= 1; ++db) {
-                if (da == 0 && db == 0) continue;
-                // Pairs next to the previous centre were evaluated in the
-                // previous round, and none beat the present best.
-                const bool seen = std::abs(a + da - pa) <= 1 && std::abs(b + db - pb) <= 1;
-                f[n++] = seen ? Fit{} : evaluate<M>(x, a + da, b + db);
+        // The eight neighbours; those next to the previous centre were
+        // evaluated in the previous round and none beat the present best.
+        const int as[8] = {a - 1, a - 1, a - 1, a, a, a + 1, a + 1, a + 1};
+        const int bs[8] = {b - 1, b, b + 1, b - 1, b + 1, b - 1, b, b + 1};
+        // The others, in order, four to a call.
+        int ua[8] = {}, ub[8] = {}, m = 0;
+        for (int i = 0; i < 8; ++i)
+            if (std::abs(as[i] - pa) > 1 || std::abs(bs[i] - pb) > 1) {
+                ua[m] = as[i];
+                ub[m++] = bs[i];
             }
+        Fit f[8];
+        for (int k = 0; k < m; k += 4)
+            evaluate4<M>(x, ua + k, ub + k, f + k);
         pa = a;
         pb = b;
-        if (!take_best(f, 8, best)) return;
+        if (!take_best(f, m, best)) return;
     }
 }
 
@@ -439,23 +569,29 @@ BUMPKIT_BCN_CALL void climb(const Block& x, Fit& best, int rounds) {
 // m = N - k1 - k2 steps apart (the centred split only, for spare > 1).
 template <class M>
 BUMPKIT_BCN_CALL Fit all_starts(const Block& x, int lo, int hi, const Effort& e) {
-    Fit best;
     const double vlo = M::value(lo), vhi = M::value(hi);
     const int min_m = std::max(1, M::N - e.reach);
-    for (int m = M::N; m >= min_m; --m) {
+    int as[4] = {}, bs[4] = {}, n = 0;
+    for (int m = M::N; m >= min_m && n < 4; --m) {
         const int spare = M::N - m;
-        for (int k1 = 0; k1 <= spare; ++k1) {
+        for (int k1 = 0; k1 <= spare && n < 4; ++k1) {
             if (spare > 1 && k1 != spare / 2) continue;
             const int k2 = spare - k1;
             const double d = (vhi - vlo) / m;
-            Fit start;
-            consider<M>(x, code_floor<M>(vlo - k1 * d + 0.5 * 255.0 / M::kMax),
-                        code_floor<M>(vhi + k2 * d + 0.5 * 255.0 / M::kMax), start);
-            refine<M>(x, start, e.iterations);
-            if (start.err < best.err) best = start;
-            if (best.err == 0) return best;
+            as[n] = code_floor<M>(vlo - k1 * d + 0.5 * 255.0 / M::kMax);
+            bs[n++] = code_floor<M>(vhi + k2 * d + 0.5 * 255.0 / M::kMax);
         }
     }
+    Fit starts[4];
+    V ts[4];
+    evaluate4<M>(x, as, bs, starts, ts);
+    if constexpr (M::kFourRoundings)
+        refine_four<M>(x, starts, ts, n, e.iterations);
+    else
+        refine<M>(x, starts, ts, n, e.iterations);
+    Fit best;
+    for (int i = 0; i < n; ++i)
+        if (starts[i].err < best.err) best = starts[i];
     climb<M>(x, best, e.rounds);
     return best;
 }
@@ -509,8 +645,7 @@ BUMPKIT_BCN_CALL Fit six_search(const Block& x, const V& v, const Effort& e) {
         }
     // Each cut's ramp probed by its range and one least-squares round; the
     // full search for the most promising.
-    int los[4], his[4], count = 0;
-    std::uint32_t probe[4];
+    int los[4] = {}, his[4] = {}, count = 0;
     for (int i = 0; i < nb; ++i)
         for (int j = 0; j < nt; ++j) {
             if (bottom[i] + top[j] >= 16) continue;
@@ -525,16 +660,16 @@ BUMPKIT_BCN_CALL Fit six_search(const Block& x, const V& v, const Effort& e) {
                 lo = s[k0];
                 hi = s[k1];
             }
-            Fit f;
-            consider<Six>(x, lo, hi, f);
-            refine<Six>(x, f, 1);
             los[count] = lo;
-            his[count] = hi;
-            probe[count++] = f.err;
+            his[count++] = hi;
         }
+    Fit probe[4];
+    V ts[4];
+    evaluate4<Six>(x, los, his, probe, ts);
+    refine<Six>(x, probe, ts, count, 1);
     int c = 0;
     for (int k = 1; k < count; ++k)
-        if (probe[k] < probe[c]) c = k;
+        if (probe[k].err < probe[c].err) c = k;
     return all_starts<Six>(x, los[c], his[c], e);
 }
 
@@ -642,7 +777,7 @@ BUMPKIT_INLINE Fit search_green(const Block& x, V v, BcQuality quality) {
     if (quality == BcQuality::fast)
         consider<Green>(x, lo, hi, f);
     else
-        f = all_starts<Green>(x, lo, hi, kDefault);
+        f = all_starts<Green>(x, lo, hi, kGreen);
     return f;
 }
 
