@@ -80,10 +80,21 @@ TEST(BatchScheduler, EveryJobOnceInOrderWithinWorkersAndBudget) {
     EXPECT_LE(w.max_running, 4);
     EXPECT_GE(w.max_running, 2) << "the budget leaves room for two at least";
     EXPECT_LE(w.max_bytes, 100u) << "jobs beside each other stay within the budget";
-    // Started in index order: a job is seen by its work at most workers - 1
-    // places from its index (the work records after the scheduler let go).
+    // Started in index order. The work records a job after the scheduler let
+    // go, so a preempted worker's job may be recorded late by any amount
+    // (CI under load: 4 places); but when job j records, every earlier job
+    // has started, and at most workers - 1 of them are still running
+    // unrecorded: j is recorded at place j - 3 or later, never earlier.
     for (std::size_t k = 0; k < w.order.size(); ++k)
-        EXPECT_LE(std::abs(static_cast<long>(w.order[k]) - static_cast<long>(k)), 3) << k;
+        EXPECT_LE(static_cast<long>(w.order[k]), static_cast<long>(k) + 3) << k;
+    // One worker: exactly index order.
+    o.workers = 1;
+    Watch one;
+    std::vector<int> runs_one(jobs.size());
+    run_watched(jobs, o, one, runs_one);
+    ASSERT_EQ(one.order.size(), jobs.size());
+    for (std::size_t k = 0; k < one.order.size(); ++k)
+        EXPECT_EQ(one.order[k], k);
 }
 
 TEST(BatchScheduler, AJobOverTheBudgetRunsAloneAndExclusiveJobsAlone) {
