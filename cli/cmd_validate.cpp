@@ -11,8 +11,7 @@
 namespace bumpkit::cli {
 namespace {
 
-constexpr int kCheckFailed = 1;     // README: "a check ran and failed"
-constexpr double kConfident = 0.5;  // y_confidence from which the guess is stated
+constexpr int kCheckFailed = 1;  // README: "a check ran and failed"
 
 struct ValidateArgs {
     std::string input, heatmap, json;
@@ -83,18 +82,9 @@ Result<int> check(const ValidateArgs& a, ConstImageView samples, PixelType type)
     auto v = validate_normal_map(samples, type, a.common.exec);
     if (!v) return Status::error(v.status().code(), "validate", a.input, v.status().cause());
     const ValidateReport& r = v.value();
-    const bool confident = r.y_confidence >= kConfident;
+    const bool confident = r.y_confidence >= kYConfident;
     // What fails --strict, one phrase each (the line that says why).
-    std::vector<std::string> failed;
-    if (r.kind != MapKind::unit_normals)
-        failed.push_back("kind " + std::string(to_string(r.kind)) + ", not unit-normals");
-    const std::pair<long, const char*> counts[] = {{r.zero, "zero"},
-                                                   {r.nonfinite, "NaN/Inf"},
-                                                   {r.negative_z, "Z<0"},
-                                                   {r.non_unit, "non-unit"}};
-    if (r.kind != MapKind::height_map)
-        for (const auto& [n, what] : counts)
-            if (n > 0) failed.push_back(std::to_string(n) + " " + what + " texels");
+    const std::vector<std::string> failed = strict_findings(r, a.expect_y);
     std::string y_expectation;
     if (a.expect_y) {
         const bool met = confident && r.y_guess == *a.expect_y;
@@ -103,8 +93,7 @@ Result<int> check(const ValidateArgs& a, ConstImageView samples, PixelType type)
             (met         ? ": met"
              : confident ? ": NOT met (found " + std::string(to_string(r.y_guess)) + ")"
                          : ": NOT met (cannot tell: confidence " + number(r.y_confidence) +
-                               " below " + number(kConfident) + ")");
-        if (!met) failed.push_back(y_expectation.substr(0, y_expectation.find(':')) + " not found");
+                               " below " + number(kYConfident) + ")");
     }
     const bool pass = failed.empty();
     if (!a.heatmap.empty())
@@ -125,7 +114,7 @@ Result<int> check(const ValidateArgs& a, ConstImageView samples, PixelType type)
             confident
                 ? "Y convention: " + y_name(r.y_guess) + ", confidence " + number(r.y_confidence)
                 : "Y convention: cannot tell, leans " + y_name(r.y_guess) + " (confidence " +
-                      number(r.y_confidence) + "; below " + number(kConfident) +
+                      number(r.y_confidence) + "; below " + number(kYConfident) +
                       ": the map is flat, noisy or not made from a height field)";
         if (r.data_bits == 8 && type == PixelType::u16)
             text +=

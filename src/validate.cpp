@@ -285,4 +285,21 @@ Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType typ
     return r;
 }
 
+std::vector<std::string> strict_findings(const ValidateReport& r,
+                                         std::optional<YConvention> expect_y) {
+    std::vector<std::string> failed;
+    if (r.kind != MapKind::unit_normals)
+        failed.push_back("kind " + std::string(to_string(r.kind)) + ", not unit-normals");
+    const std::pair<long, const char*> counts[] = {{r.zero, "zero"},
+                                                   {r.nonfinite, "NaN/Inf"},
+                                                   {r.negative_z, "Z<0"},
+                                                   {r.non_unit, "non-unit"}};
+    if (r.kind != MapKind::height_map)
+        for (const auto& [n, what] : counts)
+            if (n > 0) failed.push_back(std::to_string(n) + " " + what + " texels");
+    if (expect_y && !(r.y_confidence >= kYConfident && r.y_guess == *expect_y))
+        failed.push_back("expected Y " + std::string(to_string(*expect_y)) + " not found");
+    return failed;
+}
+
 }  // namespace bumpkit

@@ -3,8 +3,11 @@
 #pragma once
 
 #include <array>
+#include <optional>
+#include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "bumpkit/conventions.hpp"
 #include "bumpkit/enum_names.hpp"
@@ -79,5 +82,16 @@ bool looks_like_normal_map(ConstImageView samples) noexcept;
 /// Rows in parallel (`exec`); the report is the same for every setting.
 Result<ValidateReport> validate_normal_map(ConstImageView samples, PixelType type,
                                            const Execution& exec = {});
+
+/// The Y confidence from which a report's Y guess is stated (and an
+/// expected convention can be met).
+inline constexpr double kYConfident = 0.5;
+
+/// What fails a strict check, one phrase each, in report order: a kind other
+/// than unit-normals, the counts of bad texels (not for height maps), and
+/// `expect_y` when the guess is not confidently that convention ("expected Y
+/// down not found"). Empty: the map passes.
+std::vector<std::string> strict_findings(const ValidateReport& report,
+                                         std::optional<YConvention> expect_y = std::nullopt);
 
 }  // namespace bumpkit

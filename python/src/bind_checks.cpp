@@ -7,7 +7,6 @@ namespace bumpkit::py_bindings {
 namespace {
 
 /// y_confidence from which validate states its guess (as the CLI).
-constexpr double kConfident = 0.5;
 
 py::dict validate(py::handle samples, const std::optional<std::string>& expect_y, int threads,
                   const std::string& simd, bool copy) {
@@ -23,18 +22,9 @@ py::dict validate(py::handle samples, const std::optional<std::string>& expect_y
     ValidateReport& r = v.value();
     // What fails --strict, as the CLI lists it.
     py::list failed;
-    if (r.kind != MapKind::unit_normals)
-        failed.append("kind " + name_of(r.kind) + ", not unit-normals");
-    const std::pair<long, const char*> counts[] = {{r.zero, "zero"},
-                                                   {r.nonfinite, "NaN/Inf"},
-                                                   {r.negative_z, "Z<0"},
-                                                   {r.non_unit, "non-unit"}};
-    if (r.kind != MapKind::height_map)
-        for (const auto& [n, what] : counts)
-            if (n > 0) failed.append(std::to_string(n) + " " + what + " texels");
-    const bool confident = r.y_confidence >= kConfident;
-    if (expect && !(confident && r.y_guess == *expect))
-        failed.append("expected Y " + name_of(*expect) + " not found");
+    for (const std::string& f : strict_findings(r, expect))
+        failed.append(f);
+    const bool confident = r.y_confidence >= kYConfident;
     py::dict d;
     d["kind"] = name_of(r.kind);
     d["texels"] = r.texels;

@@ -17,12 +17,11 @@
 
 #include "bumpkit/bumpkit.hpp"
 #include "byte_image.hpp"
+#include "maps.hpp"
 
 using namespace bumpkit;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 using Bytes = test::ByteImage;
 
@@ -36,23 +35,12 @@ Bytes load(const std::string& name) {
     return b;
 }
 
+// The angle between the normals rebuilt from two 8-bit X, Y code pairs.
 double angle_deg(double x0, double y0, double x1, double y1) {
-    auto unit = [](double cx, double cy, double n[3]) {
-        const double x = 2 * cx / 255 - 1, y = 2 * cy / 255 - 1;
-        const double z = std::sqrt(std::max(0.0, 1 - x * x - y * y));
-        const double l = std::sqrt(x * x + y * y + z * z);
-        n[0] = x / l;
-        n[1] = y / l;
-        n[2] = z / l;
-    };
     double a[3], b[3];
-    unit(x0, y0, a);
-    unit(x1, y1, b);
-    const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2],
-                 cz = a[0] * b[1] - a[1] * b[0];
-    return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz),
-                      a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) *
-           180 / kPi;
+    test::rebuilt_normal(x0 / 255, y0 / 255, a);
+    test::rebuilt_normal(x1 / 255, y1 / 255, b);
+    return test::angle_deg(a, b);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "bcn_internal.hpp"
 #include "bumpkit/bumpkit.hpp"
 #include "byte_image.hpp"
+#include "maps.hpp"
 #include "run.hpp"
 
 using namespace bumpkit;
@@ -386,13 +387,9 @@ TEST(Bcn, NormalAwareLowersTheRebuiltNormalsAngularError) {
         EXPECT_TRUE(bc_decode(f, blocks.data(), blocks.size(), 128, 128, back).ok());
         double sum = 0;
         for (int i = 0; i < 128 * 128; ++i) {
-            auto unit = [](double cx, double cy, double n[3]) {
-                const double x = 2 * cx / 255 - 1, y = 2 * cy / 255 - 1;
-                const double z = std::sqrt(std::max(0.0, 1 - x * x - y * y));
-                const double l = std::sqrt(x * x + y * y + z * z);
-                n[0] = x / l;
-                n[1] = y / l;
-                n[2] = z / l;
+            // The normals rebuilt from the 8-bit X, Y codes.
+            const auto unit = [](double cx, double cy, double n[3]) {
+                test::rebuilt_normal(cx / 255, cy / 255, n);
             };
             double a[3], b[3];
             const auto k = static_cast<std::size_t>(i);
